@@ -1,0 +1,26 @@
+"""ballplate: motion planning for a hemisphere rolling on a plane without slipping.
+
+After Svinin and Hosoe, "On Motion Planning for Ball-Plate Systems With Limited Contact Area":
+the contact point is steered on the body along two circles or a generalized Viviani curve, and
+``n`` equal movement steps carry the object to a desired position and orientation on the plane.
+"""
+
+from ._core import InfeasibleTarget
+from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
+from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InfeasibleTarget",
+    "Plan",
+    "SOLVE_STEPS",
+    "Simulation",
+    "StepMap",
+    "circle_step",
+    "plan",
+    "simulate",
+    "step_map",
+    "viviani_admissible",
+    "viviani_step",
+]

@@ -1,0 +1,68 @@
+"""Argument checks shared by the public functions: each error names the argument."""
+
+from __future__ import annotations
+
+import math
+import numbers
+import operator
+
+import numpy as np
+
+METHODS = ("circles", "viviani")
+
+
+def method(value: object) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"method: must be a string, one of {METHODS}, not {type(value).__name__}")
+    if value not in METHODS:
+        raise ValueError(f"method: must be one of {METHODS}, not {value!r}")
+    return value
+
+
+def real(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: must be a real number, not {type(value).__name__}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name}: must be finite, not {number}")
+    return number
+
+
+def positive(value: object, name: str) -> float:
+    number = real(value, name)
+    if number <= 0.0:
+        raise ValueError(f"{name}: must be > 0, not {number}")
+    return number
+
+
+def count(value: object, name: str, minimum: int = 1) -> int:
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: must be an integer >= {minimum}, not {value!r}")
+    try:
+        number = operator.index(value)
+    except TypeError:
+        if isinstance(value, numbers.Number):
+            raise ValueError(f"{name}: must be an integer >= {minimum}, not {value!r}") from None
+        raise TypeError(f"{name}: must be an integer, not {type(value).__name__}") from None
+    if number < minimum:
+        raise ValueError(f"{name}: must be an integer >= {minimum}, not {number}")
+    return number
+
+
+def point(value: object, name: str) -> tuple[float, float]:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: must be two real numbers (x, y)") from None
+    if array.shape != (2,):
+        raise ValueError(f"{name}: must be two numbers (x, y), got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name}: must be finite, got {array.tolist()}")
+    return float(array[0]), float(array[1])
+
+
+def float_array(value: object, name: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: must be real numbers or an array of them") from None

@@ -1,0 +1,27 @@
+"""Type stubs of the Rust extension ``ballplate._core``."""
+
+import numpy as np
+import numpy.typing as npt
+
+SOLVE_STEPS: int
+MAX_RESIDUAL: float
+
+class InfeasibleTarget(ValueError):
+    """No admissible movement step reaches the target with the requested number of steps."""
+
+def plan(method_name: str, target: tuple[float, float], psi: float, n: int, radius: float) -> dict[str, float]: ...
+def simulate(
+    method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
+) -> dict[str, npt.NDArray[np.float64]]: ...
+def body_curve(
+    method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...
+def circle_step(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def viviani_step(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def viviani_admissible(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
+) -> npt.NDArray[np.bool_]: ...

@@ -1,0 +1,72 @@
+"""The ``ballplate`` command line. Errors are one line on stderr and a non-zero exit."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .paper import EXAMPLE, example_plans, table
+from .planning import plan
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage block
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _plan_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    parser.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=EXAMPLE["target"])
+    parser.add_argument("--psi", type=float, default=EXAMPLE["psi"], help="desired relative angle [rad]")
+    parser.add_argument("--n", type=int, default=EXAMPLE["n"], help="number of movement steps")
+    parser.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+
+
+def _plan_from(args: argparse.Namespace):
+    return plan(args.target, args.psi, args.n, method=args.method, radius=args.radius)
+
+
+def _cmd_plan(args: argparse.Namespace) -> None:
+    p = _plan_from(args)
+    if args.json:
+        print(json.dumps(p.to_dict(), indent=2))
+        return
+    print(f"{p.method} plan, n = {p.n}, R = {p.radius:g}, target = {p.target}, psi = {p.psi:.6f}")
+    for name in ("a", "b", "theta", "h_step", "eta_step", "residual"):
+        print(f"  {name:<9}= {getattr(p, name):.12g}")
+
+
+def _cmd_paper(args: argparse.Namespace) -> None:
+    plans = example_plans()
+    print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
+    print(table(plans))
+
+
+def parser() -> argparse.ArgumentParser:
+    top = _Parser(prog="ballplate", description="Motion planning for a hemisphere rolling on a plane.")
+    commands = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = commands.add_parser("plan", help="plan n movement steps to a target")
+    _plan_arguments(p)
+    p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
+    p.set_defaults(run=_cmd_plan)
+
+    p = commands.add_parser("paper", help="reproduce the paper's example")
+    p.add_argument("--out", default=None, help="directory for the figures")
+    p.set_defaults(run=_cmd_paper)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        args.run(args)
+    except (ValueError, TypeError, OSError) as error:
+        print(f"ballplate: error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

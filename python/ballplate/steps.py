@@ -1,0 +1,89 @@
+"""One movement step, over whole arrays of shapes: the maps of Fig. 9."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks, _core
+from .planning import SOLVE_STEPS
+
+
+def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+    a, b = np.broadcast_arrays(_checks.float_array(a, "a"), _checks.float_array(b, "b"))
+    shape = a.shape
+    return np.ascontiguousarray(a.ravel()), np.ascontiguousarray(b.ravel()), shape
+
+
+def _scalar_or_array(values: np.ndarray, shape: tuple[int, ...]):
+    values = values.reshape(shape)
+    return values[()] if shape == () else values
+
+
+def circle_step(a, b, radius: float = 1.0):
+    """``(h, eta)`` of a two-circle step with radii ``a`` (left) and ``b`` (right), (10)-(11).
+
+    Broadcasts over arrays. NaN where a circle leaves the lower hemisphere (``a, b`` outside
+    ``[0, R / sqrt(2))``).
+    """
+    radius = _checks.positive(radius, "radius")
+    a, b, shape = _pair(a, b)
+    h, eta = _core.circle_step(a, b, radius)
+    return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
+
+
+def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS):
+    """``(h, eta)`` of a generalized Viviani step (33)-(34), by RK4 of (40)-(42) over
+    ``phi`` in ``[0, 4 pi]`` with ``steps`` steps.
+
+    Broadcasts over arrays, computed in parallel without the GIL. NaN outside the admissible
+    region (35)-(37).
+    """
+    radius = _checks.positive(radius, "radius")
+    steps = _checks.count(steps, "steps")
+    a, b, shape = _pair(a, b)
+    h, eta = _core.viviani_step(a, b, radius, steps)
+    return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
+
+
+def viviani_admissible(a, b, radius: float = 1.0):
+    """The boolean mask of the admissible region (35)-(37) of the generalized Viviani curve."""
+    radius = _checks.positive(radius, "radius")
+    a, b, shape = _pair(a, b)
+    return _scalar_or_array(_core.viviani_admissible(a, b, radius), shape)
+
+
+@dataclass(frozen=True)
+class StepMap:
+    """``h(a, b)`` and ``eta(a, b)`` on a grid (Fig. 9); all arrays ``(grid, grid)``, ``a`` along
+    axis 0; NaN outside the admissible region."""
+
+    method: str
+    radius: float
+    a: np.ndarray
+    b: np.ndarray
+    h: np.ndarray
+    eta: np.ndarray
+
+
+def step_map(method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS) -> StepMap:
+    """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
+
+    For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
+    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
+    """
+    method = _checks.method(method)
+    radius = _checks.positive(radius, "radius")
+    grid = _checks.count(grid, "grid", minimum=2)
+    centres = (np.arange(grid) + 0.5) / grid
+    if method == "viviani":
+        a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
+    else:
+        a_axis = b_axis = centres / np.sqrt(2.0)
+    a, b = np.meshgrid(a_axis * radius, b_axis * radius, indexing="ij")
+    if method == "viviani":
+        h, eta = viviani_step(a, b, radius, steps=steps)
+    else:
+        h, eta = circle_step(a, b, radius)
+    return StepMap(method=method, radius=radius, a=a, b=b, h=h, eta=eta)

@@ -1,0 +1,169 @@
+//! The `ballplate._core` extension: converts arguments, arrays and errors, and nothing else.
+//! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
+
+use crate::curves::{Method, MovementStep};
+use crate::{curves, maps, planner};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+create_exception!(
+    _core,
+    InfeasibleTarget,
+    PyValueError,
+    "No admissible movement step reaches the target with the requested number of steps."
+);
+
+/// Runs core work without the interpreter, turning a panic into a Python exception.
+fn guarded<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
+        .map_err(|panic| {
+            let text = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            PyRuntimeError::new_err(format!("internal error in ballplate's core: {text}"))
+        })
+}
+
+fn method(name: &str) -> PyResult<Method> {
+    Method::parse(name).ok_or_else(|| {
+        PyValueError::new_err(format!("method: must be 'circles' or 'viviani', not {name:?}"))
+    })
+}
+
+fn slice<'a>(array: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    array
+        .as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
+}
+
+/// Plans `n` equal movement steps from the origin to `target` with relative angle `psi`.
+#[pyfunction]
+#[pyo3(signature = (method_name, target, psi, n, radius))]
+fn plan<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    target: (f64, f64),
+    psi: f64,
+    n: usize,
+    radius: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let request = planner::Request { method: method(method_name)?, radius, n, target: [target.0, target.1], psi };
+    let plan = guarded(py, || planner::plan(&request))?.map_err(|e| match e {
+        planner::PlanError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
+        planner::PlanError::Infeasible { .. } => InfeasibleTarget::new_err(e.to_string()),
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("a", plan.step.a)?;
+    out.set_item("b", plan.step.b)?;
+    out.set_item("theta", plan.step.theta)?;
+    out.set_item("h_step", plan.h_step)?;
+    out.set_item("eta_step", plan.eta_step)?;
+    out.set_item("residual", plan.residual)?;
+    Ok(out)
+}
+
+fn movement_step(method_name: &str, a: f64, b: f64, theta: f64, radius: f64) -> PyResult<MovementStep> {
+    Ok(MovementStep { method: method(method_name)?, a, b, radius, theta })
+}
+
+/// The whole maneuver through the kinematics, every RK4 node recorded.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    a: f64,
+    b: f64,
+    theta: f64,
+    radius: f64,
+    n: usize,
+    samples_per_step: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let step = movement_step(method_name, a, b, theta, radius)?;
+    let sim = guarded(py, || planner::simulate(&step, n, samples_per_step))?;
+    let out = PyDict::new(py);
+    let rows = sim.body.len();
+    let body: Vec<f64> = sim.body.into_iter().flatten().collect();
+    out.set_item("body", PyArray1::from_vec(py, body).reshape([rows, 3])?)?;
+    for (key, values) in [("phi", sim.phi), ("u_o", sim.u_o), ("v_o", sim.v_o), ("u_a", sim.u_a), ("v_a", sim.v_a), ("psi", sim.psi)] {
+        out.set_item(key, values.into_pyarray(py))?;
+    }
+    Ok(out)
+}
+
+/// Body-frame points of one movement step at the step's `phi` (in `[0, 4 pi]`).
+#[pyfunction]
+fn body_curve<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    a: f64,
+    b: f64,
+    theta: f64,
+    radius: f64,
+    phi: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let step = movement_step(method_name, a, b, theta, radius)?;
+    let phi = slice(&phi, "phi")?;
+    let points: Vec<f64> = phi.iter().flat_map(|&p| step.point(p)).collect();
+    PyArray1::from_vec(py, points).reshape([phi.len(), 3])
+}
+
+/// `(h, eta)` of two-circle steps, cell by cell; NaN off the lower hemisphere.
+#[pyfunction]
+fn circle_step<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    b: PyReadonlyArray1<'py, f64>,
+    radius: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
+    let (h, eta) = guarded(py, || maps::circle_steps(a, b, radius))?;
+    Ok((h.into_pyarray(py), eta.into_pyarray(py)))
+}
+
+/// `(h, eta)` of Viviani steps, cell by cell, on `steps` RK4 steps; NaN outside (35)-(37).
+#[pyfunction]
+fn viviani_step<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    b: PyReadonlyArray1<'py, f64>,
+    radius: f64,
+    steps: usize,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
+    let (h, eta) = guarded(py, || maps::viviani_steps(a, b, radius, steps))?;
+    Ok((h.into_pyarray(py), eta.into_pyarray(py)))
+}
+
+/// The mask of (35)-(37).
+#[pyfunction]
+fn viviani_admissible<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray1<'py, f64>,
+    b: PyReadonlyArray1<'py, f64>,
+    radius: f64,
+) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
+    let mask: Vec<bool> = a.iter().zip(b).map(|(&a, &b)| curves::viviani_admissible(a, b, radius)).collect();
+    Ok(mask.into_pyarray(py))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InfeasibleTarget", m.py().get_type::<InfeasibleTarget>())?;
+    m.add("SOLVE_STEPS", planner::SOLVE_STEPS)?;
+    m.add("MAX_RESIDUAL", planner::MAX_RESIDUAL)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(body_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_step, m)?)?;
+    m.add_function(wrap_pyfunction!(viviani_step, m)?)?;
+    m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! The circle-based movement step in closed form, (6)-(11), and the solution of (12) and (18) for
+//! the radii `(a, b)`.
+
+use crate::curves::circle_admissible;
+use nalgebra::{Rotation2, Vector2};
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
+
+/// `sqrt(1 - (a/R)^2)`, the cosine of the circle's angular radius seen from the sphere centre.
+fn cos_angular_radius(a: f64, radius: f64) -> f64 {
+    (1.0 - (a / radius).powi(2)).sqrt()
+}
+
+/// (6): radius of the plane arc traced while the body traces a circle of radius `a`.
+pub fn plane_radius(a: f64, radius: f64) -> f64 {
+    a / cos_angular_radius(a, radius)
+}
+
+/// (7): central angle of that plane arc.
+pub fn central_angle(a: f64, radius: f64) -> f64 {
+    2.0 * PI * cos_angular_radius(a, radius)
+}
+
+/// (8): chord of the plane arc, the displacement of the contact point.
+pub fn circle_chord(a: f64, radius: f64) -> f64 {
+    2.0 * plane_radius(a, radius) * (central_angle(a, radius) / 2.0).sin()
+}
+
+/// (9): change of the relative angle `psi` over one circle with `sigma = +1`.
+pub fn circle_psi_change(a: f64, radius: f64) -> f64 {
+    2.0 * PI * (1.0 - cos_angular_radius(a, radius))
+}
+
+/// The closed-form movement step of two circles: its plane displacement at `theta = 0` and its
+/// change of `psi`.
+#[derive(Clone, Copy, Debug)]
+pub struct CircleStep {
+    /// `P0 P1` in the frame of the step's first tangent (`theta = 0`); `|chord|` is (10).
+    pub chord: Vector2<f64>,
+    /// (11): `eta(a, b) = zeta(b) - zeta(a)`.
+    pub eta: f64,
+}
+
+/// One movement step of two circles, radii `a` (left turn) then `b` (right turn). `None` unless
+/// both circles lie on the lower hemisphere, `0 <= a, b < R / sqrt(2)`.
+pub fn circle_step(a: f64, b: f64, radius: f64) -> Option<CircleStep> {
+    if !(circle_admissible(a, radius) && circle_admissible(b, radius)) {
+        return None;
+    }
+    let (zeta_a, zeta_b) = (central_angle(a, radius), central_angle(b, radius));
+    let (r_a, r_b) = (plane_radius(a, radius), plane_radius(b, radius));
+    // Arc a turns left by zeta(a); arc b then turns right by zeta(b) from heading zeta(a).
+    let first = Vector2::new(zeta_a.sin(), 1.0 - zeta_a.cos()) * r_a;
+    let second = Rotation2::new(zeta_a) * Vector2::new(zeta_b.sin(), zeta_b.cos() - 1.0) * r_b;
+    Some(CircleStep { chord: first + second, eta: zeta_b - zeta_a })
+}
+
+/// (10): `h(a, b)`, the length of the step's displacement, from the two chords (8).
+pub fn step_length(a: f64, b: f64, radius: f64) -> f64 {
+    let (h_a, h_b) = (circle_chord(a, radius), circle_chord(b, radius));
+    let half = (central_angle(a, radius) - central_angle(b, radius)) / 2.0;
+    (h_a * h_a + h_b * h_b + 2.0 * h_a * h_b * half.cos()).sqrt()
+}
+
+/// Solves (12) and (18), `eta(a, b) = eta` and `h(a, b) = h`, for radii on the lower hemisphere.
+///
+/// With `s = sqrt(1 - (a/R)^2)`, (11) reads `2 pi (s_a - s_b) = -eta`, a line in `(s_a, s_b)`, so
+/// the system reduces to one equation in `s_a`. Its roots are bracketed on a fine scan and refined
+/// by bisection to machine precision; of several roots the one with the smaller larger radius (the
+/// smaller contact area) is returned.
+pub fn solve_radii(h: f64, eta: f64, radius: f64) -> Option<(f64, f64)> {
+    let shift = eta / (2.0 * PI); // s_b = s_a + shift
+    let lo = FRAC_1_SQRT_2.max(FRAC_1_SQRT_2 - shift);
+    let hi = 1.0_f64.min(1.0 - shift);
+    if lo >= hi {
+        return None;
+    }
+    let radius_of = |s: f64| radius * (1.0 - s * s).max(0.0).sqrt();
+    let residual = |s_a: f64| step_length(radius_of(s_a), radius_of(s_a + shift), radius) - h;
+    const SCAN: usize = 256;
+    let nodes: Vec<f64> = (0..=SCAN).map(|i| lo + (hi - lo) * i as f64 / SCAN as f64).collect();
+    let mut best: Option<(f64, f64)> = None;
+    for pair in nodes.windows(2) {
+        let (mut left, mut right) = (pair[0], pair[1]);
+        let (mut f_left, f_right) = (residual(left), residual(right));
+        if f_left == 0.0 || f_left.signum() != f_right.signum() {
+            while right - left > f64::EPSILON * right {
+                let mid = 0.5 * (left + right);
+                let f_mid = residual(mid);
+                if f_mid.signum() == f_left.signum() && f_mid != 0.0 {
+                    (left, f_left) = (mid, f_mid);
+                } else {
+                    right = mid;
+                }
+            }
+            let s_a = 0.5 * (left + right);
+            let (a, b) = (radius_of(s_a), radius_of(s_a + shift));
+            let interior = a > 0.0 && b > 0.0 && circle_admissible(a, radius) && circle_admissible(b, radius);
+            if interior && best.is_none_or(|(ba, bb)| a.max(b) < ba.max(bb)) {
+                best = Some((a, b));
+            }
+        }
+    }
+    best
+}

@@ -1,0 +1,229 @@
+//! The body curves of a movement step: two circles through the south pole (Section III-A) and the
+//! generalized Viviani curve (33)-(34) with its admissible region (35)-(37).
+//!
+//! Every curve starts at the south pole `p0 = (0, 0, -R)` and is turned about the body `z` axis by
+//! the heading `theta` (CONVENTIONS.md: "The body curve of a plan").
+
+use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle, Real};
+use std::f64::consts::PI;
+
+/// A rotation about the body `z` axis by `theta`.
+#[derive(Clone, Copy, Debug)]
+pub struct Heading {
+    cos: f64,
+    sin: f64,
+}
+
+impl Heading {
+    pub fn new(theta: f64) -> Self {
+        let (sin, cos) = theta.sin_cos();
+        Self { cos, sin }
+    }
+
+    fn apply<T: Real>(&self, v: [T; 3]) -> [T; 3] {
+        [v[0] * self.cos - v[1] * self.sin, v[0] * self.sin + v[1] * self.cos, v[2]]
+    }
+
+    fn turn<T: Real>(&self, p: CurvePoint<T>) -> CurvePoint<T> {
+        CurvePoint { point: self.apply(p.point), tangent: self.apply(p.tangent) }
+    }
+}
+
+/// One circle of radius `a` through the south pole, tangent there to the heading
+/// `t = (cos theta, sin theta, 0)`, for `phi` in `[0, 2 pi]`:
+/// `c(phi) = p0 + a w - a cos(phi) w + a sin(phi) t`, `w = sigma sqrt(1 - (a/R)^2) s + (a/R) z_hat`,
+/// with `s` the left normal of `t`. `sigma = +1` turns left on the plane, `-1` right.
+#[derive(Clone, Copy, Debug)]
+pub struct Circle<T> {
+    pub a: T,
+    pub sigma: f64,
+    pub radius: f64,
+    pub heading: Heading,
+}
+
+impl<T: Real> BodyCurve<T> for Circle<T> {
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        let k = self.a / self.radius;
+        let w_s = (-(k * k) + 1.0).sqrt() * self.sigma;
+        let (sin, cos) = (angle.sin_full(), angle.cos_full());
+        let a = self.a;
+        self.heading.turn(CurvePoint {
+            point: [a * sin, a * w_s * (-cos + 1.0), a * k * (-cos + 1.0) - self.radius],
+            tangent: [a * cos, a * w_s * sin, a * k * sin],
+        })
+    }
+}
+
+/// The generalized Viviani curve (33) with `d(phi) = a - b sin(phi/2)` (34), `phi` in `[0, 4 pi]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Viviani<T> {
+    pub a: T,
+    pub b: T,
+    pub radius: f64,
+    pub heading: Heading,
+}
+
+impl<T: Real> BodyCurve<T> for Viviani<T> {
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        let r = self.radius;
+        let (s, c) = (angle.sin, angle.cos);
+        let (sin, cos) = (angle.sin_full(), angle.cos_full());
+        let d = self.a - self.b * s; // (34)
+        let dd = -(self.b * c * 0.5); // d'(phi): (33) is differentiated with d varying
+        let root = (d * (-d + r)).sqrt(); // sqrt(d (R - d))
+        let dm = d - r; // d - R
+        self.heading.turn(CurvePoint {
+            // (33)
+            point: [root * s * 2.0, dm * sin, -d + dm * cos],
+            tangent: [
+                root * c + s * (-(d * 2.0) + r) * dd / root,
+                dd * sin + dm * cos,
+                dd * (cos - 1.0) - dm * sin,
+            ],
+        })
+    }
+}
+
+/// (35)-(37): the generalized Viviani curve with parameters `(a, b)` on a sphere of radius `R` is
+/// a well-defined figure eight. (35) keeps `R/2 < d(phi) < R`; (36)-(37) make the curvature at the
+/// "west" (`phi = pi`) and "east" (`phi = 3 pi`) points face the centre.
+pub fn viviani_admissible(a: f64, b: f64, radius: f64) -> bool {
+    let (a, b) = (a / radius, b / radius);
+    let eq35 = 0.5 < a && a < 1.0 && b.abs() < 1.0 - a && b.abs() < a - 0.5;
+    let eq36 = 3.0 * b + 2.0 * a - 4.0 * b * b - 6.0 * a * b - 2.0 * a * a > 0.0;
+    let eq37 = 3.0 * b - 2.0 * a + 4.0 * b * b - 6.0 * a * b + 2.0 * a * a < 0.0;
+    eq35 && eq36 && eq37
+}
+
+/// A circle of radius `a` stays on the lower hemisphere iff `0 <= a < R / sqrt(2)`.
+pub fn circle_admissible(a: f64, radius: f64) -> bool {
+    (0.0..radius * std::f64::consts::FRAC_1_SQRT_2).contains(&a)
+}
+
+/// The two ways of drawing a movement step on the body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    Circles,
+    Viviani,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Circles => "circles",
+            Method::Viviani => "viviani",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "circles" => Some(Method::Circles),
+            "viviani" => Some(Method::Viviani),
+            _ => None,
+        }
+    }
+}
+
+/// One movement step drawn on the body: the shape `(a, b)` of `method` turned by `theta`.
+/// Both methods are parameterized by `phi` in `[0, 4 pi]`; for circles `phi` in `[0, 2 pi]` is the
+/// circle of radius `a` and `[2 pi, 4 pi]` the circle of radius `b` at `phi - 2 pi`.
+#[derive(Clone, Copy, Debug)]
+pub struct MovementStep {
+    pub method: Method,
+    pub a: f64,
+    pub b: f64,
+    pub radius: f64,
+    pub theta: f64,
+}
+
+/// A smooth piece of a movement step, over `phi` in `[start, start + length]` of the step.
+#[derive(Clone, Copy, Debug)]
+pub enum Piece {
+    Circle(Circle<f64>),
+    Viviani(Viviani<f64>),
+}
+
+impl Piece {
+    /// The same piece with its parameters carried into another number type.
+    pub fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        match *self {
+            Piece::Circle(c) => {
+                Circle { a: T::from(c.a), sigma: c.sigma, radius: c.radius, heading: c.heading }
+                    .at(angle)
+            }
+            Piece::Viviani(v) => {
+                Viviani { a: T::from(v.a), b: T::from(v.b), radius: v.radius, heading: v.heading }
+                    .at(angle)
+            }
+        }
+    }
+}
+
+impl BodyCurve<f64> for Piece {
+    fn at(&self, angle: &HalfAngle<f64>) -> CurvePoint<f64> {
+        self.evaluate(angle)
+    }
+}
+
+/// A smooth piece and where it lies in the step's `phi`.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    pub start: f64,
+    pub length: f64,
+    pub piece: Piece,
+}
+
+impl MovementStep {
+    /// The smooth pieces of the step, in order; each is integrated on its own so that RK4 never
+    /// steps across the speed jump where two circles meet.
+    pub fn segments(&self) -> Vec<Segment> {
+        let heading = Heading::new(self.theta);
+        let radius = self.radius;
+        match self.method {
+            Method::Circles => vec![
+                Segment {
+                    start: 0.0,
+                    length: 2.0 * PI,
+                    piece: Piece::Circle(Circle { a: self.a, sigma: 1.0, radius, heading }),
+                },
+                Segment {
+                    start: 2.0 * PI,
+                    length: 2.0 * PI,
+                    piece: Piece::Circle(Circle { a: self.b, sigma: -1.0, radius, heading }),
+                },
+            ],
+            Method::Viviani => vec![Segment {
+                start: 0.0,
+                length: 4.0 * PI,
+                piece: Piece::Viviani(Viviani { a: self.a, b: self.b, radius, heading }),
+            }],
+        }
+    }
+
+    /// The segment holding the step's `phi` (in `[0, 4 pi]`) and the segment's own parameter there.
+    pub fn locate(&self, phi: f64) -> (Segment, f64) {
+        let segments = self.segments();
+        let last = *segments.last().expect("a step has at least one segment");
+        let segment = segments
+            .into_iter()
+            .find(|s| phi < s.start + s.length)
+            .unwrap_or(last);
+        (segment, phi - segment.start)
+    }
+
+    /// The body point of the step at its `phi`.
+    pub fn point(&self, phi: f64) -> [f64; 3] {
+        let (segment, local) = self.locate(phi);
+        segment.piece.at(&HalfAngle::new(local)).point
+    }
+
+    /// Whether the shape lies in the region where the method is defined.
+    pub fn admissible(&self) -> bool {
+        match self.method {
+            Method::Circles => {
+                circle_admissible(self.a, self.radius) && circle_admissible(self.b, self.radius)
+            }
+            Method::Viviani => viviani_admissible(self.a, self.b, self.radius),
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! Parallel parking of the rolling body: `n` equal movement steps carry the contact point from
+//! the origin (`psi = 0`) to a target with a desired `psi`. The n-step composition (13)-(17), the
+//! step requirements (12) and (18), the heading `theta` (14), (19), and the re-simulation that
+//! every plan is verified by.
+
+use crate::circles::{self, solve_radii};
+use crate::curves::{Method, MovementStep, Segment};
+use crate::kinematics::{chart_coordinates, roll, BodyCurve, PhiGrid, PlaneState};
+use crate::viviani::{solve_shape, step_grid};
+use nalgebra::{Rotation2, Vector2};
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+
+/// Why no plan was returned.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlanError {
+    /// An argument is out of its domain; `name` is the argument's name.
+    InvalidArgument { name: &'static str, reason: String },
+    /// No admissible movement step reaches the target with this `n`.
+    Infeasible { n: usize, smallest_n: Option<usize>, detail: String },
+}
+
+impl fmt::Display for PlanError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PlanError::InvalidArgument { name, reason } => write!(f, "{name}: {reason}"),
+            PlanError::Infeasible { n, smallest_n, detail } => {
+                write!(f, "no admissible movement step reaches the target with n = {n} ({detail})")?;
+                match smallest_n {
+                    Some(m) => write!(f, "; the smallest n that reaches it is {m}"),
+                    None => write!(f, "; no n up to {MAX_SEARCHED_N} reaches it"),
+                }
+            }
+        }
+    }
+}
+
+impl std::error::Error for PlanError {}
+
+/// The largest `n` tried when looking for the smallest `n` that reaches an infeasible target.
+pub const MAX_SEARCHED_N: usize = 256;
+/// No plan is returned whose re-simulated closure residual exceeds this.
+pub const MAX_RESIDUAL: f64 = 1e-8;
+/// RK4 steps per movement step in the Viviani solve; verification uses twice as many.
+pub const SOLVE_STEPS: usize = 512;
+/// RK4 steps per movement step (per `4 pi` of `phi`) when a plan is verified.
+pub const VERIFY_STEPS: usize = 2 * SOLVE_STEPS;
+
+/// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Request {
+    pub method: Method,
+    pub radius: f64,
+    pub n: usize,
+    pub target: [f64; 2],
+    pub psi: f64,
+}
+
+/// A verified plan.
+#[derive(Clone, Copy, Debug)]
+pub struct Plan {
+    pub request: Request,
+    /// The movement step, repeated `n` times.
+    pub step: MovementStep,
+    /// `h(a, b)` (a length) and `eta(a, b)` of one step.
+    pub h_step: f64,
+    pub eta_step: f64,
+    /// `max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)` from re-simulation.
+    pub residual: f64,
+}
+
+/// Wraps an angle to `(-pi, pi]`.
+pub fn wrap_angle(angle: f64) -> f64 {
+    let wrapped = angle.rem_euclid(TAU);
+    if wrapped > PI { wrapped - TAU } else { wrapped }
+}
+
+/// (16)-(17): the sum `sum_{k<n} R_z(-k eta)` that turns one step's displacement into the n-step
+/// displacement. Each step turns the heading by `-eta` (CONVENTIONS.md); the sum is a rotation by
+/// `-(n-1) eta / 2` scaled by `sin(n eta/2) / sin(eta/2)` (the limit `n` at `eta = 0`).
+pub fn composition(n: usize, eta: f64) -> (f64, Rotation2<f64>) {
+    let half = eta / 2.0;
+    let gain = if half.sin().abs() < 1e-12 {
+        // sin(n x) / sin(x) near x = k pi, to second order.
+        let k = (half / PI).round();
+        let x = half - k * PI;
+        let sign = if (k as i64 * (n as i64 - 1)) % 2 == 0 { 1.0 } else { -1.0 };
+        sign * n as f64 * (1.0 - (n * n - 1) as f64 * x * x / 6.0)
+    } else {
+        (n as f64 * half).sin() / half.sin()
+    };
+    (gain, Rotation2::new(-(n as f64 - 1.0) * half))
+}
+
+/// One branch of (12) and (18): the step must turn `psi` by `eta = (psi_des + 2 pi k) / n` and
+/// move the contact point by `h = h_des |sin(eta/2) / sin(n eta/2)|`.
+#[derive(Clone, Copy, Debug)]
+struct Requirement {
+    eta: f64,
+    h: f64,
+}
+
+/// The largest `|eta|` one step of the method can make.
+fn eta_limit(method: Method) -> f64 {
+    match method {
+        // (11) with zeta in [sqrt(2) pi, 2 pi].
+        Method::Circles => (2.0 - std::f64::consts::SQRT_2) * PI,
+        // Generously above the largest |eta| of the admissible region (Fig. 9).
+        Method::Viviani => 1.0,
+    }
+}
+
+/// The branches of (12) worth trying, in order of increasing `|eta|`.
+fn requirements(method: Method, n: usize, h_des: f64, psi_des: f64) -> Vec<Requirement> {
+    let base = wrap_angle(psi_des);
+    let limit = eta_limit(method);
+    let reach = (limit * n as f64 / TAU).ceil() as i64 + 1;
+    let mut out: Vec<Requirement> = (-reach..=reach)
+        .map(|k| (base + TAU * k as f64) / n as f64)
+        .filter(|eta| eta.abs() < limit)
+        .filter_map(|eta| {
+            let ratio = (n as f64 * eta / 2.0).sin();
+            // n eta = 2 pi m makes (18) singular: n equal steps then close a polygon.
+            (ratio.abs() > 1e-9).then(|| Requirement { eta, h: h_des * ((eta / 2.0).sin() / ratio).abs() })
+        })
+        .collect();
+    out.sort_by(|p, q| p.eta.abs().total_cmp(&q.eta.abs()));
+    out
+}
+
+/// A step shape meeting a requirement: `(a, b)` and the step's displacement at `theta = 0`.
+struct Shape {
+    a: f64,
+    b: f64,
+    chord: Vector2<f64>,
+    eta: f64,
+}
+
+fn solve_requirement(method: Method, radius: f64, req: Requirement, grid: &PhiGrid) -> Option<Shape> {
+    match method {
+        Method::Circles => {
+            let (a, b) = solve_radii(req.h / radius, req.eta, 1.0)?;
+            let step = circles::circle_step(a, b, 1.0)?;
+            Some(Shape { a: a * radius, b: b * radius, chord: step.chord * radius, eta: step.eta })
+        }
+        Method::Viviani => {
+            let sol = solve_shape(req.h / radius, req.eta, grid)?;
+            Some(Shape {
+                a: sol.shape[0] * radius,
+                b: sol.shape[1] * radius,
+                chord: sol.chord * radius,
+                eta: sol.eta,
+            })
+        }
+    }
+}
+
+pub fn validate(request: &Request) -> Result<(), PlanError> {
+    let invalid = |name, reason: &str| Err(PlanError::InvalidArgument { name, reason: reason.into() });
+    if !(request.radius.is_finite() && request.radius > 0.0) {
+        return invalid("radius", "must be a finite number > 0");
+    }
+    if request.n < 1 {
+        return invalid("n", "must be an integer >= 1");
+    }
+    if !request.target.iter().all(|v| v.is_finite()) {
+        return invalid("target", "must be two finite numbers");
+    }
+    if !request.psi.is_finite() {
+        return invalid("psi", "must be a finite number");
+    }
+    Ok(())
+}
+
+/// Plans `request`: solves (12) and (18) on the branches of (12), sets `theta` from the direction
+/// of the n-step displacement, and returns the first plan whose re-simulation closes within
+/// [`MAX_RESIDUAL`].
+pub fn plan(request: &Request) -> Result<Plan, PlanError> {
+    validate(request)?;
+    let grid = step_grid(SOLVE_STEPS);
+    let verify = VerifyGrids::new(request.method);
+    attempt(request, &grid, &verify).ok_or_else(|| {
+        let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
+            .find(|&n| attempt(&Request { n, ..*request }, &grid, &verify).is_some());
+        let h_des = Vector2::from(request.target).norm();
+        let detail = if h_des == 0.0 {
+            "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string()
+        } else {
+            format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi))
+        };
+        PlanError::Infeasible { n: request.n, smallest_n, detail }
+    })
+}
+
+fn attempt(request: &Request, grid: &PhiGrid, verify: &VerifyGrids) -> Option<Plan> {
+    let target = Vector2::from(request.target);
+    let h_des = target.norm();
+    requirements(request.method, request.n, h_des, request.psi)
+        .into_iter()
+        .filter_map(|req| solve_requirement(request.method, request.radius, req, grid))
+        .find_map(|shape| {
+            let (gain, turn) = composition(request.n, shape.eta);
+            let total = turn * shape.chord * gain; // d^(0), (16)
+            // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
+            let theta = if h_des == 0.0 { 0.0 } else { wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x)) };
+            let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
+            let end = verify.maneuver_end(&step, request.n);
+            let residual = closure_residual(&end, request);
+            let h_step = shape.chord.norm();
+            (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
+        })
+}
+
+/// `max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)`.
+pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
+    let miss = Vector2::new(end.u_a - request.target[0], end.v_a - request.target[1]).norm() / request.radius;
+    miss.max(wrap_angle(end.psi - request.psi).abs())
+}
+
+/// RK4 grids for every segment of a step, with steps in proportion to the segment's `phi` length.
+struct VerifyGrids {
+    grids: Vec<PhiGrid>,
+}
+
+impl VerifyGrids {
+    fn new(method: Method) -> Self {
+        let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
+        Self { grids: segment_grids(&probe.segments(), VERIFY_STEPS) }
+    }
+
+    fn maneuver_end(&self, step: &MovementStep, n: usize) -> PlaneState<f64> {
+        let segments = step.segments();
+        (0..n).fold(PlaneState::origin(), |state, _| {
+            segments
+                .iter()
+                .zip(&self.grids)
+                .fold(state, |s, (seg, grid)| roll(&seg.piece, grid, step.radius, s, |_, _| {}))
+        })
+    }
+}
+
+/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
+fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+    segments
+        .iter()
+        .map(|s| {
+            let steps = ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1);
+            PhiGrid::new(0.0, s.length, steps)
+        })
+        .collect()
+}
+
+/// The whole maneuver sampled at every RK4 node: `phi` counts on across steps (`4 pi` a step).
+#[derive(Clone, Debug, Default)]
+pub struct Simulation {
+    pub phi: Vec<f64>,
+    pub body: Vec<[f64; 3]>,
+    pub u_o: Vec<f64>,
+    pub v_o: Vec<f64>,
+    pub u_a: Vec<f64>,
+    pub v_a: Vec<f64>,
+    pub psi: Vec<f64>,
+}
+
+/// Integrates (40)-(42) through `n` repetitions of `step`, `samples_per_step` RK4 steps per
+/// movement step, recording every node.
+pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
+    let segments = step.segments();
+    let grids = segment_grids(&segments, samples_per_step);
+    let mut out = Simulation::default();
+    let mut state = PlaneState::origin();
+    for k in 0..n {
+        for (seg, grid) in segments.iter().zip(&grids) {
+            let offset = 4.0 * PI * k as f64 + seg.start;
+            let first = out.phi.is_empty();
+            state = roll(&seg.piece, grid, step.radius, state, |i, s| {
+                if i == 0 && !first {
+                    return; // the segment's first node is the previous segment's last
+                }
+                let point = seg.piece.at(&grid.node_angle(i)).point;
+                let (u_o, v_o) = chart_coordinates(&point, step.radius);
+                out.phi.push(offset + grid.node(i));
+                out.body.push(point);
+                out.u_o.push(u_o);
+                out.v_o.push(v_o);
+                out.u_a.push(s.u_a);
+                out.v_a.push(s.v_a);
+                out.psi.push(s.psi);
+            });
+        }
+    }
+    out
+}
