@@ -127,17 +127,26 @@ fn circle_step<'py>(
     Ok((h.into_pyarray(py), eta.into_pyarray(py)))
 }
 
-/// `(h, eta)` of Viviani steps, cell by cell, on `steps` RK4 steps; NaN outside (35)-(37).
+/// `(h, eta)` of Viviani steps, cell by cell, on `steps` RK4 steps (Richardson-extrapolated with
+/// `steps / 2` if `extrapolate`); NaN outside (35)-(37).
 #[pyfunction]
+#[pyo3(signature = (a, b, radius, steps, extrapolate=false))]
 fn viviani_step<'py>(
     py: Python<'py>,
     a: PyReadonlyArray1<'py, f64>,
     b: PyReadonlyArray1<'py, f64>,
     radius: f64,
     steps: usize,
+    extrapolate: bool,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
-    let (h, eta) = guarded(py, || maps::viviani_steps(a, b, radius, steps))?;
+    if steps < 1 || (extrapolate && steps % 2 != 0) {
+        return Err(PyValueError::new_err(format!(
+            "steps: must be an integer >= 1, and even when extrapolating, not {steps}"
+        )));
+    }
+    let scheme = if extrapolate { maps::Scheme::Extrapolated } else { maps::Scheme::Rk4 };
+    let (h, eta) = guarded(py, || maps::viviani_steps(a, b, radius, steps, scheme))?;
     Ok((h.into_pyarray(py), eta.into_pyarray(py)))
 }
 

@@ -20,11 +20,16 @@ impl Heading {
         Self { cos, sin }
     }
 
+    #[inline(always)]
     fn apply<T: Real>(&self, v: [T; 3]) -> [T; 3] {
         [v[0] * self.cos - v[1] * self.sin, v[0] * self.sin + v[1] * self.cos, v[2]]
     }
 
+    #[inline(always)]
     fn turn<T: Real>(&self, p: CurvePoint<T>) -> CurvePoint<T> {
+        if self.sin == 0.0 && self.cos == 1.0 {
+            return p; // theta = 0, as in every map: skip the multiplications by 1 and 0
+        }
         CurvePoint { point: self.apply(p.point), tangent: self.apply(p.tangent) }
     }
 }
@@ -42,6 +47,7 @@ pub struct Circle<T> {
 }
 
 impl<T: Real> BodyCurve<T> for Circle<T> {
+    #[inline(always)]
     fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
         let k = self.a / self.radius;
         let w_s = (-(k * k) + 1.0).sqrt() * self.sigma;
@@ -64,6 +70,7 @@ pub struct Viviani<T> {
 }
 
 impl<T: Real> BodyCurve<T> for Viviani<T> {
+    #[inline(always)]
     fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
         let r = self.radius;
         let (s, c) = (angle.sin, angle.cos);

@@ -3,13 +3,121 @@
 //!
 //! The contact point on the body is known from the curve, so only the plane state
 //! `(u_a, v_a, psi)` is integrated. Everything here is generic over [`Real`], so that the same code
-//! runs on plain `f64`, on dual numbers for Newton's Jacobian, and on jets for time derivatives.
+//! runs on plain `f64`, on dual numbers for Newton's Jacobian, on jets for time derivatives, and on
+//! [`Lanes`] of several cells at once for the maps.
 
 use num_dual::DualNum;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
-/// A real number, or a dual number over `f64` carrying derivatives along.
-pub trait Real: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Real for T {}
+/// The arithmetic the integration kernel needs: a real number, a dual number over `f64` carrying
+/// derivatives along, or a batch of independent `f64` lanes.
+pub trait Real:
+    Copy
+    + From<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+{
+    fn zero() -> Self {
+        Self::from(0.0)
+    }
+    fn sqrt(self) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+    /// The largest magnitude of the real part(s): a bound that picks a code path for all lanes.
+    fn max_abs(self) -> f64;
+}
+
+impl<T: DualNum<Primitive = f64> + Copy> Real for T {
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        DualNum::sqrt(&self)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        DualNum::sin_cos(&self)
+    }
+    #[inline(always)]
+    fn max_abs(self) -> f64 {
+        self.re().abs()
+    }
+}
+
+/// `L` independent `f64` values computed in lock step, so that LLVM turns the kernel into SIMD
+/// code: every operation is lane-wise, and the rounding of each lane is that of plain `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct Lanes<const L: usize>(pub [f64; L]);
+
+impl<const L: usize> Lanes<L> {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Lanes(std::array::from_fn(|i| f(self.0[i])))
+    }
+    #[inline(always)]
+    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        Lanes(std::array::from_fn(|i| f(self.0[i], other.0[i])))
+    }
+}
+
+impl<const L: usize> From<f64> for Lanes<L> {
+    #[inline(always)]
+    fn from(x: f64) -> Self {
+        Lanes([x; L])
+    }
+}
+
+macro_rules! lane_ops {
+    ($($trait:ident $method:ident $op:tt),*) => {$(
+        impl<const L: usize> $trait for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self { self.zip(other, |x, y| x $op y) }
+        }
+        impl<const L: usize> $trait<f64> for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: f64) -> Self { self.map(|x| x $op other) }
+        }
+    )*};
+}
+lane_ops!(Add add +, Sub sub -, Mul mul *, Div div /);
+
+impl<const L: usize> Neg for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|x| -x)
+    }
+}
+
+impl<const L: usize> AddAssign for Lanes<L> {
+    #[inline(always)]
+    fn add_assign(&mut self, other: Self) {
+        *self = *self + other;
+    }
+}
+
+impl<const L: usize> Real for Lanes<L> {
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        (self.map(f64::sin), self.map(f64::cos))
+    }
+    #[inline(always)]
+    fn max_abs(self) -> f64 {
+        self.0.iter().fold(0.0, |m, x| m.max(x.abs()))
+    }
+}
 
 /// Sine and cosine of `phi / 2`, from which a body curve evaluates everything it needs of `phi`.
 #[derive(Clone, Copy, Debug)]
@@ -25,16 +133,19 @@ impl<T: Real> HalfAngle<T> {
     }
 
     /// `sin(phi)`.
+    #[inline(always)]
     pub fn sin_full(&self) -> T {
         self.sin * self.cos * 2.0
     }
 
     /// `cos(phi)`.
+    #[inline(always)]
     pub fn cos_full(&self) -> T {
         -(self.sin * self.sin * 2.0) + 1.0
     }
 
     /// The same angle carried into another number type (constants have zero derivatives).
+    #[inline(always)]
     pub fn lift<U: Real>(self) -> HalfAngle<U>
     where
         T: Into<f64>,
@@ -82,25 +193,78 @@ pub struct ContactRates<T> {
 
 /// (40)-(42) with the Cartesian forms of `c_u` and `c_v`: with `rho = sqrt(x^2 + z^2) = R cos v_o`,
 /// `c_u = (z, 0, -x)`, `c_v = (-x y / rho, rho, -z y / rho)` and `sin v_o = y / R`.
+#[inline(always)]
 pub fn contact_rates<T: Real>(p: &CurvePoint<T>, radius: f64) -> ContactRates<T> {
     let [x, y, z] = p.point;
     let [dx, dy, dz] = p.tangent;
     let rho2 = x * x + z * z;
-    let rho = rho2.sqrt();
+    let inv_rho = T::from(1.0) / rho2.sqrt(); // the one division of the point
     let cu_dot = z * dx - x * dz; // c_u . c_phi
-    let cv_dot = (rho2 * dy - y * (x * dx + z * dz)) / rho; // c_v . c_phi
+    let cv_dot = (rho2 * dy - y * (x * dx + z * dz)) * inv_rho; // c_v . c_phi
+    let inv_radius = 1.0 / radius;
     ContactRates {
         // (40)-(41) at psi = 0: -c_u.c_phi / (R cos v_o) and c_v.c_phi / R.
-        plane: [-(cu_dot / rho), cv_dot / radius],
+        plane: [-(cu_dot * inv_rho), cv_dot * inv_radius],
         // (42): sin v_o / (R^2 cos^2 v_o) c_u.c_phi.
-        psi: y * cu_dot / (rho2 * radius),
+        psi: y * cu_dot * (inv_rho * inv_rho) * inv_radius,
     }
 }
 
 /// (40)-(41): the plane velocity at relative angle `psi`, `R_z(-psi)` applied to `plane`.
 pub fn plane_velocity<T: Real>(plane: &[T; 2], psi: T) -> [T; 2] {
-    let (s, c) = psi.sin_cos();
-    [c * plane[0] + s * plane[1], c * plane[1] - s * plane[0]]
+    Turn::of(psi).apply(plane)
+}
+
+/// A rotation by an angle `psi`, kept as its cosine and sine (a unit complex number), so that the
+/// RK4 stages can turn it on by small angles without evaluating `sin` and `cos` of `psi` itself.
+#[derive(Clone, Copy, Debug)]
+pub struct Turn<T> {
+    pub cos: T,
+    pub sin: T,
+}
+
+/// Small angles up to this magnitude are turned by [`Turn::small`]'s polynomials; larger ones (an
+/// RK4 step far coarser than any the crate uses) by `sin_cos`.
+pub const SMALL_ANGLE: f64 = 0.125;
+
+impl<T: Real> Turn<T> {
+    pub fn identity() -> Self {
+        Self { cos: T::from(1.0), sin: T::zero() }
+    }
+
+    pub fn of(angle: T) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Self { cos, sin }
+    }
+
+    /// The rotation by a small `angle`: Taylor polynomials of degree 9 (sine) and 10 (cosine),
+    /// whose truncation error is below 3e-18 for `|angle| <= SMALL_ANGLE`, far below rounding.
+    #[inline(always)]
+    pub fn small(angle: T) -> Self {
+        if angle.max_abs() > SMALL_ANGLE {
+            return Self::of(angle);
+        }
+        let x = angle * angle;
+        let sin = angle
+            + angle * x * ((((x * (1.0 / 362_880.0) - 1.0 / 5040.0) * x + 1.0 / 120.0) * x) - 1.0 / 6.0);
+        let cos = (((((x * (-1.0 / 3_628_800.0) + 1.0 / 40_320.0) * x - 1.0 / 720.0) * x + 1.0 / 24.0) * x - 0.5) * x) + 1.0;
+        Self { cos, sin }
+    }
+
+    /// This rotation followed by `other`: the angles add.
+    #[inline(always)]
+    pub fn then(self, other: Self) -> Self {
+        Self {
+            cos: self.cos * other.cos - self.sin * other.sin,
+            sin: self.sin * other.cos + self.cos * other.sin,
+        }
+    }
+
+    /// `R_z(-psi) v` for this rotation's `psi`: (40)-(41) from the velocity at `psi = 0`.
+    #[inline(always)]
+    pub fn apply(&self, v: &[T; 2]) -> [T; 2] {
+        [self.cos * v[0] + self.sin * v[1], self.cos * v[1] - self.sin * v[0]]
+    }
 }
 
 /// The contact point's chart coordinates `(u_o, v_o)` of (2) for a body point.
@@ -149,11 +313,48 @@ impl PhiGrid {
     }
 }
 
+/// The state of one RK4 integration: the plane state and the rotation by its `psi`.
+#[derive(Clone, Copy, Debug)]
+pub struct Rk4<T> {
+    pub state: PlaneState<T>,
+    turn: Turn<T>,
+}
+
+impl<T: Real> Rk4<T> {
+    pub fn new(state: PlaneState<T>) -> Self {
+        Self { state, turn: Turn::of(state.psi) }
+    }
+
+    /// One classical RK4 step of length `h` from the rates at its start, midpoint and end. `psi`'s
+    /// rate does not depend on the state, so stages 2 and 3 share the midpoint's rates, and the
+    /// stage rotations `R_z(-psi_k)` are this step's rotation turned on by small angles:
+    /// `psi_2 = psi + k_1 h/2`, `psi_3 = psi + k_2 h/2`, `psi_4 = psi + k_2 h` (twice `psi_3`'s turn).
+    #[inline(always)]
+    pub fn advance(&mut self, start: &ContactRates<T>, mid: &ContactRates<T>, end: &ContactRates<T>, h: f64) {
+        let half = 0.5 * h;
+        let turn_mid = Turn::small(mid.psi * half);
+        let t2 = self.turn.then(Turn::small(start.psi * half));
+        let t3 = self.turn.then(turn_mid);
+        let t4 = t3.then(turn_mid);
+        let v1 = self.turn.apply(&start.plane);
+        let v2 = t2.apply(&mid.plane);
+        let v3 = t3.apply(&mid.plane);
+        let v4 = t4.apply(&end.plane);
+        let sixth = h / 6.0;
+        let s = &mut self.state;
+        s.u_a += (v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * sixth;
+        s.v_a += (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * sixth;
+        let dpsi = (start.psi + mid.psi * 4.0 + end.psi) * sixth;
+        s.psi += dpsi;
+        self.turn = self.turn.then(Turn::small(dpsi));
+    }
+}
+
 /// Integrates (40)-(42) along `curve` over `grid` by classical RK4, starting from `start`.
 ///
-/// `observe(i, state)` is called at every node `i` from 0 to `grid.steps()`. Since `psi`'s rate
-/// does not depend on the state, the second and third RK4 stages share one curve evaluation: each
-/// step evaluates the curve at its midpoint and its end only.
+/// `observe(i, state)` is called at every node `i` from 0 to `grid.steps()`. Each step evaluates
+/// the curve at its midpoint and its end only (see [`Rk4::advance`]).
+#[inline(always)]
 pub fn roll<T: Real, C: BodyCurve<T>>(
     curve: &C,
     grid: &PhiGrid,
@@ -163,21 +364,68 @@ pub fn roll<T: Real, C: BodyCurve<T>>(
 ) -> PlaneState<T> {
     let h = grid.step;
     let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
-    let mut state = start;
+    let mut rk = Rk4::new(start);
     let mut k_start = rates_at(0);
-    observe(0, &state);
+    observe(0, &rk.state);
     for i in 0..grid.steps() {
         let k_mid = rates_at(2 * i + 1);
         let k_end = rates_at(2 * i + 2);
-        let v1 = plane_velocity(&k_start.plane, state.psi);
-        let v2 = plane_velocity(&k_mid.plane, state.psi + k_start.psi * (0.5 * h));
-        let v3 = plane_velocity(&k_mid.plane, state.psi + k_mid.psi * (0.5 * h));
-        let v4 = plane_velocity(&k_end.plane, state.psi + k_mid.psi * h);
-        state.u_a += (v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * (h / 6.0);
-        state.v_a += (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * (h / 6.0);
-        state.psi += (k_start.psi + k_mid.psi * 4.0 + k_end.psi) * (h / 6.0);
+        rk.advance(&k_start, &k_mid, &k_end, h);
         k_start = k_end;
-        observe(i + 1, &state);
+        observe(i + 1, &rk.state);
     }
-    state
+    rk.state
+}
+
+/// Two RK4 integrations of the same curve, one with the grid's steps and one with half as many,
+/// for Richardson extrapolation: RK4's error is `C h^4 + O(h^5)`, so
+/// `(16 fine - coarse) / 15` cancels the `h^4` term. The coarse integration's nodes and midpoints
+/// are nodes of the fine one, so it costs no curve evaluations of its own.
+#[derive(Clone, Copy, Debug)]
+pub struct RollPair<T> {
+    pub fine: Rk4<T>,
+    pub coarse: Rk4<T>,
+}
+
+impl<T: Real> RollPair<T> {
+    pub fn new(start: PlaneState<T>) -> Self {
+        let rk = Rk4::new(start);
+        Self { fine: rk, coarse: rk }
+    }
+
+    /// The extrapolated state `(16 fine - coarse) / 15`.
+    pub fn extrapolate(&self) -> PlaneState<T> {
+        let (f, c) = (self.fine.state, self.coarse.state);
+        let x = |f: T, c: T| f + (f - c) * (1.0 / 15.0);
+        PlaneState { u_a: x(f.u_a, c.u_a), v_a: x(f.v_a, c.v_a), psi: x(f.psi, c.psi) }
+    }
+}
+
+/// [`roll`] on `grid` and on a grid of half as many steps at once, continuing `pair`. The grid's
+/// step count must be even.
+#[inline(always)]
+pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, pair: RollPair<T>) -> RollPair<T> {
+    let steps = grid.steps();
+    assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
+    let h = grid.step;
+    let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
+    let mut pair = pair;
+    let mut k_start = rates_at(0);
+    for i in (0..steps).step_by(2) {
+        let k_mid1 = rates_at(2 * i + 1);
+        let k_node = rates_at(2 * i + 2);
+        let k_mid2 = rates_at(2 * i + 3);
+        let k_end = rates_at(2 * i + 4);
+        pair.fine.advance(&k_start, &k_mid1, &k_node, h);
+        pair.fine.advance(&k_node, &k_mid2, &k_end, h);
+        pair.coarse.advance(&k_start, &k_node, &k_end, 2.0 * h);
+        k_start = k_end;
+    }
+    pair
+}
+
+/// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.
+#[inline(always)]
+pub fn roll_extrapolated<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>) -> PlaneState<T> {
+    roll_pair(curve, grid, radius, RollPair::new(start)).extrapolate()
 }

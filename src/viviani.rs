@@ -6,7 +6,7 @@
 //! `eta` do not depend on `R`.
 
 use crate::curves::{viviani_admissible, Heading, Viviani};
-use crate::kinematics::{roll, PhiGrid, PlaneState, Real};
+use crate::kinematics::{roll, roll_extrapolated, PhiGrid, PlaneState, Real};
 use nalgebra::{Matrix2, Vector2};
 use num_dual::DualSVec64;
 use std::f64::consts::PI;
@@ -33,9 +33,20 @@ pub fn step_grid(steps: usize) -> PhiGrid {
 
 /// One step for normalized parameters `(alpha, beta) = (a/R, b/R)`, integrated on `grid`.
 /// The caller checks admissibility.
+#[inline(always)]
 pub fn integrate_step<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -> VivianiStep<T> {
     let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
     let end = roll(&curve, grid, 1.0, PlaneState::origin(), |_, _| {});
+    VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
+}
+
+/// [`integrate_step`] Richardson-extrapolated from RK4 on `grid` and on half its steps (see
+/// [`roll_extrapolated`]): the `h^4` error term cancels, so far fewer steps reach a given accuracy.
+/// `grid` must have an even number of steps.
+#[inline(always)]
+pub fn integrate_step_extrapolated<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -> VivianiStep<T> {
+    let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
+    let end = roll_extrapolated(&curve, grid, 1.0, PlaneState::origin());
     VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
 }
 
