@@ -152,6 +152,7 @@ pub enum Piece {
 
 impl Piece {
     /// The same piece with its parameters carried into another number type.
+    #[inline(always)]
     pub fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
         match *self {
             Piece::Circle(c) => {
@@ -166,8 +167,9 @@ impl Piece {
     }
 }
 
-impl BodyCurve<f64> for Piece {
-    fn at(&self, angle: &HalfAngle<f64>) -> CurvePoint<f64> {
+impl<T: Real> BodyCurve<T> for Piece {
+    #[inline(always)]
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
         self.evaluate(angle)
     }
 }

@@ -401,27 +401,69 @@ impl<T: Real> RollPair<T> {
     }
 }
 
-/// [`roll`] on `grid` and on a grid of half as many steps at once, continuing `pair`. The grid's
-/// step count must be even.
+/// The fine and coarse RK4 steps of a [`RollPair`] over `steps` fine steps of length `h`, with the
+/// rates (40)-(42) at half-step point `j` (node `j / 2`, or a midpoint for odd `j`) from `rates`.
 #[inline(always)]
-pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, pair: RollPair<T>) -> RollPair<T> {
-    let steps = grid.steps();
+fn advance_pair<T: Real>(steps: usize, h: f64, rates: impl Fn(usize) -> ContactRates<T>, pair: RollPair<T>) -> RollPair<T> {
     assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
-    let h = grid.step;
-    let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
     let mut pair = pair;
-    let mut k_start = rates_at(0);
+    let mut k_start = rates(0);
     for i in (0..steps).step_by(2) {
-        let k_mid1 = rates_at(2 * i + 1);
-        let k_node = rates_at(2 * i + 2);
-        let k_mid2 = rates_at(2 * i + 3);
-        let k_end = rates_at(2 * i + 4);
+        let k_mid1 = rates(2 * i + 1);
+        let k_node = rates(2 * i + 2);
+        let k_mid2 = rates(2 * i + 3);
+        let k_end = rates(2 * i + 4);
         pair.fine.advance(&k_start, &k_mid1, &k_node, h);
         pair.fine.advance(&k_node, &k_mid2, &k_end, h);
         pair.coarse.advance(&k_start, &k_node, &k_end, 2.0 * h);
         k_start = k_end;
     }
     pair
+}
+
+/// [`roll`] on `grid` and on a grid of half as many steps at once, continuing `pair`. The grid's
+/// step count must be even.
+#[inline(always)]
+pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, pair: RollPair<T>) -> RollPair<T> {
+    let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
+    advance_pair(grid.steps(), grid.step, rates_at, pair)
+}
+
+/// The rates (40)-(42) along `curve` at every node and midpoint of `grid`, `2 steps + 1` of them,
+/// for a curve that is integrated more than once (the `n` steps of a maneuver trace one curve).
+/// The points are independent, so they are evaluated [`TABLE_LANES`] at a time on [`Lanes`].
+pub fn rates_table<C: BodyCurve<Lanes<TABLE_LANES>>>(curve: &C, grid: &PhiGrid, radius: f64) -> RatesTable {
+    const L: usize = TABLE_LANES;
+    let points = grid.angles.len();
+    let mut rates = Vec::with_capacity(points.div_ceil(L) * L);
+    for first in (0..points).step_by(L) {
+        let angle = |k: usize| grid.angles[(first + k).min(points - 1)];
+        let lanes = HalfAngle {
+            sin: Lanes(std::array::from_fn(|k| angle(k).sin)),
+            cos: Lanes(std::array::from_fn(|k| angle(k).cos)),
+        };
+        let r = contact_rates(&curve.at(&lanes), radius);
+        rates.extend((0..L).map(|k| ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] }));
+    }
+    rates.truncate(points);
+    RatesTable { steps: grid.steps(), step: grid.step, rates }
+}
+
+/// Points evaluated at once by [`rates_table`].
+pub const TABLE_LANES: usize = 4;
+
+/// The rates of one curve at every node and midpoint of a grid; see [`rates_table`].
+#[derive(Clone, Debug)]
+pub struct RatesTable {
+    steps: usize,
+    step: f64,
+    rates: Vec<ContactRates<f64>>,
+}
+
+/// [`roll_pair`] from rates evaluated beforehand.
+#[inline(always)]
+pub fn roll_pair_table(table: &RatesTable, pair: RollPair<f64>) -> RollPair<f64> {
+    advance_pair(table.steps, table.step, |j| table.rates[j], pair)
 }
 
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.

@@ -5,11 +5,12 @@
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, roll, BodyCurve, PhiGrid, PlaneState};
+use crate::kinematics::{chart_coordinates, rates_table, roll, roll_pair_table, BodyCurve, PhiGrid, PlaneState, RatesTable, RollPair};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use std::f64::consts::{PI, TAU};
 use std::fmt;
+use std::sync::OnceLock;
 
 /// Why no plan was returned.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,9 +42,11 @@ impl std::error::Error for PlanError {}
 pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
 pub const MAX_RESIDUAL: f64 = 1e-8;
-/// RK4 steps per movement step in the Viviani solve; verification uses twice as many.
-pub const SOLVE_STEPS: usize = 512;
-/// RK4 steps per movement step (per `4 pi` of `phi`) when a plan is verified.
+/// RK4 steps per movement step in the Viviani solve, Richardson-extrapolated with RK4 on half as
+/// many; verification uses twice as many.
+pub const SOLVE_STEPS: usize = 256;
+/// RK4 steps per movement step (per `4 pi` of `phi`) when a plan is verified, Richardson-
+/// extrapolated over the whole maneuver with RK4 on half as many.
 pub const VERIFY_STEPS: usize = 2 * SOLVE_STEPS;
 
 /// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps.
@@ -177,11 +180,10 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
 /// [`MAX_RESIDUAL`].
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
-    let grid = step_grid(SOLVE_STEPS);
-    let verify = VerifyGrids::new(request.method);
-    attempt(request, &grid, &verify).ok_or_else(|| {
+    let (grid, verify) = (solve_grid(), VerifyGrids::of(request.method));
+    attempt(request, grid, verify).ok_or_else(|| {
         let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
-            .find(|&n| attempt(&Request { n, ..*request }, &grid, &verify).is_some());
+            .find(|&n| attempt(&Request { n, ..*request }, grid, verify).is_some());
         let h_des = Vector2::from(request.target).norm();
         let detail = if h_des == 0.0 {
             "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string()
@@ -222,29 +224,51 @@ struct VerifyGrids {
     grids: Vec<PhiGrid>,
 }
 
+/// The Viviani solve's RK4 grid, built once: its nodes' trigonometry is the same for every plan.
+fn solve_grid() -> &'static PhiGrid {
+    static GRID: OnceLock<PhiGrid> = OnceLock::new();
+    GRID.get_or_init(|| step_grid(SOLVE_STEPS))
+}
+
 impl VerifyGrids {
     fn new(method: Method) -> Self {
         let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
-        Self { grids: segment_grids(&probe.segments(), VERIFY_STEPS) }
+        Self { grids: segment_grids(&probe.segments(), VERIFY_STEPS, true) }
     }
 
+    /// The grids of `method`, built once.
+    fn of(method: Method) -> &'static Self {
+        static CIRCLES: OnceLock<VerifyGrids> = OnceLock::new();
+        static VIVIANI: OnceLock<VerifyGrids> = OnceLock::new();
+        let cell = match method {
+            Method::Circles => &CIRCLES,
+            Method::Viviani => &VIVIANI,
+        };
+        cell.get_or_init(|| Self::new(method))
+    }
+
+    /// The end of the whole maneuver: all `n` steps integrated through (40)-(42) by RK4 on the
+    /// verification grids and on grids of half as many steps, the two ends Richardson-extrapolated.
     fn maneuver_end(&self, step: &MovementStep, n: usize) -> PlaneState<f64> {
-        let segments = step.segments();
-        (0..n).fold(PlaneState::origin(), |state, _| {
-            segments
-                .iter()
-                .zip(&self.grids)
-                .fold(state, |s, (seg, grid)| roll(&seg.piece, grid, step.radius, s, |_, _| {}))
-        })
+        // Every step traces the same body curve, so (40)-(42)'s body-curve factors at each RK4
+        // point are evaluated once; the n steps are then integrated one after another.
+        let tables: Vec<RatesTable> =
+            step.segments().iter().zip(&self.grids).map(|(seg, grid)| rates_table(&seg.piece, grid, step.radius)).collect();
+        let pair = (0..n).fold(RollPair::new(PlaneState::origin()), |pair, _| {
+            tables.iter().fold(pair, |p, table| roll_pair_table(table, p))
+        });
+        pair.extrapolate()
     }
 }
 
-/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
-fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length, each an
+/// even number of steps when `even`.
+fn segment_grids(segments: &[Segment], steps_per_step: usize, even: bool) -> Vec<PhiGrid> {
     segments
         .iter()
         .map(|s| {
-            let steps = ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1);
+            let share = steps_per_step as f64 * s.length / (4.0 * PI);
+            let steps = if even { 2 * ((share / 2.0).round() as usize).max(1) } else { (share.round() as usize).max(1) };
             PhiGrid::new(0.0, s.length, steps)
         })
         .collect()
@@ -266,7 +290,7 @@ pub struct Simulation {
 /// movement step, recording every node.
 pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
     let segments = step.segments();
-    let grids = segment_grids(&segments, samples_per_step);
+    let grids = segment_grids(&segments, samples_per_step, false);
     let mut out = Simulation::default();
     let mut state = PlaneState::origin();
     for k in 0..n {

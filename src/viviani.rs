@@ -6,7 +6,7 @@
 //! `eta` do not depend on `R`.
 
 use crate::curves::{viviani_admissible, Heading, Viviani};
-use crate::kinematics::{roll, roll_extrapolated, PhiGrid, PlaneState, Real};
+use crate::kinematics::{rates_table, roll, roll_extrapolated, roll_pair_table, Lanes, PhiGrid, PlaneState, Real, RollPair};
 use nalgebra::{Matrix2, Vector2};
 use num_dual::DualSVec64;
 use std::f64::consts::PI;
@@ -63,7 +63,7 @@ struct Linearization {
 fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
     let alpha = Dual2::from_re(x[0]).derivative(0);
     let beta = Dual2::from_re(x[1]).derivative(1);
-    let step = integrate_step(alpha, beta, grid);
+    let step = integrate_step_extrapolated(alpha, beta, grid);
     let length = step.length();
     let gradient = |v: &Dual2| v.eps.clone().unwrap_generic(nalgebra::U2, nalgebra::U1);
     let (dh, de) = (gradient(&length), gradient(&step.eta));
@@ -95,7 +95,7 @@ fn start_table() -> &'static StartTable {
                 let alpha = 0.5 + 0.5 * i as f64 / TABLE_SIDE as f64;
                 let beta = -0.25 + 0.5 * j as f64 / TABLE_SIDE as f64;
                 if viviani_admissible(alpha, beta, 1.0) {
-                    let step = integrate_step(alpha, beta, &grid);
+                    let step = integrate_step_extrapolated(alpha, beta, &grid);
                     nodes.push((Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta)));
                 }
             }
@@ -141,25 +141,33 @@ pub struct VivianiSolution {
 pub const TOLERANCE: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 40;
 
-/// Solves (12) and (18), `h(a, b)/R = length` and `eta(a, b) = eta`, by damped Newton from the
-/// nearest node of the start table, keeping every iterate inside the admissible region.
-/// `None` where the goal is outside the image of the admissible region.
-pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolution> {
-    let goal = Vector2::new(length, eta);
-    let table = start_table();
-    if table.clearly_outside(goal) {
-        return None;
-    }
-    let mut x = table.nearest(goal).0;
+/// RK4 steps of the approach phase of [`solve_shape`] (Richardson-extrapolated): Newton converges
+/// on this coarse model first, so that the full model needs one Newton step and one check.
+pub const APPROACH_STEPS: usize = 64;
+/// Simplified-Newton steps on the full model before falling back to Newton there.
+const FINE_STEPS: usize = 3;
+
+fn approach_grid() -> &'static PhiGrid {
+    static GRID: OnceLock<PhiGrid> = OnceLock::new();
+    GRID.get_or_init(|| step_grid(APPROACH_STEPS))
+}
+
+/// `(h/R, eta)` residual and chord at `x` on plain `f64`: a check that needs no Jacobian.
+/// The curve's rates are evaluated on lanes of RK4 points ([`rates_table`]).
+fn evaluate(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> (Vector2<f64>, Vector2<f64>) {
+    let curve = Viviani { a: Lanes::from(x[0]), b: Lanes::from(x[1]), radius: 1.0, heading: Heading::new(0.0) };
+    let end = roll_pair_table(&rates_table(&curve, grid, 1.0), RollPair::new(PlaneState::origin())).extrapolate();
+    let step = VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi };
+    (Vector2::new(step.length() - goal[0], step.eta - goal[1]), Vector2::new(step.chord[0], step.chord[1]))
+}
+
+/// Damped Newton on `grid` from `x` until both residuals are at most `tolerance`, keeping every
+/// iterate admissible. Returns the iterate, its linearization and the number of Newton steps.
+fn newton(mut x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid, tolerance: f64) -> Option<(Vector2<f64>, Linearization, usize)> {
     let mut lin = linearize(x, goal, grid);
     for iteration in 0..MAX_ITERATIONS {
-        if lin.residual.amax() <= TOLERANCE {
-            return Some(VivianiSolution {
-                shape: x,
-                chord: lin.chord,
-                eta: lin.residual[1] + eta,
-                iterations: iteration,
-            });
+        if lin.residual.amax() <= tolerance {
+            return Some((x, lin, iteration));
         }
         let step = lin.jacobian.lu().solve(&(-lin.residual))?;
         // Backtrack until the iterate is admissible and the residual decreases.
@@ -180,4 +188,57 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
         }
     }
     None
+}
+
+/// Solves (12) and (18), `h(a, b)/R = length` and `eta(a, b) = eta`, on `grid` (RK4,
+/// Richardson-extrapolated) to [`TOLERANCE`], keeping every iterate inside the admissible region.
+/// `None` where the goal is outside the image of the admissible region.
+///
+/// Damped Newton starts from the nearest node of the start table and first converges on the
+/// coarse [`APPROACH_STEPS`] model; from there one Newton step on `grid` lands within the
+/// tolerance, which a plain `f64` integration (no Jacobian) confirms. Where it does not, damped
+/// Newton goes on on `grid`.
+pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolution> {
+    let goal = Vector2::new(length, eta);
+    let table = start_table();
+    if table.clearly_outside(goal) {
+        return None;
+    }
+    let start = table.nearest(goal).0;
+    let solution = |shape: Vector2<f64>, residual: Vector2<f64>, chord, iterations| VivianiSolution {
+        shape,
+        chord,
+        eta: residual[1] + eta,
+        iterations,
+    };
+    let mut iterations = 0;
+    let mut x = start;
+    if grid.steps() > APPROACH_STEPS {
+        if let Some((near, approach_lin, approach)) = newton(start, goal, approach_grid(), TOLERANCE) {
+            iterations = approach;
+            x = near;
+            // Simplified Newton on the full model with the approach model's Jacobian, which
+            // differs from the full one by the approach model's discretization error: from a
+            // residual of that size, one step lands within the tolerance.
+            let lu = approach_lin.jacobian.lu();
+            let (mut residual, mut chord) = evaluate(x, goal, grid);
+            for _ in 0..FINE_STEPS {
+                if residual.amax() <= TOLERANCE {
+                    return Some(solution(x, residual, chord, iterations));
+                }
+                let Some(step) = lu.solve(&(-residual)) else { break };
+                let trial = x + step;
+                if !viviani_admissible(trial[0], trial[1], 1.0) {
+                    break;
+                }
+                (x, iterations) = (trial, iterations + 1);
+                (residual, chord) = evaluate(x, goal, grid);
+            }
+            if residual.amax() <= TOLERANCE {
+                return Some(solution(x, residual, chord, iterations));
+            }
+        }
+    }
+    let (x, lin, more) = newton(x, goal, grid, TOLERANCE)?;
+    Some(solution(x, lin.residual, lin.chord, iterations + more))
 }
