@@ -320,33 +320,61 @@ pub struct Rk4<T> {
     turn: Turn<T>,
 }
 
+/// What one RK4 step does from `psi = 0`. Since (40)-(42)'s right-hand side depends on the state
+/// only through the rotation `R_z(-psi)`, and `psi`'s own rate not at all, the same step from any
+/// state moves the contact point by `R_z(-psi)` times this displacement and turns `psi` by `dpsi`.
+#[derive(Clone, Copy, Debug)]
+pub struct Increment<T> {
+    pub displacement: [T; 2],
+    pub dpsi: T,
+    pub turn: Turn<T>,
+}
+
+impl<T: Real> Increment<T> {
+    /// The classical RK4 step of length `h` from the rates at its start, midpoint and end, taken
+    /// from `psi = 0`. Stages 2 and 3 share the midpoint's rates; their rotations are small turns,
+    /// `psi_2 = k_1 h/2`, `psi_3 = k_2 h/2`, `psi_4 = k_2 h` (twice `psi_3`'s turn).
+    #[inline(always)]
+    pub fn rk4(start: &ContactRates<T>, mid: &ContactRates<T>, end: &ContactRates<T>, h: f64) -> Self {
+        let half = 0.5 * h;
+        let t2 = Turn::small(start.psi * half);
+        let t3 = Turn::small(mid.psi * half);
+        let v2 = t2.apply(&mid.plane);
+        let v3 = t3.apply(&mid.plane);
+        let v4 = t3.apply(&t3.apply(&end.plane));
+        let v1 = start.plane;
+        let sixth = h / 6.0;
+        let dpsi = (start.psi + mid.psi * 4.0 + end.psi) * sixth;
+        Self {
+            displacement: [
+                (v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * sixth,
+                (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * sixth,
+            ],
+            dpsi,
+            turn: Turn::small(dpsi),
+        }
+    }
+}
+
 impl<T: Real> Rk4<T> {
     pub fn new(state: PlaneState<T>) -> Self {
         Self { state, turn: Turn::of(state.psi) }
     }
 
-    /// One classical RK4 step of length `h` from the rates at its start, midpoint and end. `psi`'s
-    /// rate does not depend on the state, so stages 2 and 3 share the midpoint's rates, and the
-    /// stage rotations `R_z(-psi_k)` are this step's rotation turned on by small angles:
-    /// `psi_2 = psi + k_1 h/2`, `psi_3 = psi + k_2 h/2`, `psi_4 = psi + k_2 h` (twice `psi_3`'s turn).
+    /// Takes a step given by its increment from `psi = 0`.
+    #[inline(always)]
+    pub fn take(&mut self, step: &Increment<T>) {
+        let [du, dv] = self.turn.apply(&step.displacement);
+        self.state.u_a += du;
+        self.state.v_a += dv;
+        self.state.psi += step.dpsi;
+        self.turn = self.turn.then(step.turn);
+    }
+
+    /// One classical RK4 step of length `h` from the rates at its start, midpoint and end.
     #[inline(always)]
     pub fn advance(&mut self, start: &ContactRates<T>, mid: &ContactRates<T>, end: &ContactRates<T>, h: f64) {
-        let half = 0.5 * h;
-        let turn_mid = Turn::small(mid.psi * half);
-        let t2 = self.turn.then(Turn::small(start.psi * half));
-        let t3 = self.turn.then(turn_mid);
-        let t4 = t3.then(turn_mid);
-        let v1 = self.turn.apply(&start.plane);
-        let v2 = t2.apply(&mid.plane);
-        let v3 = t3.apply(&mid.plane);
-        let v4 = t4.apply(&end.plane);
-        let sixth = h / 6.0;
-        let s = &mut self.state;
-        s.u_a += (v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * sixth;
-        s.v_a += (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * sixth;
-        let dpsi = (start.psi + mid.psi * 4.0 + end.psi) * sixth;
-        s.psi += dpsi;
-        self.turn = self.turn.then(Turn::small(dpsi));
+        self.take(&Increment::rk4(start, mid, end, h));
     }
 }
 
@@ -429,12 +457,15 @@ pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f6
     advance_pair(grid.steps(), grid.step, rates_at, pair)
 }
 
-/// The rates (40)-(42) along `curve` at every node and midpoint of `grid`, `2 steps + 1` of them,
-/// for a curve that is integrated more than once (the `n` steps of a maneuver trace one curve).
-/// The points are independent, so they are evaluated [`TABLE_LANES`] at a time on [`Lanes`].
-pub fn rates_table<C: BodyCurve<Lanes<TABLE_LANES>>>(curve: &C, grid: &PhiGrid, radius: f64) -> RatesTable {
+/// The RK4 steps of a [`RollPair`] along one curve, for a curve that is integrated more than once
+/// (the `n` steps of a maneuver trace one curve): the increments from `psi = 0` of every fine step
+/// and of every coarse step. The rates (40)-(42) at the grid's points are independent of each
+/// other, so they are evaluated [`TABLE_LANES`] at a time on [`Lanes`].
+pub fn step_table<C: BodyCurve<Lanes<TABLE_LANES>>>(curve: &C, grid: &PhiGrid, radius: f64) -> StepTable {
     const L: usize = TABLE_LANES;
     let points = grid.angles.len();
+    let steps = grid.steps();
+    assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
     let mut rates = Vec::with_capacity(points.div_ceil(L) * L);
     for first in (0..points).step_by(L) {
         let angle = |k: usize| grid.angles[(first + k).min(points - 1)];
@@ -445,25 +476,31 @@ pub fn rates_table<C: BodyCurve<Lanes<TABLE_LANES>>>(curve: &C, grid: &PhiGrid, 
         let r = contact_rates(&curve.at(&lanes), radius);
         rates.extend((0..L).map(|k| ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] }));
     }
-    rates.truncate(points);
-    RatesTable { steps: grid.steps(), step: grid.step, rates }
+    let h = grid.step;
+    let fine = (0..steps).map(|i| Increment::rk4(&rates[2 * i], &rates[2 * i + 1], &rates[2 * i + 2], h)).collect();
+    let coarse = (0..steps / 2)
+        .map(|i| Increment::rk4(&rates[4 * i], &rates[4 * i + 2], &rates[4 * i + 4], 2.0 * h))
+        .collect();
+    StepTable { fine, coarse }
 }
 
-/// Points evaluated at once by [`rates_table`].
+/// Points evaluated at once by [`step_table`].
 pub const TABLE_LANES: usize = 4;
 
-/// The rates of one curve at every node and midpoint of a grid; see [`rates_table`].
+/// The fine and coarse RK4 steps along one curve; see [`step_table`].
 #[derive(Clone, Debug)]
-pub struct RatesTable {
-    steps: usize,
-    step: f64,
-    rates: Vec<ContactRates<f64>>,
+pub struct StepTable {
+    fine: Vec<Increment<f64>>,
+    coarse: Vec<Increment<f64>>,
 }
 
-/// [`roll_pair`] from rates evaluated beforehand.
-#[inline(always)]
-pub fn roll_pair_table(table: &RatesTable, pair: RollPair<f64>) -> RollPair<f64> {
-    advance_pair(table.steps, table.step, |j| table.rates[j], pair)
+/// [`roll_pair`] by the steps of a [`StepTable`]: every RK4 step of both integrations, taken from
+/// the state it starts at.
+pub fn roll_pair_table(table: &StepTable, pair: RollPair<f64>) -> RollPair<f64> {
+    let mut pair = pair;
+    table.fine.iter().for_each(|step| pair.fine.take(step));
+    table.coarse.iter().for_each(|step| pair.coarse.take(step));
+    pair
 }
 
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.

@@ -7,6 +7,7 @@
 
 pub mod circles;
 pub mod curves;
+pub mod dual;
 pub mod kinematics;
 pub mod maps;
 pub mod planner;

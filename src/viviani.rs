@@ -6,9 +6,9 @@
 //! `eta` do not depend on `R`.
 
 use crate::curves::{viviani_admissible, Heading, Viviani};
-use crate::kinematics::{rates_table, roll, roll_extrapolated, roll_pair_table, Lanes, PhiGrid, PlaneState, Real, RollPair};
+use crate::kinematics::{step_table, roll, roll_extrapolated, roll_pair_table, Lanes, PhiGrid, PlaneState, Real, RollPair};
 use nalgebra::{Matrix2, Vector2};
-use num_dual::DualSVec64;
+use crate::dual::Dual2;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -50,7 +50,6 @@ pub fn integrate_step_extrapolated<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -
     VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
 }
 
-type Dual2 = DualSVec64<2>;
 
 /// The step, its residual against the goal `(h/R, eta)`, and the Jacobian of that residual with
 /// respect to `(alpha, beta)`, from one integration on dual numbers.
@@ -61,12 +60,11 @@ struct Linearization {
 }
 
 fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
-    let alpha = Dual2::from_re(x[0]).derivative(0);
-    let beta = Dual2::from_re(x[1]).derivative(1);
+    let alpha = Dual2::variable(x[0], 0);
+    let beta = Dual2::variable(x[1], 1);
     let step = integrate_step_extrapolated(alpha, beta, grid);
     let length = step.length();
-    let gradient = |v: &Dual2| v.eps.clone().unwrap_generic(nalgebra::U2, nalgebra::U1);
-    let (dh, de) = (gradient(&length), gradient(&step.eta));
+    let (dh, de) = (length.eps, step.eta.eps);
     Linearization {
         chord: Vector2::new(step.chord[0].re, step.chord[1].re),
         residual: Vector2::new(length.re - goal[0], step.eta.re - goal[1]),
@@ -153,10 +151,10 @@ fn approach_grid() -> &'static PhiGrid {
 }
 
 /// `(h/R, eta)` residual and chord at `x` on plain `f64`: a check that needs no Jacobian.
-/// The curve's rates are evaluated on lanes of RK4 points ([`rates_table`]).
+/// The curve's rates are evaluated on lanes of RK4 points ([`step_table`]).
 fn evaluate(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> (Vector2<f64>, Vector2<f64>) {
     let curve = Viviani { a: Lanes::from(x[0]), b: Lanes::from(x[1]), radius: 1.0, heading: Heading::new(0.0) };
-    let end = roll_pair_table(&rates_table(&curve, grid, 1.0), RollPair::new(PlaneState::origin())).extrapolate();
+    let end = roll_pair_table(&step_table(&curve, grid, 1.0), RollPair::new(PlaneState::origin())).extrapolate();
     let step = VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi };
     (Vector2::new(step.length() - goal[0], step.eta - goal[1]), Vector2::new(step.chord[0], step.chord[1]))
 }
