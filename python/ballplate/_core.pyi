@@ -20,7 +20,7 @@ def circle_step(
     a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def viviani_step(
-    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int, extrapolate: bool = False
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def viviani_admissible(
     a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float

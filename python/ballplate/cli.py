@@ -8,6 +8,7 @@ import sys
 
 from .paper import EXAMPLE, example_plans, table
 from .planning import plan
+from .steps import step_map
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,6 +44,19 @@ def _cmd_paper(args: argparse.Namespace) -> None:
     print(table(plans))
 
 
+def _cmd_map(args: argparse.Namespace) -> None:
+    import numpy as np
+
+    m = step_map(args.method, args.radius, args.grid)
+    try:
+        with open(args.out, "wb") as f:
+            np.savez(f, a=m.a, b=m.b, h=m.h, eta=m.eta)
+    except OSError as error:
+        raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
+    cells = int(np.isfinite(m.h).sum())
+    print(f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid, {cells} admissible cells -> {args.out}")
+
+
 def parser() -> argparse.ArgumentParser:
     top = _Parser(prog="ballplate", description="Motion planning for a hemisphere rolling on a plane.")
     commands = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -51,6 +65,13 @@ def parser() -> argparse.ArgumentParser:
     _plan_arguments(p)
     p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan)
+
+    p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz")
+    p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    p.add_argument("--grid", type=int, default=256, help="cells along each axis")
+    p.add_argument("--out", required=True, help="output file (numpy .npz with a, b, h, eta)")
+    p.set_defaults(run=_cmd_map)
 
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")

@@ -9,7 +9,8 @@ import numpy as np
 
 from . import _checks, _core
 
-#: RK4 steps per movement step used by the Viviani solve.
+#: RK4 steps per movement step used by the Viviani solve (Richardson-extrapolated with half as
+#: many); a plan is verified with twice as many.
 SOLVE_STEPS: int = _core.SOLVE_STEPS
 
 
@@ -37,7 +38,8 @@ class Plan:
         Displacement ``h(a, b)`` and turn ``eta(a, b)`` of one step, (10)-(11) or (40)-(42).
     residual : float
         ``max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)`` from re-simulating the
-        whole maneuver with twice the RK4 steps of the solve.
+        whole maneuver with twice the RK4 steps of the solve (Richardson-extrapolated, as the
+        solve is).
     """
 
     method: str

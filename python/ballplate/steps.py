@@ -33,17 +33,23 @@ def circle_step(a, b, radius: float = 1.0):
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
-def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS):
+def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapolate: bool = True):
     """``(h, eta)`` of a generalized Viviani step (33)-(34), by RK4 of (40)-(42) over
     ``phi`` in ``[0, 4 pi]`` with ``steps`` steps.
+
+    With ``extrapolate`` (the default, as in the planner's solve) the result is the Richardson
+    extrapolation ``(16 RK4(steps) - RK4(steps / 2)) / 15``, which cancels RK4's ``h^4`` error term;
+    ``steps`` must then be even. ``extrapolate=False`` gives plain RK4.
 
     Broadcasts over arrays, computed in parallel without the GIL. NaN outside the admissible
     region (35)-(37).
     """
     radius = _checks.positive(radius, "radius")
     steps = _checks.count(steps, "steps")
+    if extrapolate and steps % 2:
+        raise ValueError(f"steps: must be even when extrapolating, not {steps}")
     a, b, shape = _pair(a, b)
-    h, eta = _core.viviani_step(a, b, radius, steps)
+    h, eta = _core.viviani_step(a, b, radius, steps, bool(extrapolate))
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
@@ -67,7 +73,9 @@ class StepMap:
     eta: np.ndarray
 
 
-def step_map(method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS) -> StepMap:
+def step_map(
+    method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS, extrapolate: bool = True
+) -> StepMap:
     """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
@@ -83,7 +91,7 @@ def step_map(method: str = "viviani", radius: float = 1.0, grid: int = 256, *, s
         a_axis = b_axis = centres / np.sqrt(2.0)
     a, b = np.meshgrid(a_axis * radius, b_axis * radius, indexing="ij")
     if method == "viviani":
-        h, eta = viviani_step(a, b, radius, steps=steps)
+        h, eta = viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
     else:
         h, eta = circle_step(a, b, radius)
     return StepMap(method=method, radius=radius, a=a, b=b, h=h, eta=eta)
