@@ -57,12 +57,18 @@ pub struct Lanes<const L: usize>(pub [f64; L]);
 
 impl<const L: usize> Lanes<L> {
     #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Lanes(std::array::from_fn(|i| f(self.0[i])))
+    fn map(mut self, f: impl Fn(f64) -> f64) -> Self {
+        for x in &mut self.0 {
+            *x = f(*x);
+        }
+        self
     }
     #[inline(always)]
-    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        Lanes(std::array::from_fn(|i| f(self.0[i], other.0[i])))
+    fn zip(mut self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        for (x, y) in self.0.iter_mut().zip(other.0) {
+            *x = f(*x, y);
+        }
+        self
     }
 }
 
@@ -460,32 +466,65 @@ pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f6
 /// The RK4 steps of a [`RollPair`] along one curve, for a curve that is integrated more than once
 /// (the `n` steps of a maneuver trace one curve): the increments from `psi = 0` of every fine step
 /// and of every coarse step. The rates (40)-(42) at the grid's points are independent of each
-/// other, so they are evaluated [`TABLE_LANES`] at a time on [`Lanes`].
-pub fn step_table<C: BodyCurve<Lanes<TABLE_LANES>>>(curve: &C, grid: &PhiGrid, radius: f64) -> StepTable {
-    const L: usize = TABLE_LANES;
+/// other, so they are evaluated `L` at a time on [`Lanes`] (see `Piece::step_table` for the
+/// lane count the processor runs best).
+#[inline(always)]
+pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiGrid, radius: f64) -> StepTable {
     let points = grid.angles.len();
     let steps = grid.steps();
     assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
     let mut rates = Vec::with_capacity(points.div_ceil(L) * L);
     for first in (0..points).step_by(L) {
-        let angle = |k: usize| grid.angles[(first + k).min(points - 1)];
-        let lanes = HalfAngle {
-            sin: Lanes(std::array::from_fn(|k| angle(k).sin)),
-            cos: Lanes(std::array::from_fn(|k| angle(k).cos)),
-        };
+        let mut lanes = HalfAngle { sin: Lanes([0.0; L]), cos: Lanes([0.0; L]) };
+        for k in 0..L {
+            let angle = grid.angles[(first + k).min(points - 1)];
+            (lanes.sin.0[k], lanes.cos.0[k]) = (angle.sin, angle.cos);
+        }
         let r = contact_rates(&curve.at(&lanes), radius);
-        rates.extend((0..L).map(|k| ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] }));
+        for k in 0..L {
+            rates.push(ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] });
+        }
     }
     let h = grid.step;
-    let fine = (0..steps).map(|i| Increment::rk4(&rates[2 * i], &rates[2 * i + 1], &rates[2 * i + 2], h)).collect();
-    let coarse = (0..steps / 2)
-        .map(|i| Increment::rk4(&rates[4 * i], &rates[4 * i + 2], &rates[4 * i + 4], 2.0 * h))
-        .collect();
-    StepTable { fine, coarse }
+    // The steps are independent of each other too: their increments are computed L at a time.
+    StepTable { fine: increments::<L>(&rates, steps, 2, h), coarse: increments::<L>(&rates, steps / 2, 4, 2.0 * h) }
 }
 
-/// Points evaluated at once by [`step_table`].
-pub const TABLE_LANES: usize = 4;
+/// The increments of `count` RK4 steps of length `h` whose start, midpoint and end rates are
+/// `rates[stride i]`, `rates[stride i + stride / 2]`, `rates[stride (i + 1)]`, `L` steps at a time.
+/// (A function rather than a closure: a closure would not inherit the caller's target features.)
+#[inline(always)]
+fn increments<const L: usize>(rates: &[ContactRates<f64>], count: usize, stride: usize, h: f64) -> Vec<Increment<f64>> {
+    let mut out = Vec::with_capacity(count.div_ceil(L) * L);
+    for first in (0..count).step_by(L) {
+        let start = gather::<L>(rates, first, count, stride, 0);
+        let mid = gather::<L>(rates, first, count, stride, stride / 2);
+        let end = gather::<L>(rates, first, count, stride, stride);
+        let inc = Increment::rk4(&start, &mid, &end, h);
+        for k in 0..L {
+            out.push(Increment {
+                displacement: [inc.displacement[0].0[k], inc.displacement[1].0[k]],
+                dpsi: inc.dpsi.0[k],
+                turn: Turn { cos: inc.turn.cos.0[k], sin: inc.turn.sin.0[k] },
+            });
+        }
+    }
+    out.truncate(count);
+    out
+}
+
+/// `rates[stride step + offset]` for the `L` steps from `first` (the last repeated past `count`).
+#[inline(always)]
+fn gather<const L: usize>(rates: &[ContactRates<f64>], first: usize, count: usize, stride: usize, offset: usize) -> ContactRates<Lanes<L>> {
+    let mut out = ContactRates { plane: [Lanes([0.0; L]); 2], psi: Lanes([0.0; L]) };
+    for k in 0..L {
+        let r = &rates[stride * (first + k).min(count - 1) + offset];
+        out.plane[0].0[k] = r.plane[0];
+        out.plane[1].0[k] = r.plane[1];
+        out.psi.0[k] = r.psi;
+    }
+    out
+}
 
 /// The fine and coarse RK4 steps along one curve; see [`step_table`].
 #[derive(Clone, Debug)]

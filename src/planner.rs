@@ -5,7 +5,7 @@
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, step_table, roll, roll_pair_table, BodyCurve, PhiGrid, PlaneState, StepTable, RollPair};
+use crate::kinematics::{chart_coordinates, roll, roll_pair_table, BodyCurve, PhiGrid, PlaneState, StepTable, RollPair};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use std::f64::consts::{PI, TAU};
@@ -253,7 +253,7 @@ impl VerifyGrids {
         // Every step traces the same body curve, so (40)-(42)'s body-curve factors at each RK4
         // point are evaluated once; the n steps are then integrated one after another.
         let tables: Vec<StepTable> =
-            step.segments().iter().zip(&self.grids).map(|(seg, grid)| step_table(&seg.piece, grid, step.radius)).collect();
+            step.segments().iter().zip(&self.grids).map(|(seg, grid)| seg.piece.step_table(grid, step.radius)).collect();
         let pair = (0..n).fold(RollPair::new(PlaneState::origin()), |pair, _| {
             tables.iter().fold(pair, |p, table| roll_pair_table(table, p))
         });

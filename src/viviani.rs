@@ -5,8 +5,8 @@
 //! Everything is computed on the unit sphere in the normalized parameters `(a/R, b/R)`: `h/R` and
 //! `eta` do not depend on `R`.
 
-use crate::curves::{viviani_admissible, Heading, Viviani};
-use crate::kinematics::{step_table, roll, roll_extrapolated, roll_pair_table, Lanes, PhiGrid, PlaneState, Real, RollPair};
+use crate::curves::{viviani_admissible, Heading, Piece, Viviani};
+use crate::kinematics::{roll, roll_extrapolated, roll_pair_table, PhiGrid, PlaneState, Real, RollPair};
 use nalgebra::{Matrix2, Vector2};
 use crate::dual::Dual2;
 use std::f64::consts::PI;
@@ -153,8 +153,8 @@ fn approach_grid() -> &'static PhiGrid {
 /// `(h/R, eta)` residual and chord at `x` on plain `f64`: a check that needs no Jacobian.
 /// The curve's rates are evaluated on lanes of RK4 points ([`step_table`]).
 fn evaluate(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> (Vector2<f64>, Vector2<f64>) {
-    let curve = Viviani { a: Lanes::from(x[0]), b: Lanes::from(x[1]), radius: 1.0, heading: Heading::new(0.0) };
-    let end = roll_pair_table(&step_table(&curve, grid, 1.0), RollPair::new(PlaneState::origin())).extrapolate();
+    let curve = Piece::Viviani(Viviani { a: x[0], b: x[1], radius: 1.0, heading: Heading::new(0.0) });
+    let end = roll_pair_table(&curve.step_table(grid, 1.0), RollPair::new(PlaneState::origin())).extrapolate();
     let step = VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi };
     (Vector2::new(step.length() - goal[0], step.eta - goal[1]), Vector2::new(step.chord[0], step.chord[1]))
 }

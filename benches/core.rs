@@ -1,0 +1,86 @@
+//! Criterion benches of the core: the Viviani map, the planner, and the kernels they are made of.
+//! `cargo bench --bench core` (add `-- NAME` to run some). Numbers for the README come from
+//! `benches/peers.py`, which times the peers on the same work in the same process.
+
+use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
+use ballplate::dual::Dual2;
+use ballplate::kinematics::{roll_pair_table, PlaneState, RollPair};
+use ballplate::maps::{viviani_steps, Scheme};
+use ballplate::planner::{plan, Request, SOLVE_STEPS};
+use ballplate::viviani::{integrate_step, integrate_step_extrapolated, solve_shape, step_grid};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use std::time::Duration;
+
+const R: f64 = 0.2;
+
+/// The admissible cells of the 256 x 256 grid of Fig. 9 at `R = 0.2`.
+fn admissible_cells() -> (Vec<f64>, Vec<f64>) {
+    let n = 256;
+    let centre = |i: usize| (i as f64 + 0.5) / n as f64;
+    let (mut a, mut b) = (vec![], vec![]);
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = ((0.5 + 0.5 * centre(i)) * R, (-0.25 + 0.5 * centre(j)) * R);
+            if viviani_admissible(x, y, R) {
+                a.push(x);
+                b.push(y);
+            }
+        }
+    }
+    (a, b)
+}
+
+fn paper(method: Method) -> Request {
+    Request { method, radius: R, n: 4, target: [0.2, 0.3], psi: std::f64::consts::PI / 6.0 }
+}
+
+fn benches(c: &mut Criterion) {
+    let (a, b) = admissible_cells();
+    let mut g = c.benchmark_group("map");
+    g.sample_size(10);
+    g.bench_function("viviani_256x256_extrapolated_128", |bench| {
+        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 128, Scheme::Extrapolated))
+    });
+    g.bench_function("viviani_256x256_rk4_400", |bench| {
+        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 400, Scheme::Rk4))
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("plan");
+    plan(&paper(Method::Viviani)).unwrap(); // builds the start table
+    g.bench_function("viviani_paper", |bench| bench.iter(|| plan(black_box(&paper(Method::Viviani))).unwrap()));
+    g.bench_function("circles_paper", |bench| bench.iter(|| plan(black_box(&paper(Method::Circles))).unwrap()));
+    g.finish();
+
+    let mut g = c.benchmark_group("kernel");
+    let (alpha, beta) = (0.7475, 0.0358);
+    let solve = step_grid(SOLVE_STEPS);
+    let approach = step_grid(64);
+    g.bench_function("step_f64_rk4_256", |bench| {
+        bench.iter(|| integrate_step(black_box(alpha), black_box(beta), &solve))
+    });
+    g.bench_function("step_f64_extrapolated_256", |bench| {
+        bench.iter(|| integrate_step_extrapolated(black_box(alpha), black_box(beta), &solve))
+    });
+    let piece = Piece::Viviani(Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) });
+    g.bench_function("step_table_256", |bench| bench.iter(|| black_box(&piece).step_table(&solve, 1.0)));
+    let table = piece.step_table(&solve, 1.0);
+    g.bench_function("take_table_256", |bench| {
+        bench.iter(|| roll_pair_table(black_box(&table), RollPair::new(PlaneState::origin())))
+    });
+    g.bench_function("step_dual_extrapolated_64", |bench| {
+        bench.iter(|| integrate_step_extrapolated(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach))
+    });
+    g.bench_function("solve_shape_paper", |bench| {
+        bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = core;
+    config = Criterion::default().warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    targets = benches
+}
+criterion_main!(core);
