@@ -14,7 +14,7 @@ fn main() {
         println!("{:?} first {:?} median {:.1} us residual {:.2e} a {:.12} b {:.12} theta {:.12}", method, first, ts[ts.len()/2]*1e6, p.residual, p.step.a, p.step.b, p.step.theta);
     }
     let g = ballplate::viviani::step_grid(ballplate::planner::SOLVE_STEPS);
-    let s = ballplate::viviani::solve_shape(0.454309830316*0.0+ 1.0, 0.13, &g);
+    let s = ballplate::viviani::solve_shape(0.45557, 0.1309, &g);
     println!("{:?}", s.map(|s| s.iterations));
 }
 #[allow(dead_code)]

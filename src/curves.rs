@@ -168,22 +168,14 @@ impl Piece {
 }
 
 impl Piece {
-    /// [`step_table`] of this piece on `grid`, with as many lanes as the processor's widest
-    /// vector registers hold (found at run time; every lane is computed as plain `f64` would be).
+    /// [`step_table`] of this piece on `grid`, four points at a time, compiled for AVX2 where the
+    /// processor has it (found at run time; every lane is computed as plain `f64` would be).
     pub fn step_table(&self, grid: &PhiGrid, radius: f64) -> StepTable {
         #[cfg(target_arch = "x86_64")]
         {
-            #[target_feature(enable = "avx512f")]
-            fn avx512(piece: &Piece, grid: &PhiGrid, radius: f64) -> StepTable {
-                step_table::<8, _>(piece, grid, radius)
-            }
             #[target_feature(enable = "avx2,fma")]
             fn avx2(piece: &Piece, grid: &PhiGrid, radius: f64) -> StepTable {
                 step_table::<4, _>(piece, grid, radius)
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the processor has AVX-512F.
-                return unsafe { avx512(self, grid, radius) };
             }
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 // SAFETY: the processor has AVX2 and FMA.

@@ -55,20 +55,49 @@ impl<T: DualNum<Primitive = f64> + Copy> Real for T {
 #[repr(transparent)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
 
+/// `[f(0), f(1), ..., f(L - 1)]`, written out lane by lane with constant indices (a loop would
+/// keep the lanes in memory through the compiler's early passes, and the SIMD code with them).
+#[inline(always)]
+fn lanes_from<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
+    let mut r = [0.0; L];
+    macro_rules! fill {
+        ($($i:literal)*) => {$( if $i < L { r[$i] = f($i); } )*};
+    }
+    fill!(0 1 2 3 4 5 6 7);
+    for (i, x) in r.iter_mut().enumerate().skip(8) {
+        *x = f(i);
+    }
+    r
+}
+
+/// Calls `f(0)`, ..., `f(L - 1)` with constant indices (see [`lanes_from`]).
+#[inline(always)]
+pub fn each_lane<const L: usize>(mut f: impl FnMut(usize)) {
+    macro_rules! call {
+        ($($i:literal)*) => {$( if $i < L { f($i); } )*};
+    }
+    call!(0 1 2 3 4 5 6 7);
+    for i in 8..L {
+        f(i);
+    }
+}
+
 impl<const L: usize> Lanes<L> {
+    /// The lanes from `f(lane)`.
     #[inline(always)]
-    fn map(mut self, f: impl Fn(f64) -> f64) -> Self {
-        for x in &mut self.0 {
-            *x = f(*x);
-        }
-        self
+    pub fn from_fn(f: impl Fn(usize) -> f64) -> Self {
+        Lanes(lanes_from(f))
+    }
+
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let a = self.0;
+        Lanes(lanes_from(|i| f(a[i])))
     }
     #[inline(always)]
-    fn zip(mut self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        for (x, y) in self.0.iter_mut().zip(other.0) {
-            *x = f(*x, y);
-        }
-        self
+    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let (a, b) = (self.0, other.0);
+        Lanes(lanes_from(|i| f(a[i], b[i])))
     }
 }
 
@@ -121,7 +150,9 @@ impl<const L: usize> Real for Lanes<L> {
     }
     #[inline(always)]
     fn max_abs(self) -> f64 {
-        self.0.iter().fold(0.0, |m, x| m.max(x.abs()))
+        let mut m = 0.0_f64;
+        each_lane::<L>(|i| m = m.max(self.0[i].abs()));
+        m
     }
 }
 
@@ -397,7 +428,8 @@ pub fn roll<T: Real, C: BodyCurve<T>>(
     mut observe: impl FnMut(usize, &PlaneState<T>),
 ) -> PlaneState<T> {
     let h = grid.step;
-    let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
+    let rates = CurveRates { curve, grid, radius };
+    let rates_at = |j: usize| rates.at(j);
     let mut rk = Rk4::new(start);
     let mut k_start = rates_at(0);
     observe(0, &rk.state);
@@ -435,18 +467,37 @@ impl<T: Real> RollPair<T> {
     }
 }
 
-/// The fine and coarse RK4 steps of a [`RollPair`] over `steps` fine steps of length `h`, with the
-/// rates (40)-(42) at half-step point `j` (node `j / 2`, or a midpoint for odd `j`) from `rates`.
+/// The rates (40)-(42) along a curve at the half-step points of a grid (node `j / 2`, or a
+/// midpoint for odd `j`). A struct with an always-inlined method rather than a closure, so that
+/// it is compiled with the target features of the kernel that calls it.
+struct CurveRates<'a, C> {
+    curve: &'a C,
+    grid: &'a PhiGrid,
+    radius: f64,
+}
+
+impl<C> CurveRates<'_, C> {
+    #[inline(always)]
+    fn at<T: Real>(&self, j: usize) -> ContactRates<T>
+    where
+        C: BodyCurve<T>,
+    {
+        contact_rates(&self.curve.at(&self.grid.angles[j].lift()), self.radius)
+    }
+}
+
+/// The fine and coarse RK4 steps of a [`RollPair`] over the grid's steps along the curve.
 #[inline(always)]
-fn advance_pair<T: Real>(steps: usize, h: f64, rates: impl Fn(usize) -> ContactRates<T>, pair: RollPair<T>) -> RollPair<T> {
+fn advance_pair<T: Real, C: BodyCurve<T>>(rates: &CurveRates<'_, C>, pair: RollPair<T>) -> RollPair<T> {
+    let (steps, h) = (rates.grid.steps(), rates.grid.step);
     assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
     let mut pair = pair;
-    let mut k_start = rates(0);
+    let mut k_start = rates.at(0);
     for i in (0..steps).step_by(2) {
-        let k_mid1 = rates(2 * i + 1);
-        let k_node = rates(2 * i + 2);
-        let k_mid2 = rates(2 * i + 3);
-        let k_end = rates(2 * i + 4);
+        let k_mid1 = rates.at(2 * i + 1);
+        let k_node = rates.at(2 * i + 2);
+        let k_mid2 = rates.at(2 * i + 3);
+        let k_end = rates.at(2 * i + 4);
         pair.fine.advance(&k_start, &k_mid1, &k_node, h);
         pair.fine.advance(&k_node, &k_mid2, &k_end, h);
         pair.coarse.advance(&k_start, &k_node, &k_end, 2.0 * h);
@@ -459,8 +510,7 @@ fn advance_pair<T: Real>(steps: usize, h: f64, rates: impl Fn(usize) -> ContactR
 /// step count must be even.
 #[inline(always)]
 pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, pair: RollPair<T>) -> RollPair<T> {
-    let rates_at = |j: usize| contact_rates(&curve.at(&grid.angles[j].lift()), radius);
-    advance_pair(grid.steps(), grid.step, rates_at, pair)
+    advance_pair(&CurveRates { curve, grid, radius }, pair)
 }
 
 /// The RK4 steps of a [`RollPair`] along one curve, for a curve that is integrated more than once
@@ -473,17 +523,16 @@ pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiG
     let points = grid.angles.len();
     let steps = grid.steps();
     assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
-    let mut rates = Vec::with_capacity(points.div_ceil(L) * L);
-    for first in (0..points).step_by(L) {
-        let mut lanes = HalfAngle { sin: Lanes([0.0; L]), cos: Lanes([0.0; L]) };
-        for k in 0..L {
-            let angle = grid.angles[(first + k).min(points - 1)];
-            (lanes.sin.0[k], lanes.cos.0[k]) = (angle.sin, angle.cos);
-        }
+    // Written into a vector sized up front: a `push` per lane (a possible reallocation) would
+    // make the compiler compute the rates lane by lane instead of on the whole vector.
+    let blank = ContactRates { plane: [0.0; 2], psi: 0.0 };
+    let mut rates = vec![blank; points.div_ceil(L) * L];
+    for (block, out) in rates.chunks_exact_mut(L).enumerate() {
+        let first = block * L;
+        let angle = |k: usize| grid.angles[(first + k).min(points - 1)];
+        let lanes = HalfAngle { sin: Lanes::from_fn(|k| angle(k).sin), cos: Lanes::from_fn(|k| angle(k).cos) };
         let r = contact_rates(&curve.at(&lanes), radius);
-        for k in 0..L {
-            rates.push(ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] });
-        }
+        each_lane::<L>(|k| out[k] = ContactRates { plane: [r.plane[0].0[k], r.plane[1].0[k]], psi: r.psi.0[k] });
     }
     let h = grid.step;
     // The steps are independent of each other too: their increments are computed L at a time.
@@ -495,19 +544,21 @@ pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiG
 /// (A function rather than a closure: a closure would not inherit the caller's target features.)
 #[inline(always)]
 fn increments<const L: usize>(rates: &[ContactRates<f64>], count: usize, stride: usize, h: f64) -> Vec<Increment<f64>> {
-    let mut out = Vec::with_capacity(count.div_ceil(L) * L);
-    for first in (0..count).step_by(L) {
+    let blank = Increment { displacement: [0.0; 2], dpsi: 0.0, turn: Turn { cos: 1.0, sin: 0.0 } };
+    let mut out = vec![blank; count.div_ceil(L) * L];
+    for (block, out) in out.chunks_exact_mut(L).enumerate() {
+        let first = block * L;
         let start = gather::<L>(rates, first, count, stride, 0);
         let mid = gather::<L>(rates, first, count, stride, stride / 2);
         let end = gather::<L>(rates, first, count, stride, stride);
         let inc = Increment::rk4(&start, &mid, &end, h);
-        for k in 0..L {
-            out.push(Increment {
+        each_lane::<L>(|k| {
+            out[k] = Increment {
                 displacement: [inc.displacement[0].0[k], inc.displacement[1].0[k]],
                 dpsi: inc.dpsi.0[k],
                 turn: Turn { cos: inc.turn.cos.0[k], sin: inc.turn.sin.0[k] },
-            });
-        }
+            }
+        });
     }
     out.truncate(count);
     out
@@ -516,14 +567,11 @@ fn increments<const L: usize>(rates: &[ContactRates<f64>], count: usize, stride:
 /// `rates[stride step + offset]` for the `L` steps from `first` (the last repeated past `count`).
 #[inline(always)]
 fn gather<const L: usize>(rates: &[ContactRates<f64>], first: usize, count: usize, stride: usize, offset: usize) -> ContactRates<Lanes<L>> {
-    let mut out = ContactRates { plane: [Lanes([0.0; L]); 2], psi: Lanes([0.0; L]) };
-    for k in 0..L {
-        let r = &rates[stride * (first + k).min(count - 1) + offset];
-        out.plane[0].0[k] = r.plane[0];
-        out.plane[1].0[k] = r.plane[1];
-        out.psi.0[k] = r.psi;
+    let rate = |k: usize| &rates[stride * (first + k).min(count - 1) + offset];
+    ContactRates {
+        plane: [Lanes::from_fn(|k| rate(k).plane[0]), Lanes::from_fn(|k| rate(k).plane[1])],
+        psi: Lanes::from_fn(|k| rate(k).psi),
     }
-    out
 }
 
 /// The fine and coarse RK4 steps along one curve; see [`step_table`].
@@ -533,12 +581,28 @@ pub struct StepTable {
     coarse: Vec<Increment<f64>>,
 }
 
+impl StepTable {
+    /// The number of fine steps.
+    pub fn len(&self) -> usize {
+        self.fine.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.fine.is_empty()
+    }
+}
+
 /// [`roll_pair`] by the steps of a [`StepTable`]: every RK4 step of both integrations, taken from
 /// the state it starts at.
 pub fn roll_pair_table(table: &StepTable, pair: RollPair<f64>) -> RollPair<f64> {
     let mut pair = pair;
-    table.fine.iter().for_each(|step| pair.fine.take(step));
-    table.coarse.iter().for_each(|step| pair.coarse.take(step));
+    // Two fine steps and the coarse step over the same interval, interleaved: the two
+    // integrations are independent chains of rotations, which the processor then overlaps.
+    for (fine, coarse) in table.fine.chunks_exact(2).zip(&table.coarse) {
+        pair.fine.take(&fine[0]);
+        pair.coarse.take(coarse);
+        pair.fine.take(&fine[1]);
+    }
     pair
 }
 

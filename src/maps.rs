@@ -2,9 +2,9 @@
 //! at once, in parallel across cores. Cells outside the admissible region are NaN.
 //!
 //! The Viviani map integrates the admissible cells in batches of [`Lanes`]: the same kernel as a
-//! single step, on several cells in lock step so that the compiler emits SIMD code. The lane count
-//! follows the processor, found at run time (8 with AVX-512, 4 with AVX2, else 4 on SSE2); every
-//! lane is computed exactly as the scalar path computes it.
+//! single step, on several cells in lock step so that the compiler emits SIMD code: four lanes,
+//! compiled for AVX2 where the processor has it (found at run time), else for the SSE2 baseline.
+//! Every lane is computed exactly as the scalar path computes it (no FMA contraction).
 
 use crate::circles;
 use crate::curves::viviani_admissible;
@@ -62,31 +62,39 @@ fn run<const L: usize>(cells: &[(f64, f64)], out: &mut [(f64, f64)], grid: &PhiG
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn run_avx512(cells: &[(f64, f64)], out: &mut [(f64, f64)], grid: &PhiGrid, scheme: Scheme) {
-    run::<8>(cells, out, grid, scheme)
-}
-
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2(cells: &[(f64, f64)], out: &mut [(f64, f64)], grid: &PhiGrid, scheme: Scheme) {
     run::<4>(cells, out, grid, scheme)
 }
 
-/// The widest lane path this processor runs.
+/// The lane path this processor runs best: four lanes in one AVX2 register where the processor
+/// has AVX2 (AVX-512's eight lanes measured no faster here), else four lanes in two SSE2 registers.
 fn run_best(cells: &[(f64, f64)], out: &mut [(f64, f64)], grid: &PhiGrid, scheme: Scheme) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F.
-            return unsafe { run_avx512(cells, out, grid, scheme) };
-        }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the processor has AVX2 and FMA.
             return unsafe { run_avx2(cells, out, grid, scheme) };
         }
     }
     run::<4>(cells, out, grid, scheme)
+}
+
+/// `(h/R, eta)` of four cells on the unit sphere at once, on the widest lanes the processor has
+/// up to four: the planner's finite-difference probes.
+pub(crate) fn batch4(alpha: [f64; 4], beta: [f64; 4], grid: &PhiGrid, scheme: Scheme) -> ([f64; 4], [f64; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(alpha: [f64; 4], beta: [f64; 4], grid: &PhiGrid, scheme: Scheme) -> ([f64; 4], [f64; 4]) {
+            batch::<4>(alpha, beta, grid, scheme)
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the processor has AVX2 and FMA.
+            return unsafe { avx2(alpha, beta, grid, scheme) };
+        }
+    }
+    batch::<4>(alpha, beta, grid, scheme)
 }
 
 /// Cells per parallel task: enough batches to amortize scheduling, small enough to balance.

@@ -9,6 +9,7 @@ use crate::curves::{viviani_admissible, Heading, Piece, Viviani};
 use crate::kinematics::{roll, roll_extrapolated, roll_pair_table, PhiGrid, PlaneState, Real, RollPair};
 use nalgebra::{Matrix2, Vector2};
 use crate::dual::Dual2;
+use crate::maps::{batch4, Scheme};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -110,11 +111,18 @@ fn start_table() -> &'static StartTable {
 impl StartTable {
     /// The admissible table node whose step is nearest the goal, and that scaled distance.
     fn nearest(&self, goal: Vector2<f64>) -> (Vector2<f64>, f64) {
-        self.nodes
-            .iter()
-            .map(|(x, v)| (*x, (v - goal).component_div(&self.scale).norm()))
-            .min_by(|p, q| p.1.total_cmp(&q.1))
-            .expect("the admissible region holds table nodes")
+        let inv = Vector2::new(1.0 / self.scale[0], 1.0 / self.scale[1]);
+        let (g0, g1) = (goal[0] * inv[0], goal[1] * inv[1]);
+        let mut best = (f64::INFINITY, 0);
+        for (k, (_, v)) in self.nodes.iter().enumerate() {
+            let (d0, d1) = (v[0] * inv[0] - g0, v[1] * inv[1] - g1);
+            let d = d0 * d0 + d1 * d1;
+            if d < best.0 {
+                best = (d, k);
+            }
+        }
+        assert!(best.0.is_finite(), "the admissible region holds table nodes");
+        (self.nodes[best.1].0, best.0.sqrt())
     }
 
     /// Whether a goal lies so far outside the sampled image that no admissible step can reach it.
@@ -142,6 +150,9 @@ const MAX_ITERATIONS: usize = 40;
 /// RK4 steps of the approach phase of [`solve_shape`] (Richardson-extrapolated): Newton converges
 /// on this coarse model first, so that the full model needs one Newton step and one check.
 pub const APPROACH_STEPS: usize = 64;
+/// Where the approach stops: well below the approach model's own error (~1e-8), above the
+/// error of [`probe`]'s residual.
+const APPROACH_TOLERANCE: f64 = 1e-10;
 /// Simplified-Newton steps on the full model before falling back to Newton there.
 const FINE_STEPS: usize = 3;
 
@@ -159,9 +170,40 @@ fn evaluate(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> (Vector2<f64
     (Vector2::new(step.length() - goal[0], step.eta - goal[1]), Vector2::new(step.chord[0], step.chord[1]))
 }
 
+/// Half-width of the central differences of [`probe`].
+const PROBE_WIDTH: f64 = 2e-6;
+
+/// The residual and Jacobian at `x` from the four points `x +- PROBE_WIDTH e_k`, integrated at
+/// once on four lanes: the Jacobian by central differences (truncation error ~ width^2, rounding
+/// ~ 1e-16 / width relative), the residual as the mean of the four (error ~ width^2). Cheaper than
+/// one integration on dual numbers, and accurate enough to steer Newton; the solution itself is
+/// checked on plain `f64`. The chord is not computed (zero).
+fn probe(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
+    let w = PROBE_WIDTH;
+    let alpha = [x[0] + w, x[0] - w, x[0], x[0]];
+    let beta = [x[1], x[1], x[1] + w, x[1] - w];
+    let (h, eta) = batch4(alpha, beta, grid, Scheme::Extrapolated);
+    let mean = |v: [f64; 4]| 0.25 * ((v[0] + v[1]) + (v[2] + v[3]));
+    let slope = |v: [f64; 4], k: usize| (v[2 * k] - v[2 * k + 1]) / (2.0 * w);
+    Linearization {
+        chord: Vector2::zeros(),
+        residual: Vector2::new(mean(h) - goal[0], mean(eta) - goal[1]),
+        jacobian: Matrix2::new(slope(h, 0), slope(h, 1), slope(eta, 0), slope(eta, 1)),
+    }
+}
+
+type Linearize = fn(Vector2<f64>, Vector2<f64>, &PhiGrid) -> Linearization;
+
 /// Damped Newton on `grid` from `x` until both residuals are at most `tolerance`, keeping every
-/// iterate admissible. Returns the iterate, its linearization and the number of Newton steps.
-fn newton(mut x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid, tolerance: f64) -> Option<(Vector2<f64>, Linearization, usize)> {
+/// iterate admissible, linearizing by `linearize`. Returns the iterate, its linearization and the
+/// number of Newton steps.
+fn newton(
+    mut x: Vector2<f64>,
+    goal: Vector2<f64>,
+    grid: &PhiGrid,
+    tolerance: f64,
+    linearize: Linearize,
+) -> Option<(Vector2<f64>, Linearization, usize)> {
     let mut lin = linearize(x, goal, grid);
     for iteration in 0..MAX_ITERATIONS {
         if lin.residual.amax() <= tolerance {
@@ -212,7 +254,7 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
     let mut iterations = 0;
     let mut x = start;
     if grid.steps() > APPROACH_STEPS {
-        if let Some((near, approach_lin, approach)) = newton(start, goal, approach_grid(), TOLERANCE) {
+        if let Some((near, approach_lin, approach)) = newton(start, goal, approach_grid(), APPROACH_TOLERANCE, probe) {
             iterations = approach;
             x = near;
             // Simplified Newton on the full model with the approach model's Jacobian, which
@@ -237,6 +279,6 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
             }
         }
     }
-    let (x, lin, more) = newton(x, goal, grid, TOLERANCE)?;
+    let (x, lin, more) = newton(x, goal, grid, TOLERANCE, linearize)?;
     Some(solution(x, lin.residual, lin.chord, iterations + more))
 }
