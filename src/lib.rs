@@ -15,3 +15,6 @@ pub mod viviani;
 
 #[cfg(feature = "python")]
 mod bindings;
+
+#[cfg(test)]
+mod perf_tests;

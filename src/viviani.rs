@@ -54,13 +54,13 @@ pub fn integrate_step_extrapolated<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -
 
 /// The step, its residual against the goal `(h/R, eta)`, and the Jacobian of that residual with
 /// respect to `(alpha, beta)`, from one integration on dual numbers.
-struct Linearization {
-    chord: Vector2<f64>,
-    residual: Vector2<f64>,
-    jacobian: Matrix2<f64>,
+pub(crate) struct Linearization {
+    pub(crate) chord: Vector2<f64>,
+    pub(crate) residual: Vector2<f64>,
+    pub(crate) jacobian: Matrix2<f64>,
 }
 
-fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
+pub(crate) fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
     let alpha = Dual2::variable(x[0], 0);
     let beta = Dual2::variable(x[1], 1);
     let step = integrate_step_extrapolated(alpha, beta, grid);
@@ -178,7 +178,7 @@ const PROBE_WIDTH: f64 = 2e-6;
 /// ~ 1e-16 / width relative), the residual as the mean of the four (error ~ width^2). Cheaper than
 /// one integration on dual numbers, and accurate enough to steer Newton; the solution itself is
 /// checked on plain `f64`. The chord is not computed (zero).
-fn probe(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
+pub(crate) fn probe(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
     let w = PROBE_WIDTH;
     let alpha = [x[0] + w, x[0] - w, x[0], x[0]];
     let beta = [x[1], x[1], x[1] + w, x[1] - w];
