@@ -102,3 +102,60 @@ pub fn solve_radii(h: f64, eta: f64, radius: f64) -> Option<(f64, f64)> {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curves::{Circle, Heading, Method, MovementStep};
+    use crate::kinematics::{roll, PhiGrid, PlaneState};
+
+    fn roll_circle(a: f64, sigma: f64, radius: f64, start: PlaneState<f64>) -> PlaneState<f64> {
+        let circle = Circle { a, sigma, radius, heading: Heading::new(0.0) };
+        roll(&circle, &PhiGrid::new(0.0, 2.0 * PI, 4000), radius, start, |_, _| {})
+    }
+
+    #[test]
+    fn one_integrated_circle_reproduces_6_to_9() {
+        for (a, radius) in [(0.05, 0.2), (0.1, 0.2), (0.3, 1.0), (0.65, 1.0)] {
+            let end = roll_circle(a, 1.0, radius, PlaneState::origin());
+            assert!((end.u_a.hypot(end.v_a) - circle_chord(a, radius)).abs() < 1e-10, "h({a})");
+            assert!((end.psi - circle_psi_change(a, radius)).abs() < 1e-10, "delta psi({a})");
+            // The chord of a left-turning arc of radius r(a) and angle zeta(a) (6)-(7).
+            let (r, zeta) = (plane_radius(a, radius), central_angle(a, radius));
+            assert!((end.u_a - r * zeta.sin()).abs() < 1e-10);
+            assert!((end.v_a - r * (1.0 - zeta.cos())).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn closed_form_step_matches_the_integrated_step() {
+        for (a, b) in [(0.0846, 0.0751), (0.03, 0.12), (0.13, 0.01)] {
+            let step = circle_step(a, b, 0.2).unwrap();
+            let body = MovementStep { method: Method::Circles, a, b, radius: 0.2, theta: 0.0 };
+            let end = body.segments().iter().fold(PlaneState::origin(), |s, seg| {
+                roll(&seg.piece, &PhiGrid::new(0.0, seg.length, 4000), 0.2, s, |_, _| {})
+            });
+            assert!((end.u_a - step.chord.x).abs() < 1e-10 && (end.v_a - step.chord.y).abs() < 1e-10);
+            assert!((end.psi - step.eta).abs() < 1e-10);
+            assert!((step.chord.norm() - step_length(a, b, 0.2)).abs() < 1e-14, "(10)");
+        }
+    }
+
+    #[test]
+    fn rolling_along_a_rational_plane_circle_returns_to_the_start() {
+        // q = 5/4: plane circle of radius sqrt(q^2 - 1) = 3/4 = r(0.6); 5 body circles, 4 loops.
+        let end = (0..5).fold(PlaneState::origin(), |s, _| roll_circle(0.6, 1.0, 1.0, s));
+        assert!(end.u_a.abs() < 1e-10 && end.v_a.abs() < 1e-10, "{end:?}");
+        assert!((end.psi - 2.0 * PI).abs() < 1e-10);
+    }
+
+    #[test]
+    fn solved_radii_meet_12_and_18() {
+        for (h, eta) in [(0.4556, PI / 24.0), (0.2, -0.3), (1.5, 0.05)] {
+            let (a, b) = solve_radii(h, eta, 1.0).unwrap();
+            let step = circle_step(a, b, 1.0).unwrap();
+            assert!((step.chord.norm() - h).abs() < 1e-13 && (step.eta - eta).abs() < 1e-13);
+        }
+        assert!(solve_radii(10.0, 0.1, 1.0).is_none(), "beyond the hemisphere limit");
+    }
+}

@@ -291,3 +291,82 @@ pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simul
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_example(method: Method) -> Request {
+        Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: PI / 6.0 }
+    }
+
+    #[test]
+    fn reference_values_of_the_paper_example() {
+        // reference-values.json, from an adaptive 8th-order solver at rtol 1e-12.
+        for (method, a, b, theta) in [
+            (Method::Circles, 0.084617158673, 0.075050336796, -1.640965303280),
+            (Method::Viviani, 0.149498926496, 0.007168909945, -0.149121459299),
+        ] {
+            let p = plan(&paper_example(method)).unwrap();
+            assert!((p.step.a - a).abs() < 1e-8 && (p.step.b - b).abs() < 1e-8, "{p:?}");
+            assert!((p.step.theta - theta).abs() < 1e-8, "{p:?}");
+            assert!(p.residual < 1e-9, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn composition_is_the_sum_of_turned_steps() {
+        for (n, eta) in [(1, 0.3), (4, PI / 24.0), (7, -0.8), (5, 2.0 * PI / 5.0), (3, 0.0)] {
+            let v = Vector2::new(0.3, -0.1);
+            let sum: Vector2<f64> = (0..n).map(|k| Rotation2::new(-(k as f64) * eta) * v).sum();
+            let (gain, turn) = composition(n, eta);
+            assert!((turn * v * gain - sum).norm() < 1e-12, "n = {n}, eta = {eta}");
+        }
+    }
+
+    #[test]
+    fn a_turn_on_the_spot_is_infeasible_for_every_n() {
+        let request = Request { target: [0.0, 0.0], psi: 1.0, ..paper_example(Method::Circles) };
+        match plan(&request) {
+            Err(PlanError::Infeasible { smallest_n: None, .. }) => {}
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_target_too_far_for_n_names_a_larger_n() {
+        let request = Request { n: 1, ..paper_example(Method::Viviani) };
+        match plan(&request) {
+            Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => {
+                assert!(m > 1);
+                assert!(plan(&Request { n: m, ..request }).is_ok());
+                assert!(plan(&Request { n: m - 1, ..request }).is_err());
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn invalid_requests_name_the_argument() {
+        let base = paper_example(Method::Viviani);
+        for (request, name) in [
+            (Request { radius: -1.0, ..base }, "radius"),
+            (Request { radius: f64::NAN, ..base }, "radius"),
+            (Request { n: 0, ..base }, "n"),
+            (Request { target: [f64::INFINITY, 0.0], ..base }, "target"),
+            (Request { psi: f64::NAN, ..base }, "psi"),
+        ] {
+            match plan(&request) {
+                Err(PlanError::InvalidArgument { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn angles_wrap_into_the_half_open_circle() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-15);
+        assert!((wrap_angle(7.0) - (7.0 - TAU)).abs() < 1e-15);
+    }
+}

@@ -170,3 +170,79 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The three steps of CONVENTIONS.md, `R = 0.2`: `(a, b, h/R, eta)`.
+    const STEPS: [(f64, f64, f64, f64); 3] = [
+        (0.15, 0.01, 0.454309830316, 0.181379025506),
+        (0.13, 0.005, 0.912216558246, 0.115282341299),
+        (0.17, -0.008, 0.159185055965, -0.105446420217),
+    ];
+
+    fn step(a: f64, b: f64, steps: usize) -> VivianiStep<f64> {
+        integrate_step(a / 0.2, b / 0.2, &step_grid(steps))
+    }
+
+    #[test]
+    fn reference_steps() {
+        for (a, b, h, eta) in STEPS {
+            let s = step(a, b, 4000);
+            assert!((s.length() - h).abs() < 1e-11, "h/R at ({a}, {b}): {}", s.length());
+            assert!((s.eta - eta).abs() < 1e-11, "eta at ({a}, {b}): {}", s.eta);
+        }
+    }
+
+    #[test]
+    fn shift_is_even_and_phase_odd_in_b() {
+        for (alpha, beta) in [(0.75, 0.05), (0.62, 0.1), (0.9, 0.04)] {
+            let grid = step_grid(800);
+            let plus: VivianiStep<f64> = integrate_step(alpha, beta, &grid);
+            let minus: VivianiStep<f64> = integrate_step(alpha, -beta, &grid);
+            assert!((plus.length() - minus.length()).abs() < 1e-13);
+            assert!((plus.eta + minus.eta).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn rk4_converges_at_fourth_order() {
+        // CONVENTIONS.md: at R = 0.2, (0.15, 0.01), h to about 2e-10 m with 200 steps, 2e-11 with 400.
+        let (a, b, h_ref, _) = STEPS[0];
+        let error = |steps| (step(a, b, steps).length() - h_ref).abs() * 0.2;
+        let (e200, e400) = (error(200), error(400));
+        assert!(e200 < 5e-10 && e400 < 5e-11, "{e200:e} {e400:e}");
+        assert!((e200 / e400).log2() > 3.5, "order {}", (e200 / e400).log2());
+    }
+
+    #[test]
+    fn jacobian_of_the_integration_matches_finite_differences() {
+        let grid = step_grid(400);
+        let x = Vector2::new(0.7, 0.04);
+        let lin = linearize(x, Vector2::zeros(), &grid);
+        let eps = 1e-6;
+        for k in 0..2 {
+            let mut e = Vector2::zeros();
+            e[k] = eps;
+            let p: VivianiStep<f64> = integrate_step(x[0] + e[0], x[1] + e[1], &grid);
+            let m: VivianiStep<f64> = integrate_step(x[0] - e[0], x[1] - e[1], &grid);
+            let dh = (p.length() - m.length()) / (2.0 * eps);
+            let de = (p.eta - m.eta) / (2.0 * eps);
+            assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 && (lin.jacobian[(1, k)] - de).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn newton_recovers_the_shape_of_a_step() {
+        let grid = step_grid(SOLVE_STEPS_FOR_TESTS);
+        for (alpha, beta) in [(0.6, 0.05), (0.75, -0.1), (0.92, 0.03), (0.7475, 0.0358)] {
+            let s = integrate_step(alpha, beta, &grid);
+            let sol = solve_shape(s.length(), s.eta, &grid).expect("reachable by construction");
+            assert!((sol.shape - Vector2::new(alpha, beta)).amax() < 1e-9, "{:?}", sol.shape);
+        }
+        assert!(solve_shape(5.0, 0.0, &grid).is_none(), "far beyond the map");
+    }
+
+    const SOLVE_STEPS_FOR_TESTS: usize = 256;
+}
