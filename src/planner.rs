@@ -41,10 +41,15 @@ impl std::error::Error for PlanError {}
 pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
 pub const MAX_RESIDUAL: f64 = 1e-8;
-/// RK4 steps per movement step in the Viviani solve; verification uses twice as many.
+/// RK4 steps per movement step in the Viviani solve.
 pub const SOLVE_STEPS: usize = 512;
-/// RK4 steps per movement step (per `4 pi` of `phi`) when a plan is verified.
-pub const VERIFY_STEPS: usize = 2 * SOLVE_STEPS;
+/// Verification integrates the whole maneuver with `SOLVE_STEPS`, then twice as many, doubling on
+/// until two levels agree within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`); the finer level
+/// gives the residual. Circles near the hemisphere limit pass close to the chart's pole
+/// `(0, +-R, 0)`, where (40)-(42) grow like `1 / cos v_o` and need the finer levels.
+pub const VERIFY_AGREEMENT: f64 = 1e-10;
+/// The finest verification level, RK4 steps per movement step.
+pub const MAX_VERIFY_STEPS: usize = 1 << 17;
 
 /// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps.
 #[derive(Clone, Copy, Debug)]
@@ -119,9 +124,10 @@ fn requirements(method: Method, n: usize, h_des: f64, psi_des: f64) -> Vec<Requi
         .map(|k| (base + TAU * k as f64) / n as f64)
         .filter(|eta| eta.abs() < limit)
         .filter_map(|eta| {
-            let ratio = (n as f64 * eta / 2.0).sin();
-            // n eta = 2 pi m makes (18) singular: n equal steps then close a polygon.
-            (ratio.abs() > 1e-9).then(|| Requirement { eta, h: h_des * ((eta / 2.0).sin() / ratio).abs() })
+            // (18) is h_des / |gain|; its limit at psi_des = 0 is h_des / n. n eta = 2 pi m with
+            // m != 0 makes it singular: n equal steps then close a polygon.
+            let gain = composition(n, eta).0.abs();
+            (gain > 1e-9).then(|| Requirement { eta, h: h_des / gain })
         })
         .collect();
     out.sort_by(|p, q| p.eta.abs().total_cmp(&q.eta.abs()));
@@ -178,10 +184,9 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
     let grid = step_grid(SOLVE_STEPS);
-    let verify = VerifyGrids::new(request.method);
-    attempt(request, &grid, &verify).ok_or_else(|| {
-        let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
-            .find(|&n| attempt(&Request { n, ..*request }, &grid, &verify).is_some());
+    attempt(request, &grid).ok_or_else(|| {
+        let smallest_n =
+            (request.n + 1..=MAX_SEARCHED_N).find(|&n| attempt(&Request { n, ..*request }, &grid).is_some());
         let h_des = Vector2::from(request.target).norm();
         let detail = if h_des == 0.0 {
             "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string()
@@ -192,7 +197,7 @@ pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     })
 }
 
-fn attempt(request: &Request, grid: &PhiGrid, verify: &VerifyGrids) -> Option<Plan> {
+fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
     let target = Vector2::from(request.target);
     let h_des = target.norm();
     requirements(request.method, request.n, h_des, request.psi)
@@ -204,8 +209,7 @@ fn attempt(request: &Request, grid: &PhiGrid, verify: &VerifyGrids) -> Option<Pl
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = if h_des == 0.0 { 0.0 } else { wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x)) };
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let end = verify.maneuver_end(&step, request.n);
-            let residual = closure_residual(&end, request);
+            let residual = closure_residual(&verified_end(&step, request.n)?, request);
             let h_step = shape.chord.norm();
             (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
         })
@@ -217,26 +221,31 @@ pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
     miss.max(wrap_angle(end.psi - request.psi).abs())
 }
 
-/// RK4 grids for every segment of a step, with steps in proportion to the segment's `phi` length.
-struct VerifyGrids {
-    grids: Vec<PhiGrid>,
-}
-
-impl VerifyGrids {
-    fn new(method: Method) -> Self {
-        let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
-        Self { grids: segment_grids(&probe.segments(), VERIFY_STEPS) }
-    }
-
-    fn maneuver_end(&self, step: &MovementStep, n: usize) -> PlaneState<f64> {
-        let segments = step.segments();
+/// The end of the maneuver by RK4 at increasing resolution, as described at [`VERIFY_AGREEMENT`].
+/// `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
+pub fn verified_end(step: &MovementStep, n: usize) -> Option<PlaneState<f64>> {
+    let segments = step.segments();
+    let end_at = |steps: usize| {
+        let grids = segment_grids(&segments, steps);
         (0..n).fold(PlaneState::origin(), |state, _| {
             segments
                 .iter()
-                .zip(&self.grids)
+                .zip(&grids)
                 .fold(state, |s, (seg, grid)| roll(&seg.piece, grid, step.radius, s, |_, _| {}))
         })
+    };
+    let mut steps = SOLVE_STEPS;
+    let mut coarse = end_at(steps);
+    while steps < MAX_VERIFY_STEPS {
+        steps *= 2;
+        let fine = end_at(steps);
+        let moved = Vector2::new(fine.u_a - coarse.u_a, fine.v_a - coarse.v_a).norm() / step.radius;
+        if moved.max((fine.psi - coarse.psi).abs()) <= VERIFY_AGREEMENT {
+            return Some(fine);
+        }
+        coarse = fine;
     }
+    None
 }
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.

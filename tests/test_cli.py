@@ -1,0 +1,50 @@
+"""The command line: output, JSON, and one-line errors with a non-zero exit."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "ballplate.cli", *args], capture_output=True, text=True)
+
+
+def test_paper_prints_both_plans_beside_the_paper():
+    out = run("paper")
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    circles = next(line for line in lines if line.startswith("circles")).split()
+    viviani = next(line for line in lines if line.startswith("viviani")).split()
+    assert [round(float(v), 4) for v in circles[1:7:2]] == [0.0846, 0.0751, -1.6410]
+    assert [round(float(v), 4) for v in viviani[1:7:2]] == [0.1495, 0.0072, -0.1491]
+    assert float(circles[-1]) < 1e-9 and float(viviani[-1]) < 1e-9
+
+
+def test_plan_json_is_the_plan():
+    out = run("plan", "--method", "viviani", "--target", "0.2", "0.3", "--psi", str(math.pi / 6), "--n", "4", "--radius", "0.2", "--json")
+    assert out.returncode == 0, out.stderr
+    plan = json.loads(out.stdout)
+    assert plan["method"] == "viviani" and plan["n"] == 4
+    assert plan["a"] == pytest.approx(0.149498926496, abs=1e-8)
+    assert plan["residual"] < 1e-9
+
+
+@pytest.mark.parametrize(
+    "args, text",
+    [
+        (["plan", "--radius", "-1"], "radius"),
+        (["plan", "--n", "0"], "n"),
+        (["plan", "--n", "1"], "smallest n"),
+        (["plan", "--method", "squares"], "method"),
+        (["plan", "--target", "1"], "target"),
+        (["nonsense"], "invalid choice"),
+    ],
+)
+def test_errors_are_one_line_and_non_zero(args, text):
+    out = run(*args)
+    assert out.returncode != 0
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert text in out.stderr and "Traceback" not in out.stderr
