@@ -114,30 +114,23 @@ fn body_curve<'py>(
     PyArray1::from_vec(py, points).reshape([phi.len(), 3])
 }
 
-/// `(h, eta)` of two-circle steps, cell by cell; NaN off the lower hemisphere.
+/// `(h, eta)` of one movement step of `method` per cell, NaN outside the method's region; Viviani
+/// steps on `steps` RK4 steps (circles are closed form).
 #[pyfunction]
-fn circle_step<'py>(
+fn movement_steps<'py>(
     py: Python<'py>,
-    a: PyReadonlyArray1<'py, f64>,
-    b: PyReadonlyArray1<'py, f64>,
-    radius: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-    let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
-    let (h, eta) = guarded(py, || maps::circle_steps(a, b, radius))?;
-    Ok((h.into_pyarray(py), eta.into_pyarray(py)))
-}
-
-/// `(h, eta)` of Viviani steps, cell by cell, on `steps` RK4 steps; NaN outside (35)-(37).
-#[pyfunction]
-fn viviani_step<'py>(
-    py: Python<'py>,
+    method_name: &str,
     a: PyReadonlyArray1<'py, f64>,
     b: PyReadonlyArray1<'py, f64>,
     radius: f64,
     steps: usize,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let method = method(method_name)?;
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
-    let (h, eta) = guarded(py, || maps::viviani_steps(a, b, radius, steps))?;
+    let (h, eta) = guarded(py, || match method {
+        Method::Circles => maps::circle_steps(a, b, radius),
+        Method::Viviani => maps::viviani_steps(a, b, radius, steps),
+    })?;
     Ok((h.into_pyarray(py), eta.into_pyarray(py)))
 }
 
@@ -162,8 +155,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
-    m.add_function(wrap_pyfunction!(circle_step, m)?)?;
-    m.add_function(wrap_pyfunction!(viviani_step, m)?)?;
+    m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
     m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
     Ok(())
 }

@@ -16,11 +16,8 @@ def simulate(
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
-def circle_step(
-    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-def viviani_step(
-    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int
+def movement_steps(
+    method_name: str, a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def viviani_admissible(
     a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float

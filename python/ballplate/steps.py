@@ -29,7 +29,7 @@ def circle_step(a, b, radius: float = 1.0):
     """
     radius = _checks.positive(radius, "radius")
     a, b, shape = _pair(a, b)
-    h, eta = _core.circle_step(a, b, radius)
+    h, eta = _core.movement_steps("circles", a, b, radius, 1)
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
@@ -43,7 +43,7 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS):
     radius = _checks.positive(radius, "radius")
     steps = _checks.count(steps, "steps")
     a, b, shape = _pair(a, b)
-    h, eta = _core.viviani_step(a, b, radius, steps)
+    h, eta = _core.movement_steps("viviani", a, b, radius, steps)
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
