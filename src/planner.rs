@@ -8,6 +8,7 @@ use crate::curves::{Method, MovementStep, Segment};
 use crate::kinematics::{chart_coordinates, roll, BodyCurve, PhiGrid, PlaneState};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 
@@ -183,16 +184,19 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
 /// [`MAX_RESIDUAL`].
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
+    let h_des = Vector2::from(request.target).norm();
+    if h_des == 0.0 {
+        // (18) asks h(a, b) = 0 on every regular branch, and the singular ones (n eta = 2 pi m)
+        // need psi_des = 0 mod 2 pi, where there is nothing to do.
+        let detail = "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string();
+        return Err(PlanError::Infeasible { n: request.n, smallest_n: None, detail });
+    }
     let grid = step_grid(SOLVE_STEPS);
     attempt(request, &grid).ok_or_else(|| {
-        let smallest_n =
-            (request.n + 1..=MAX_SEARCHED_N).find(|&n| attempt(&Request { n, ..*request }, &grid).is_some());
-        let h_des = Vector2::from(request.target).norm();
-        let detail = if h_des == 0.0 {
-            "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string()
-        } else {
-            format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi))
-        };
+        let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
+            .into_par_iter()
+            .find_first(|&n| attempt(&Request { n, ..*request }, &grid).is_some());
+        let detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi));
         PlanError::Infeasible { n: request.n, smallest_n, detail }
     })
 }
@@ -207,7 +211,7 @@ fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
             let (gain, turn) = composition(request.n, shape.eta);
             let total = turn * shape.chord * gain; // d^(0), (16)
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
-            let theta = if h_des == 0.0 { 0.0 } else { wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x)) };
+            let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
             let residual = closure_residual(&verified_end(&step, request.n)?, request);
             let h_step = shape.chord.norm();

@@ -129,6 +129,8 @@ pub struct VivianiSolution {
 /// Tolerance on both equations, `|h/R - goal|` and `|eta - goal|`.
 pub const TOLERANCE: f64 = 1e-12;
 const MAX_ITERATIONS: usize = 40;
+/// Backtracking gives up below this step fraction.
+const MIN_DAMPING: f64 = 1.0 / 4096.0;
 
 /// Solves (12) and (18), `h(a, b)/R = length` and `eta(a, b) = eta`, by damped Newton from the
 /// nearest node of the start table, keeping every iterate inside the admissible region.
@@ -163,8 +165,8 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
                 }
             }
             damping *= 0.5;
-            if damping < 1e-10 {
-                return None;
+            if damping < MIN_DAMPING {
+                return None; // blocked by the region's boundary: the goal lies beyond it
             }
         }
     }

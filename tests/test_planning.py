@@ -96,6 +96,13 @@ def test_a_turn_on_the_spot_is_infeasible(method):
         ballplate.plan((0.0, 0.0), 1.0, 3, method=method, radius=0.2)
 
 
+def test_a_panic_in_the_core_is_a_runtime_error():
+    from ballplate import _core
+
+    with pytest.raises(RuntimeError, match="internal error"):
+        _core.movement_steps("viviani", np.zeros(3), np.zeros(4), 1.0, 16)
+
+
 def test_infeasible_target_is_a_value_error():
     assert issubclass(ballplate.InfeasibleTarget, ValueError)
     with pytest.raises(ValueError):
