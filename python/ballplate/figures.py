@@ -1,0 +1,125 @@
+"""The paper's figures, laid out as in the paper, from the library's own computations."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from . import plot
+from .paper import EXAMPLE, PAPER_VALUES
+from .planning import Plan
+
+#: Length of the maneuver in Fig. 6 [s]; the paper does not give one.
+FIG6_DURATION = 8.0
+#: Timings of Fig. 6, left and right: 3rd and 5th order polynomials of phi.
+FIG6_TIMINGS = ("cubic", "quintic")
+#: The shapes (a/R, b/R) of Fig. 7: the symmetric curve (33) and an asymmetric one (34).
+FIG7_SHAPES = ((0.75, 0.0), (0.75, 0.15))
+
+_DPI = 100
+
+
+def _figure(width: float, height: float):
+    return plot._pyplot().figure(figsize=(width, height), layout="constrained")
+
+
+def circle_figure(a: float, radius: float):
+    """Fig. 3: a circle of radius ``a`` on the sphere (left) and its arc on the plane (right)."""
+    fig = _figure(9.0, 4.2)
+    plot.circle_body(a, radius, ax=fig.add_subplot(1, 2, 1, projection="3d"))
+    plot.circle_plane(a, radius, ax=fig.add_subplot(1, 2, 2))
+    return fig
+
+
+def plan_figure(plan: Plan):
+    """Figs. 5 and 10: the contact point on the plane (left) and on the sphere (right)."""
+    fig = _figure(9.0, 4.2)
+    plot.plane_path(plan, ax=fig.add_subplot(1, 2, 1))
+    plot.body_path(plan, ax=fig.add_subplot(1, 2, 2, projection="3d"))
+    fig.suptitle(f"{plan.method}: a = {plan.a:.4f} m, b = {plan.b:.4f} m, $\\theta$ = {plan.theta:.4f} rad", fontsize=10)
+    return fig
+
+
+def velocity_figure(plan, duration: float = FIG6_DURATION):
+    """Fig. 6: the contact point's velocity under 3rd (left) and 5th (right) order timing.
+
+    Needs ``plan.trajectory(duration, timing=...)`` (issue 3); ``plan`` is anything that has it.
+    """
+    fig = _figure(10.0, 3.8)
+    for column, timing in enumerate(FIG6_TIMINGS, start=1):
+        ax = plot.velocity(plan.trajectory(duration, timing=timing), ax=fig.add_subplot(1, 2, column))
+        ax.set_title(f"{timing} timing", fontsize=10)
+    return fig
+
+
+def viviani_figure(radius: float):
+    """Fig. 7: the symmetric and an asymmetric Viviani curve with their projections."""
+    fig = _figure(9.0, 4.4)
+    for column, (a, b) in enumerate(FIG7_SHAPES, start=1):
+        ax = plot.viviani_curves(radius, (a * radius, b * radius), ax=fig.add_subplot(1, 2, column, projection="3d"))
+        ax.set_title(f"a/R = {a:g}, b/R = {b:g}", fontsize=10)
+    return fig
+
+
+def admissible_figure(radius: float):
+    """Fig. 8: the admissible area of ``(a, b)``."""
+    fig = _figure(6.0, 3.8)
+    plot.admissible_region(radius, ax=fig.add_subplot())
+    return fig
+
+
+def step_maps_figure(radius: float):
+    """Fig. 9: ``h/R`` (top left) and ``eta`` (top right) and their contour lines (bottom)."""
+    fig = _figure(9.0, 8.0)
+    grid = fig.add_gridspec(2, 2, height_ratios=(1.0, 1.1))
+    plot.step_surface(radius, "h", ax=fig.add_subplot(grid[0, 0], projection="3d"))
+    plot.step_surface(radius, "eta", ax=fig.add_subplot(grid[0, 1], projection="3d"))
+    plot.step_maps(radius, ax=fig.add_subplot(grid[1, :]))
+    return fig
+
+
+def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Path]:
+    """Write the paper's figures and ``summary.json`` of ``plans`` into directory ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Created if missing.
+    plans : dict
+        The example planned by each method, ``paper.example_plans()``.
+    progress : callable
+        Called with one line per file.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    radius = EXAMPLE["radius"]
+    circles, viviani = plans["circles"], plans["viviani"]
+    makers = {
+        "fig3_circle.png": lambda: circle_figure(circles.a, radius),
+        "fig5_circles_plan.png": lambda: plan_figure(circles),
+        "fig6_velocity.png": lambda: velocity_figure(circles),
+        "fig7_viviani_curves.png": lambda: viviani_figure(radius),
+        "fig8_admissible.png": lambda: admissible_figure(radius),
+        "fig9_step_maps.png": lambda: step_maps_figure(radius),
+        "fig10_viviani_plan.png": lambda: plan_figure(viviani),
+    }
+    written = []
+    for name, make in makers.items():
+        if name == "fig6_velocity.png" and not hasattr(circles, "trajectory"):
+            progress(f"skipped {name}: needs Plan.trajectory (issue 3)")
+            continue
+        fig = make()
+        fig.savefig(out / name, dpi=_DPI)
+        plot._pyplot().close(fig)
+        written.append(out / name)
+        progress(f"wrote {out / name}")
+    summary = {"example": EXAMPLE, "paper": PAPER_VALUES, "plans": {m: p.to_dict() for m, p in plans.items()}}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    written.append(out / "summary.json")
+    progress(f"wrote {out / 'summary.json'}")
+    return written

@@ -1,0 +1,368 @@
+"""Plots of plans and movement steps after the paper's figures (matplotlib, ``ballplate[plot]``).
+
+Every function draws on ``ax`` or, when it is None, on a new figure, and returns the axes; none
+calls ``plt.show()``. As in the paper, the first half-step of a movement step is red and the second
+blue. matplotlib is imported only when a function is called.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _checks, _core
+from .planning import Plan, simulate
+from .steps import step_map, viviani_admissible
+
+#: Colours of the first and second half-step of a movement step (Figs. 5, 6, 10).
+HALF_STEP_COLOURS = ("red", "blue")
+
+_TWO_PI = 2.0 * math.pi
+_STEP_SAMPLES = 512
+
+
+def _pyplot():
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as error:
+        raise ImportError('ballplate.plot needs matplotlib: pip install "ballplate[plot]"') from error
+    return plt
+
+
+def _axes(ax, three_d: bool = False):
+    """``ax`` checked, or the axes of a new figure."""
+    if ax is None:
+        plt = _pyplot()
+        return plt.figure().add_subplot(projection="3d" if three_d else None)
+    if three_d and getattr(ax, "name", None) != "3d":
+        raise TypeError("ax: must be a 3-D axes (projection='3d')")
+    if not hasattr(ax, "plot"):
+        raise TypeError(f"ax: must be matplotlib axes, not {type(ax).__name__}")
+    return ax
+
+
+def _plan(value) -> Plan:
+    if not isinstance(value, Plan):
+        raise TypeError(f"plan: must be a Plan, not {type(value).__name__}")
+    return value
+
+
+def half_steps(first_half: np.ndarray):
+    """Runs of samples in one half-step, as ``(slice, colour)``.
+
+    ``first_half`` is a boolean array, True in the first half-step of a movement step. Each run is
+    stretched by one sample into the next so that the drawn pieces join.
+    """
+    first_half = np.asarray(first_half, dtype=bool)
+    cuts = np.flatnonzero(first_half[1:] != first_half[:-1]) + 1
+    starts, stops = np.r_[0, cuts], np.r_[cuts, first_half.size]
+    for start, stop in zip(starts, stops):
+        yield slice(start, min(stop + 1, first_half.size)), HALF_STEP_COLOURS[0 if first_half[start] else 1]
+
+
+def _first_half(phi: np.ndarray) -> np.ndarray:
+    """True where ``phi`` (running on, 4 pi per step) is in a first half-step; a node on a boundary
+    belongs to the half-step it ends."""
+    half = np.maximum(np.ceil(phi / _TWO_PI), 1.0)
+    return half % 2 == 1
+
+
+def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
+    """The lower hemisphere ``z < 0`` of the body (2), light and translucent."""
+    u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, resolution), np.linspace(-math.pi / 2, math.pi / 2, resolution))
+    x, y, z = radius * np.array([-np.sin(u) * np.cos(v), np.sin(v), -np.cos(u) * np.cos(v)])  # (2)
+    ax.plot_surface(x, y, z, color="0.8", alpha=0.2, rcount=12, ccount=12, linewidth=0.3, edgecolor="0.65", shade=False)
+    _body_box(ax, radius)
+
+
+def _body_box(ax, radius: float) -> None:
+    """Equal-aspect axes around the lower hemisphere, with few ticks."""
+    ax.set(xlim=(-radius, radius), ylim=(-radius, radius), zlim=(-radius, 0.0))
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    ax.set_box_aspect((2, 2, 1))
+    ax.locator_params(nbins=4)
+
+
+def plane_path(plan: Plan, ax=None):
+    """The contact point on the plane over the whole maneuver (Figs. 5 and 10, left).
+
+    Parameters
+    ----------
+    plan : Plan
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With one line per half-step (first red, second blue), the start and the target marked.
+    """
+    plan = _plan(plan)
+    ax = _axes(ax)
+    sim = simulate(plan, _STEP_SAMPLES)
+    for piece, colour in half_steps(_first_half(sim.phi)):
+        ax.plot(sim.u_a[piece], sim.v_a[piece], color=colour, linewidth=1.2)
+    ax.plot(0.0, 0.0, "ko", markersize=4, label="start")
+    ax.plot(*plan.target, "k*", markersize=9, label="target")
+    ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
+    ax.grid(True, linewidth=0.3)
+    return ax
+
+
+def body_path(plan: Plan, ax=None):
+    """The contact point on the hemisphere over the whole maneuver (Figs. 5 and 10, right).
+
+    Parameters
+    ----------
+    plan : Plan
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        A 3-D axes.
+
+    Returns
+    -------
+    Axes3D
+        The hemisphere and one line per half-step (first red, second blue).
+    """
+    plan = _plan(plan)
+    ax = _axes(ax, three_d=True)
+    sim = simulate(plan, _STEP_SAMPLES)
+    _hemisphere(ax, plan.radius)
+    for piece, colour in half_steps(_first_half(sim.phi)):
+        ax.plot(*sim.body[piece].T, color=colour, linewidth=1.2)
+    ax.view_init(elev=-50, azim=-60)
+    return ax
+
+
+def velocity(trajectory, ax=None, samples: int = 2000):
+    """The velocity of the contact point on the plane as a function of time (Fig. 6).
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        From ``Plan.trajectory``: anything with ``duration``, ``junctions``, ``evaluate(t, order)``
+        and ``phase(t)``.
+    ax : matplotlib.axes.Axes, optional
+    samples : int
+        Times sampled, besides the junctions.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``u_a'(t)`` solid and ``v_a'(t)`` dotted, first half-step red, second blue.
+    """
+    for name in ("duration", "junctions", "evaluate", "phase"):
+        if not hasattr(trajectory, name):
+            raise TypeError(f"trajectory: has no {name!r}; expected a Plan.trajectory(...) result")
+    samples = _checks.count(samples, "samples", minimum=2)
+    ax = _axes(ax)
+    t = np.union1d(np.linspace(0.0, trajectory.duration, samples), np.asarray(trajectory.junctions, dtype=float))
+    rate = np.asarray(trajectory.evaluate(t, 1))
+    first_half = np.asarray(trajectory.phase(t)) < _TWO_PI
+    for piece, colour in half_steps(first_half):
+        ax.plot(t[piece], rate[piece, 0], color=colour, linestyle="-", linewidth=1.2)
+        ax.plot(t[piece], rate[piece, 1], color=colour, linestyle=":", linewidth=1.5)
+    ax.set(xlabel="t [s]", ylabel="$\\dot u_a$ (solid), $\\dot v_a$ (dotted) [m/s]", xlim=(0.0, trajectory.duration))
+    ax.grid(True, linewidth=0.3)
+    return ax
+
+
+def _viviani_curve(a: float, b: float, radius: float, samples: int = 400) -> np.ndarray:
+    """Points ``(samples, 3)`` of the generalized Viviani curve (33)-(34), heading 0."""
+    if not viviani_admissible(a, b, radius):
+        raise ValueError(f"shapes: (a, b) = ({a:g}, {b:g}) is outside the admissible region (35)-(37) for R = {radius:g}")
+    phi = np.linspace(0.0, 4.0 * math.pi, samples)
+    return _core.body_curve("viviani", a, b, 0.0, radius, phi)
+
+
+def viviani_curves(radius: float, *shapes: tuple[float, float], ax=None):
+    """Generalized Viviani curves (33)-(34) in red and their projections on the coordinate planes
+    in grey (Fig. 7).
+
+    Parameters
+    ----------
+    radius : float
+        Radius ``R`` of the hemisphere.
+    *shapes : (a, b)
+        The curves' parameters (34), each inside the admissible region (35)-(37); ``b = 0`` is
+        the symmetric curve (33).
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+
+    Returns
+    -------
+    Axes3D
+    """
+    radius = _checks.positive(radius, "radius")
+    if not shapes:
+        raise ValueError("shapes: give at least one (a, b)")
+    curves = [_viviani_curve(*_checks.point(shape, "shapes"), radius) for shape in shapes]
+    ax = _axes(ax, three_d=True)
+    # The projections lie on the walls at the back of the box x = -R, y = R and on the floor z = 0.
+    walls = {0: -radius, 1: radius, 2: 0.0}
+    for curve in curves:
+        ax.plot(*curve.T, color="red", linewidth=1.5)
+        for axis, wall in walls.items():
+            projection = curve.copy()
+            projection[:, axis] = wall
+            ax.plot(*projection.T, color="0.45", linewidth=0.8)
+    _body_box(ax, radius)
+    ax.view_init(elev=25, azim=-55)
+    return ax
+
+
+def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
+    """The admissible region (35)-(37) of the generalized Viviani curve in the ``(a/R, b/R)``
+    plane (Fig. 8).
+
+    Parameters
+    ----------
+    radius : float
+        Radius ``R`` of the hemisphere; the region scales with it.
+    ax : matplotlib.axes.Axes, optional
+    grid : int
+        Cells per side of the filled area.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The lines of (35) light green, the hyperbolae (36)-(37) dark green, the area filled.
+    """
+    radius = _checks.positive(radius, "radius")
+    grid = _checks.count(grid, "grid", minimum=2)
+    ax = _axes(ax)
+    a_lim, b_lim = (0.45, 1.05), (-0.3, 0.3)
+    a, b = np.meshgrid(np.linspace(*a_lim, grid), np.linspace(*b_lim, grid), indexing="ij")
+    inside = viviani_admissible(a * radius, b * radius, radius)
+    ax.pcolormesh(a, b, np.ma.masked_where(~inside, inside.astype(float)), cmap="Greens", vmin=0.0, vmax=4.0, shading="nearest")
+    # (35): a/R = 1/2 and 1, |b/R| = 1 - a/R and a/R - 1/2.
+    light, dark = "yellowgreen", "darkgreen"
+    ax.axvline(0.5, color=light, label="(35)")
+    ax.axvline(1.0, color=light)
+    line = np.array(a_lim)
+    for sign in (1.0, -1.0):
+        ax.plot(line, sign * (1.0 - line), color=light)
+        ax.plot(line, sign * (line - 0.5), color=light)
+    # (36)-(37): the hyperbolic lines where the curvature at the east and west points vanishes.
+    eq36 = 3 * b + 2 * a - 4 * b**2 - 6 * a * b - 2 * a**2
+    eq37 = 3 * b - 2 * a + 4 * b**2 - 6 * a * b + 2 * a**2
+    ax.contour(a, b, eq36, levels=[0.0], colors=dark)
+    ax.contour(a, b, eq37, levels=[0.0], colors=dark)
+    ax.plot([], [], color=dark, label="(36), (37)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set(xlim=a_lim, ylim=b_lim, xlabel="$a/R$", ylabel="$b/R$", aspect="equal")
+    return ax
+
+
+def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 64):
+    """``h(a, b)/R`` or ``eta(a, b)`` of a Viviani step as a surface over ``(a/R, b/R)``
+    (Fig. 9, top); NaN (not drawn) outside the admissible region.
+
+    Parameters
+    ----------
+    radius : float
+    quantity : {"h", "eta"}
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+    grid : int
+        Lattice cells per side (``ballplate.step_map``).
+
+    Returns
+    -------
+    Axes3D
+    """
+    if quantity not in ("h", "eta"):
+        raise ValueError(f"quantity: must be 'h' or 'eta', not {quantity!r}")
+    maps = step_map("viviani", radius, _checks.count(grid, "grid", minimum=2))
+    ax = _axes(ax, three_d=True)
+    values, label, colour = (maps.h / maps.radius, "$h/R$", "blue") if quantity == "h" else (maps.eta, "$\\eta$ [rad]", "red")
+    ax.plot_surface(maps.a / maps.radius, maps.b / maps.radius, values, color=colour, alpha=0.6, linewidth=0.2, edgecolor="0.3")
+    ax.set(xlabel="$a/R$", ylabel="$b/R$", zlabel=label)
+    ax.view_init(elev=25, azim=-65)
+    return ax
+
+
+def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
+    """Contour lines of ``h(a, b)/R`` (blue) and ``eta(a, b)`` (red) of a Viviani step over
+    ``(a/R, b/R)`` (Fig. 9, bottom): a level line of each crosses one of the other once.
+
+    Parameters
+    ----------
+    radius : float
+    ax : matplotlib.axes.Axes, optional
+    grid : int
+        Lattice cells per side (``ballplate.step_map``).
+    levels : int
+        Contour levels of each map.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    maps = step_map("viviani", radius, _checks.count(grid, "grid", minimum=2))
+    levels = _checks.count(levels, "levels")
+    ax = _axes(ax)
+    a, b = maps.a / maps.radius, maps.b / maps.radius
+    h = ax.contour(a, b, maps.h / maps.radius, levels=levels, colors="blue", linewidths=0.8)
+    eta = ax.contour(a, b, maps.eta, levels=levels, colors="red", linewidths=0.8)
+    ax.clabel(h, fontsize=6, fmt="%.2f")
+    ax.clabel(eta, fontsize=6, fmt="%.2f")
+    ax.set(xlabel="$a/R$", ylabel="$b/R$", xlim=(0.5, 1.0), ylim=(-0.25, 0.25), aspect="equal")
+    return ax
+
+
+def _circle(a: float, radius: float):
+    """One circle of radius ``a`` on the body, heading 0, integrated through (40)-(42): the first
+    half of a two-circle step."""
+    out = _core.simulate("circles", a, a, 0.0, radius, 1, _STEP_SAMPLES)
+    first = out["phi"] <= _TWO_PI
+    return out["body"][first], out["u_a"][first], out["v_a"][first]
+
+
+def _circle_args(a, radius) -> tuple[float, float]:
+    radius = _checks.positive(radius, "radius")
+    a = _checks.positive(a, "a")
+    if a >= radius / math.sqrt(2.0):
+        raise ValueError(f"a: must be < R / sqrt(2) = {radius / math.sqrt(2.0):g} to stay on the lower hemisphere, not {a:g}")
+    return a, radius
+
+
+def circle_body(a: float, radius: float = 1.0, ax=None):
+    """A circle of radius ``a`` through the south pole of the hemisphere (Fig. 3, left).
+
+    Returns
+    -------
+    Axes3D
+    """
+    a, radius = _circle_args(a, radius)
+    ax = _axes(ax, three_d=True)
+    body, _, _ = _circle(a, radius)
+    _hemisphere(ax, radius)
+    ax.plot(*body.T, color="red", linewidth=1.5)
+    ax.plot([0.0], [0.0], [-radius], "ko", markersize=3)
+    ax.view_init(elev=-50, azim=-60)
+    return ax
+
+
+def circle_plane(a: float, radius: float = 1.0, ax=None):
+    """The arc that a circle of radius ``a`` on the body traces on the plane (Fig. 3, right):
+    radius ``r(a)`` (6), central angle ``zeta(a)`` (7), chord ``h(a)`` (8).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The integrated arc in red, its centre, the radii to its ends and its chord.
+    """
+    a, radius = _circle_args(a, radius)
+    ax = _axes(ax)
+    _, u_a, v_a = _circle(a, radius)
+    r = a / math.sqrt(1.0 - (a / radius) ** 2)  # (6)
+    zeta = _TWO_PI * math.sqrt(1.0 - (a / radius) ** 2)  # (7)
+    ax.plot(u_a, v_a, color="red", linewidth=1.5)
+    # The arc turns left from the heading x, about the centre (0, r).
+    ax.plot([u_a[0], 0.0, u_a[-1]], [v_a[0], r, v_a[-1]], color="0.4", linewidth=0.8)
+    ax.plot([u_a[0], u_a[-1]], [v_a[0], v_a[-1]], "k--", linewidth=0.8)
+    ax.plot(0.0, r, "k+")
+    ax.annotate(f"$r(a)$ = {r:.4f} m", (0.5 * u_a[-1], 0.5 * (r + v_a[-1])), fontsize=8)
+    ax.annotate(f"$h(a)$ = {math.hypot(u_a[-1], v_a[-1]):.4f} m", (0.5 * u_a[-1], 0.5 * v_a[-1]), fontsize=8, va="top")
+    ax.set_title(f"$\\zeta(a)$ = {zeta:.4f} rad", fontsize=9)
+    ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
+    ax.grid(True, linewidth=0.3)
+    return ax
