@@ -6,6 +6,7 @@ the contact point is steered on the body along two circles or a generalized Vivi
 """
 
 from ._core import InfeasibleTarget
+from .animate import animate
 from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
 
@@ -17,6 +18,7 @@ __all__ = [
     "SOLVE_STEPS",
     "Simulation",
     "StepMap",
+    "animate",
     "circle_step",
     "plan",
     "simulate",

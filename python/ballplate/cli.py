@@ -41,6 +41,17 @@ def _cmd_paper(args: argparse.Namespace) -> None:
     plans = example_plans()
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
     print(table(plans))
+    if args.out is not None:
+        from .figures import write_paper_figures  # needs matplotlib, the plot extra
+
+        write_paper_figures(args.out, plans)
+
+
+def _cmd_animate(args: argparse.Namespace) -> None:
+    from .animate import animate  # needs matplotlib, the plot extra
+
+    p = _plan_from(args)
+    print(f"wrote {animate(p, args.out, fps=args.fps, frames_per_step=args.frames_per_step)}")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -55,6 +66,13 @@ def parser() -> argparse.ArgumentParser:
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")
     p.set_defaults(run=_cmd_paper)
+
+    p = commands.add_parser("animate", help="animate the hemisphere rolling along a plan")
+    _plan_arguments(p)
+    p.add_argument("--out", required=True, help="the animation file, .gif or .mp4 (needs ffmpeg)")
+    p.add_argument("--fps", type=int, default=30, help="frames per second")
+    p.add_argument("--frames-per-step", type=int, default=40, help="frames per movement step")
+    p.set_defaults(run=_cmd_animate)
     return top
 
 
@@ -62,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         args.run(args)
-    except (ValueError, TypeError, OSError) as error:
+    except (ValueError, TypeError, OSError, ImportError) as error:
         print(f"ballplate: error: {error}", file=sys.stderr)
         return 1
     return 0
