@@ -52,10 +52,13 @@ def half_steps(first_half: np.ndarray):
     """Runs of samples in one half-step, as ``(slice, colour)``.
 
     ``first_half`` is a boolean array, True in the first half-step of a movement step. Each run is
-    stretched by one sample into the next so that the drawn pieces join.
+    stretched by one sample into the next so that the drawn pieces join; a last run of one sample
+    (a phase that wrapped to 0 at the very end) is then already drawn and left out.
     """
     first_half = np.asarray(first_half, dtype=bool)
     cuts = np.flatnonzero(first_half[1:] != first_half[:-1]) + 1
+    if cuts.size and cuts[-1] == first_half.size - 1:
+        cuts = cuts[:-1]
     starts, stops = np.r_[0, cuts], np.r_[cuts, first_half.size]
     for start, stop in zip(starts, stops):
         yield slice(start, min(stop + 1, first_half.size)), HALF_STEP_COLOURS[0 if first_half[start] else 1]
