@@ -127,7 +127,7 @@ def animate(plan: Plan, path, fps: int = 30, *, frames_per_step: int = 40, dpi: 
             world = mesh @ rotations[k].T + centres[k]
             if surface is not None:
                 surface.remove()
-            surface = ax.plot_surface(*np.moveaxis(world, -1, 0), color="tan", alpha=0.5, linewidth=0.2, edgecolor="0.5", zorder=2)
+            surface = ax.plot_surface(*np.moveaxis(world, -1, 0), color="tan", alpha=0.5, linewidth=0.2, edgecolor="0.5", shade=False, zorder=2)
             face.set_verts([mesh[-1] @ rotations[k].T + centres[k]])  # the flat face, body z = 0
             contact.set_data_3d([sim.u_a[k]], [sim.v_a[k]], [0.0])
             for piece, line in body_curve:

@@ -114,11 +114,12 @@ def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Pat
             progress(f"skipped {name}: needs Plan.trajectory (issue 3)")
             continue
         fig = make()
-        fig.savefig(out / name, dpi=_DPI)
+        fig.savefig(out / name, dpi=_DPI, bbox_inches="tight", pad_inches=0.15)
         plot._pyplot().close(fig)
         written.append(out / name)
         progress(f"wrote {out / name}")
-    summary = {"example": EXAMPLE, "paper": PAPER_VALUES, "plans": {m: p.to_dict() for m, p in plans.items()}}
+    paper = {m: dict(zip(("a", "b", "theta"), values)) for m, values in PAPER_VALUES.items()}
+    summary = {"example": EXAMPLE, "paper": paper, "plans": {m: p.to_dict() for m, p in plans.items()}}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     written.append(out / "summary.json")
     progress(f"wrote {out / 'summary.json'}")

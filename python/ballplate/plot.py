@@ -83,7 +83,7 @@ def _body_box(ax, radius: float) -> None:
     """Equal-aspect axes around the lower hemisphere, with few ticks."""
     ax.set(xlim=(-radius, radius), ylim=(-radius, radius), zlim=(-radius, 0.0))
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
-    ax.set_box_aspect((2, 2, 1))
+    ax.set_box_aspect((2, 2, 1), zoom=0.9)
     ax.locator_params(nbins=4)
 
 
@@ -363,8 +363,8 @@ def circle_plane(a: float, radius: float = 1.0, ax=None):
     ax.plot([u_a[0], 0.0, u_a[-1]], [v_a[0], r, v_a[-1]], color="0.4", linewidth=0.8)
     ax.plot([u_a[0], u_a[-1]], [v_a[0], v_a[-1]], "k--", linewidth=0.8)
     ax.plot(0.0, r, "k+")
-    ax.annotate(f"$r(a)$ = {r:.4f} m", (0.5 * u_a[-1], 0.5 * (r + v_a[-1])), fontsize=8)
-    ax.annotate(f"$h(a)$ = {math.hypot(u_a[-1], v_a[-1]):.4f} m", (0.5 * u_a[-1], 0.5 * v_a[-1]), fontsize=8, va="top")
+    ax.annotate(f"$r(a)$ = {r:.4f} m", (0.5 * u_a[-1], 0.5 * (r + v_a[-1])), xytext=(4, 0), textcoords="offset points", fontsize=8)
+    ax.annotate(f"$h(a)$ = {math.hypot(u_a[-1], v_a[-1]):.4f} m", (0.5 * u_a[-1], 0.5 * v_a[-1]), xytext=(0, -6), textcoords="offset points", fontsize=8, ha="center", va="top")
     ax.set_title(f"$\\zeta(a)$ = {zeta:.4f} rad", fontsize=9)
     ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
     ax.grid(True, linewidth=0.3)
