@@ -9,15 +9,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from PIL import Image  # noqa: E402
-
-import ballplate  # noqa: E402
-from ballplate import cli, figures, plot  # noqa: E402
-from ballplate.animate import orientation  # noqa: E402
-from ballplate.paper import example_plans  # noqa: E402
+import ballplate
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from ballplate import cli, figures, plot
+from ballplate.animate import orientation
+from ballplate.paper import example_plans
+from PIL import Image
 
 R = 0.2
 RED, BLUE = matplotlib.colors.to_rgba("red"), matplotlib.colors.to_rgba("blue")
@@ -85,7 +84,7 @@ class StandInPlan:
 @pytest.mark.parametrize("method", ["circles", "viviani"])
 def test_plane_path_draws_the_simulated_contact_point(plans, method):
     plan = plans[method]
-    fig, given = plt.subplots()
+    _, given = plt.subplots()
     ax = plot.plane_path(plan, ax=given)
     assert ax is given
     sim = ballplate.simulate(plan, 512)
@@ -118,7 +117,7 @@ def test_body_path_draws_the_simulated_body_curve_on_3d_axes(plans, method):
 
 
 def test_3d_plots_refuse_2d_axes(plans):
-    fig, flat = plt.subplots()
+    _, flat = plt.subplots()
     with pytest.raises(TypeError, match="ax"):
         plot.body_path(plans["viviani"], ax=flat)
     with pytest.raises(TypeError, match="plan"):
@@ -149,7 +148,7 @@ def test_circle_plane_is_the_arc_of_6_to_8():
 
 def test_velocity_draws_the_trajectory_rates_coloured_by_phase():
     trajectory = StandInTrajectory(2.0, "cubic")
-    fig, given = plt.subplots()
+    _, given = plt.subplots()
     ax = plot.velocity(trajectory, ax=given)
     assert ax is given
     lines = half_step_lines(ax)
@@ -326,6 +325,18 @@ def test_animate_checks_its_arguments(plans, tmp_path):
 
 def test_animate_command(tmp_path, capsys):
     out = tmp_path / "roll.gif"
-    argv = ["animate", "--method", "circles", "--n", "4", "--radius", "0.2", "--frames-per-step", "4", "--out", str(out)]
+    argv = [
+        "animate",
+        "--method",
+        "circles",
+        "--n",
+        "4",
+        "--radius",
+        "0.2",
+        "--frames-per-step",
+        "4",
+        "--out",
+        str(out),
+    ]
     assert cli.main(argv) == 0
     assert Image.open(out).n_frames == 17 and f"wrote {out}" in capsys.readouterr().out

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _checks
 from .planning import Plan, simulate
-from .plot import _first_half, _pyplot, half_steps
+from .plot import _first_half, _half_steps, _pyplot
 
 #: Simulation samples between two frames: the trace is drawn finer than the frames.
 _SAMPLES_PER_FRAME = 4
@@ -29,18 +29,23 @@ def orientation(u_o, v_o, psi) -> np.ndarray:
     zero, one = np.zeros_like(u), np.ones_like(u)
     # Columns: unit c_u, unit c_v and the outward normal c/R, from (2).
     body = np.stack(
-        [np.stack([-cu, zero, su], -1), np.stack([su * sv, cv, cu * sv], -1), np.stack([-su * cv, sv, -cu * cv], -1)], -1
+        [np.stack([-cu, zero, su], -1), np.stack([su * sv, cv, cu * sv], -1), np.stack([-su * cv, sv, -cu * cv], -1)],
+        -1,
     )
     # The same axes on the plane: R_psi (1) and the normal into the plane.
     cp, sp = np.cos(psi), np.sin(psi)
-    plane = np.stack([np.stack([-cp, sp, zero], -1), np.stack([sp, cp, zero], -1), np.stack([zero, zero, -one], -1)], -1)
+    plane = np.stack(
+        [np.stack([-cp, sp, zero], -1), np.stack([sp, cp, zero], -1), np.stack([zero, zero, -one], -1)], -1
+    )
     return plane @ np.swapaxes(body, -1, -2)
 
 
 def _hemisphere_mesh(radius: float, resolution: int = 17) -> np.ndarray:
     """Body points ``(resolution, resolution, 3)`` of the lower hemisphere, from the south pole out
     to the rim of the flat face ``z = 0``."""
-    polar, azimuth = np.meshgrid(np.linspace(0.0, math.pi / 2, resolution), np.linspace(0.0, 2 * math.pi, resolution), indexing="ij")
+    polar, azimuth = np.meshgrid(
+        np.linspace(0.0, math.pi / 2, resolution), np.linspace(0.0, 2 * math.pi, resolution), indexing="ij"
+    )
     return radius * np.stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), -np.cos(polar)], -1)
 
 
@@ -87,52 +92,65 @@ def animate(plan: Plan, path, fps: int = 30, *, frames_per_step: int = 40, dpi: 
     dpi = _checks.count(dpi, "dpi")
     plt = _pyplot()
     writer = _writer(path, fps)
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     radius = plan.radius
-    sim = simulate(plan, frames_per_step * _SAMPLES_PER_FRAME)
+    samples = frames_per_step * _SAMPLES_PER_FRAME
+    sim = simulate(plan, samples)
     rotations = orientation(sim.u_o, sim.v_o, sim.psi)
     centres = np.stack([sim.u_a, sim.v_a, np.full_like(sim.u_a, radius)], -1)
     first_half = _first_half(sim.phi)
-    # One movement step of the contact curve on the body; every step traces the same one.
-    step = slice(0, frames_per_step * _SAMPLES_PER_FRAME + 1)
+    # One movement step of the contact curve on the body: every step traces the same one.
+    body_step = sim.body[: samples + 1]
     mesh = _hemisphere_mesh(radius)
 
     fig = plt.figure(figsize=(6.0, 5.0))
-    ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)  # drawn in zorder: the camera is above
     lo = np.array([sim.u_a.min(), sim.v_a.min()]) - 1.05 * radius
     hi = np.array([sim.u_a.max(), sim.v_a.max()]) + 1.05 * radius
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(0.0, 2 * radius))
     ax.set_box_aspect((hi[0] - lo[0], hi[1] - lo[1], 2 * radius), zoom=1.25)
     ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", zlabel="z [m]")
     ax.locator_params(nbins=4)
-    ax.view_init(elev=30, azim=-60)
-    corners = np.array([[lo[0], lo[1], 0.0], [hi[0], lo[1], 0.0], [hi[0], hi[1], 0.0], [lo[0], hi[1], 0.0]])
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    ax.add_collection3d(Poly3DCollection([corners], facecolor="0.9", edgecolor="0.6", zorder=0))
+    elev, azim = math.radians(30.0), math.radians(-60.0)
+    ax.view_init(elev=math.degrees(elev), azim=math.degrees(azim))
+    camera = np.array([math.cos(elev) * math.cos(azim), math.cos(elev) * math.sin(azim), math.sin(elev)])
+    plane = [[lo[0], lo[1], 0.0], [hi[0], lo[1], 0.0], [hi[0], hi[1], 0.0], [lo[0], hi[1], 0.0]]
+    ax.add_collection3d(Poly3DCollection([plane], facecolor="0.9", edgecolor="0.6", zorder=0))
     ax.plot(*plan.target, 0.0, "k*", markersize=8, zorder=1)
-    traces = [(piece, ax.plot([], [], [], color=colour, linewidth=1.2, zorder=1)[0]) for piece, colour in half_steps(first_half)]
-    body_curve = [(piece, ax.plot([], [], [], color=colour, linewidth=1.5, zorder=3)[0]) for piece, colour in half_steps(first_half[step])]
-    face = Poly3DCollection([mesh[-1]], facecolor="sienna", edgecolor="0.3", alpha=0.8, zorder=2)
-    ax.add_collection3d(face)
+    trace = [
+        (piece, ax.plot([], [], [], color=colour, lw=1.2, zorder=1)[0]) for piece, colour in _half_steps(first_half)
+    ]
+    on_body = [
+        (piece, ax.plot([], [], [], color=colour, lw=1.5, zorder=3)[0])
+        for piece, colour in _half_steps(first_half[: samples + 1])
+    ]
+    face = ax.add_collection3d(Poly3DCollection([mesh[-1]], facecolor="sienna", edgecolor="0.3", alpha=0.8, zorder=2))
     (contact,) = ax.plot([], [], [], "ko", markersize=4, zorder=4)
     title = ax.set_title("")
     surface = None
 
-    with writer.saving(fig, path, dpi):
-        for k in range(0, sim.phi.size, _SAMPLES_PER_FRAME):
-            for piece, line in traces:
-                upto = slice(piece.start, max(piece.start, min(piece.stop, k + 1)))
-                line.set_data_3d(sim.u_a[upto], sim.v_a[upto], np.zeros(upto.stop - upto.start))
-            world = mesh @ rotations[k].T + centres[k]
-            if surface is not None:
-                surface.remove()
-            surface = ax.plot_surface(*np.moveaxis(world, -1, 0), color="tan", alpha=0.5, linewidth=0.2, edgecolor="0.5", shade=False, zorder=2)
-            face.set_verts([mesh[-1] @ rotations[k].T + centres[k]])  # the flat face, body z = 0
-            contact.set_data_3d([sim.u_a[k]], [sim.v_a[k]], [0.0])
-            for piece, line in body_curve:
-                line.set_data_3d(*(sim.body[step][piece] @ rotations[k].T + centres[k]).T)
-            title.set_text(f"{plan.method}: step {min(int(sim.phi[k] // (4 * math.pi)) + 1, plan.n)} of {plan.n}")
-            writer.grab_frame()
-    plt.close(fig)
+    try:
+        with writer.saving(fig, path, dpi):
+            for k in range(0, sim.phi.size, _SAMPLES_PER_FRAME):
+                for piece, line in trace:
+                    shown = slice(piece.start, max(piece.start, min(piece.stop, k + 1)))
+                    line.set_data_3d(sim.u_a[shown], sim.v_a[shown], np.zeros(shown.stop - shown.start))
+                to_plane = rotations[k].T  # row vectors: p @ Q^T = (Q p^T)^T
+                if surface is not None:
+                    surface.remove()
+                world = mesh @ to_plane + centres[k]
+                surface = ax.plot_surface(
+                    *np.moveaxis(world, -1, 0), color="tan", alpha=0.5, lw=0.2, edgecolor="0.5", shade=False, zorder=2
+                )
+                face.set_verts([world[-1]])  # the flat face, body z = 0
+                face.set_zorder(3.5 if rotations[k][:, 2] @ camera > 0 else 2)  # hides the curve when it faces us
+                for piece, line in on_body:
+                    line.set_data_3d(*(body_step[piece] @ to_plane + centres[k]).T)
+                contact.set_data_3d([sim.u_a[k]], [sim.v_a[k]], [0.0])
+                step = min(int(sim.phi[k] // (4 * math.pi)) + 1, plan.n)
+                title.set_text(f"{plan.method}: step {step} of {plan.n}")
+                writer.grab_frame()
+    finally:
+        plt.close(fig)
     return path

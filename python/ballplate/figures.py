@@ -36,7 +36,9 @@ def plan_figure(plan: Plan):
     fig = _figure(9.0, 4.2)
     plot.plane_path(plan, ax=fig.add_subplot(1, 2, 1))
     plot.body_path(plan, ax=fig.add_subplot(1, 2, 2, projection="3d"))
-    fig.suptitle(f"{plan.method}: a = {plan.a:.4f} m, b = {plan.b:.4f} m, $\\theta$ = {plan.theta:.4f} rad", fontsize=10)
+    fig.suptitle(
+        f"{plan.method}: a = {plan.a:.4f} m, b = {plan.b:.4f} m, $\\theta$ = {plan.theta:.4f} rad", fontsize=10
+    )
     return fig
 
 

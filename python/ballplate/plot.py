@@ -48,7 +48,7 @@ def _plan(value) -> Plan:
     return value
 
 
-def half_steps(first_half: np.ndarray):
+def _half_steps(first_half: np.ndarray):
     """Runs of samples in one half-step, as ``(slice, colour)``.
 
     ``first_half`` is a boolean array, True in the first half-step of a movement step. Each run is
@@ -73,7 +73,9 @@ def _first_half(phi: np.ndarray) -> np.ndarray:
 
 def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
     """The lower hemisphere ``z < 0`` of the body (2), light and translucent."""
-    u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, resolution), np.linspace(-math.pi / 2, math.pi / 2, resolution))
+    u, v = np.meshgrid(
+        np.linspace(-math.pi / 2, math.pi / 2, resolution), np.linspace(-math.pi / 2, math.pi / 2, resolution)
+    )
     x, y, z = radius * np.array([-np.sin(u) * np.cos(v), np.sin(v), -np.cos(u) * np.cos(v)])  # (2)
     ax.plot_surface(x, y, z, color="0.8", alpha=0.2, rcount=12, ccount=12, linewidth=0.3, edgecolor="0.65", shade=False)
     _body_box(ax, radius)
@@ -103,7 +105,7 @@ def plane_path(plan: Plan, ax=None):
     plan = _plan(plan)
     ax = _axes(ax)
     sim = simulate(plan, _STEP_SAMPLES)
-    for piece, colour in half_steps(_first_half(sim.phi)):
+    for piece, colour in _half_steps(_first_half(sim.phi)):
         ax.plot(sim.u_a[piece], sim.v_a[piece], color=colour, linewidth=1.2)
     ax.plot(0.0, 0.0, "ko", markersize=4, label="start")
     ax.plot(*plan.target, "k*", markersize=9, label="target")
@@ -130,7 +132,7 @@ def body_path(plan: Plan, ax=None):
     ax = _axes(ax, three_d=True)
     sim = simulate(plan, _STEP_SAMPLES)
     _hemisphere(ax, plan.radius)
-    for piece, colour in half_steps(_first_half(sim.phi)):
+    for piece, colour in _half_steps(_first_half(sim.phi)):
         ax.plot(*sim.body[piece].T, color=colour, linewidth=1.2)
     ax.view_init(elev=-50, azim=-60)
     return ax
@@ -161,7 +163,7 @@ def velocity(trajectory, ax=None, samples: int = 2000):
     t = np.union1d(np.linspace(0.0, trajectory.duration, samples), np.asarray(trajectory.junctions, dtype=float))
     rate = np.asarray(trajectory.evaluate(t, 1))
     first_half = np.asarray(trajectory.phase(t)) < _TWO_PI
-    for piece, colour in half_steps(first_half):
+    for piece, colour in _half_steps(first_half):
         ax.plot(t[piece], rate[piece, 0], color=colour, linestyle="-", linewidth=1.2)
         ax.plot(t[piece], rate[piece, 1], color=colour, linestyle=":", linewidth=1.5)
     ax.set(xlabel="t [s]", ylabel="$\\dot u_a$ (solid), $\\dot v_a$ (dotted) [m/s]", xlim=(0.0, trajectory.duration))
@@ -172,7 +174,9 @@ def velocity(trajectory, ax=None, samples: int = 2000):
 def _viviani_curve(a: float, b: float, radius: float, samples: int = 400) -> np.ndarray:
     """Points ``(samples, 3)`` of the generalized Viviani curve (33)-(34), heading 0."""
     if not viviani_admissible(a, b, radius):
-        raise ValueError(f"shapes: (a, b) = ({a:g}, {b:g}) is outside the admissible region (35)-(37) for R = {radius:g}")
+        raise ValueError(
+            f"shapes: (a, b) = ({a:g}, {b:g}) is outside the admissible region (35)-(37) for R = {radius:g}"
+        )
     phi = np.linspace(0.0, 4.0 * math.pi, samples)
     return _core.body_curve("viviani", a, b, 0.0, radius, phi)
 
@@ -235,7 +239,9 @@ def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
     a_lim, b_lim = (0.45, 1.05), (-0.3, 0.3)
     a, b = np.meshgrid(np.linspace(*a_lim, grid), np.linspace(*b_lim, grid), indexing="ij")
     inside = viviani_admissible(a * radius, b * radius, radius)
-    ax.pcolormesh(a, b, np.ma.masked_where(~inside, inside.astype(float)), cmap="Greens", vmin=0.0, vmax=4.0, shading="nearest")
+    ax.pcolormesh(
+        a, b, np.ma.masked_where(~inside, inside.astype(float)), cmap="Greens", vmin=0.0, vmax=4.0, shading="nearest"
+    )
     # (35): a/R = 1/2 and 1, |b/R| = 1 - a/R and a/R - 1/2.
     light, dark = "yellowgreen", "darkgreen"
     ax.axvline(0.5, color=light, label="(35)")
@@ -275,8 +281,12 @@ def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 
         raise ValueError(f"quantity: must be 'h' or 'eta', not {quantity!r}")
     maps = step_map("viviani", radius, _checks.count(grid, "grid", minimum=2))
     ax = _axes(ax, three_d=True)
-    values, label, colour = (maps.h / maps.radius, "$h/R$", "blue") if quantity == "h" else (maps.eta, "$\\eta$ [rad]", "red")
-    ax.plot_surface(maps.a / maps.radius, maps.b / maps.radius, values, color=colour, alpha=0.6, linewidth=0.2, edgecolor="0.3")
+    values, label, colour = (
+        (maps.h / maps.radius, "$h/R$", "blue") if quantity == "h" else (maps.eta, "$\\eta$ [rad]", "red")
+    )
+    ax.plot_surface(
+        maps.a / maps.radius, maps.b / maps.radius, values, color=colour, alpha=0.6, linewidth=0.2, edgecolor="0.3"
+    )
     ax.set(xlabel="$a/R$", ylabel="$b/R$", zlabel=label)
     ax.view_init(elev=25, azim=-65)
     return ax
@@ -323,7 +333,9 @@ def _circle_args(a, radius) -> tuple[float, float]:
     radius = _checks.positive(radius, "radius")
     a = _checks.positive(a, "a")
     if a >= radius / math.sqrt(2.0):
-        raise ValueError(f"a: must be < R / sqrt(2) = {radius / math.sqrt(2.0):g} to stay on the lower hemisphere, not {a:g}")
+        raise ValueError(
+            f"a: must be < R / sqrt(2) = {radius / math.sqrt(2.0):g} to stay on the lower hemisphere, not {a:g}"
+        )
     return a, radius
 
 
@@ -363,8 +375,22 @@ def circle_plane(a: float, radius: float = 1.0, ax=None):
     ax.plot([u_a[0], 0.0, u_a[-1]], [v_a[0], r, v_a[-1]], color="0.4", linewidth=0.8)
     ax.plot([u_a[0], u_a[-1]], [v_a[0], v_a[-1]], "k--", linewidth=0.8)
     ax.plot(0.0, r, "k+")
-    ax.annotate(f"$r(a)$ = {r:.4f} m", (0.5 * u_a[-1], 0.5 * (r + v_a[-1])), xytext=(4, 0), textcoords="offset points", fontsize=8)
-    ax.annotate(f"$h(a)$ = {math.hypot(u_a[-1], v_a[-1]):.4f} m", (0.5 * u_a[-1], 0.5 * v_a[-1]), xytext=(0, -6), textcoords="offset points", fontsize=8, ha="center", va="top")
+    ax.annotate(
+        f"$r(a)$ = {r:.4f} m",
+        (0.5 * u_a[-1], 0.5 * (r + v_a[-1])),
+        xytext=(4, 0),
+        textcoords="offset points",
+        fontsize=8,
+    )
+    ax.annotate(
+        f"$h(a)$ = {math.hypot(u_a[-1], v_a[-1]):.4f} m",
+        (0.5 * u_a[-1], 0.5 * v_a[-1]),
+        xytext=(0, -6),
+        textcoords="offset points",
+        fontsize=8,
+        ha="center",
+        va="top",
+    )
     ax.set_title(f"$\\zeta(a)$ = {zeta:.4f} rad", fontsize=9)
     ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
     ax.grid(True, linewidth=0.3)
