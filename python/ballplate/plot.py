@@ -342,6 +342,14 @@ def _circle_args(a, radius) -> tuple[float, float]:
 def circle_body(a: float, radius: float = 1.0, ax=None):
     """A circle of radius ``a`` through the south pole of the hemisphere (Fig. 3, left).
 
+    Parameters
+    ----------
+    a : float
+        Radius of the circle, ``0 < a < R / sqrt(2)``.
+    radius : float
+        Radius ``R`` of the hemisphere.
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+
     Returns
     -------
     Axes3D
@@ -359,6 +367,14 @@ def circle_body(a: float, radius: float = 1.0, ax=None):
 def circle_plane(a: float, radius: float = 1.0, ax=None):
     """The arc that a circle of radius ``a`` on the body traces on the plane (Fig. 3, right):
     radius ``r(a)`` (6), central angle ``zeta(a)`` (7), chord ``h(a)`` (8).
+
+    Parameters
+    ----------
+    a : float
+        Radius of the circle on the body, ``0 < a < R / sqrt(2)``.
+    radius : float
+        Radius ``R`` of the hemisphere.
+    ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
