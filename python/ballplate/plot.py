@@ -314,7 +314,7 @@ def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
     ax = _axes(ax)
     a, b = maps.a / maps.radius, maps.b / maps.radius
     h = ax.contour(a, b, maps.h / maps.radius, levels=levels, colors="blue", linewidths=0.8)
-    eta = ax.contour(a, b, maps.eta, levels=levels, colors="red", linewidths=0.8)
+    eta = ax.contour(a, b, maps.eta, levels=levels, colors="red", linewidths=0.8, negative_linestyles="solid")
     ax.clabel(h, fontsize=6, fmt="%.2f")
     ax.clabel(eta, fontsize=6, fmt="%.2f")
     ax.set(xlabel="$a/R$", ylabel="$b/R$", xlim=(0.5, 1.0), ylim=(-0.25, 0.25), aspect="equal")
