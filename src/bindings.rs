@@ -2,7 +2,7 @@
 //! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
 
 use crate::curves::{Method, MovementStep};
-use crate::{curves, maps, planner};
+use crate::{curves, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -114,6 +114,51 @@ fn body_curve<'py>(
     PyArray1::from_vec(py, points).reshape([phi.len(), 3])
 }
 
+/// The contact state and the plane path's `phi`-derivatives `d^k u_ca / d phi^k` (`k = 1..4`) at
+/// `(piece, phi)` pairs of the maneuver: piece `p` is segment `p % m` of step `p / m`, `phi` the
+/// piece's own parameter. NaN where `phi` is not finite.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn path_points<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    a: f64,
+    b: f64,
+    theta: f64,
+    radius: f64,
+    n: usize,
+    piece: PyReadonlyArray1<'py, i64>,
+    phi: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let step = movement_step(method_name, a, b, theta, radius)?;
+    let phi = slice(&phi, "phi")?;
+    let pieces = step.segments().len() * n;
+    let piece: Vec<usize> = piece
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("piece: must be a contiguous int64 array"))?
+        .iter()
+        .map(|&p| usize::try_from(p).ok().filter(|&p| p < pieces))
+        .collect::<Option<_>>()
+        .ok_or_else(|| PyValueError::new_err(format!("piece: must lie in [0, {pieces})")))?;
+    if piece.len() != phi.len() {
+        return Err(PyValueError::new_err("phi: must have the length of piece"));
+    }
+    let points = guarded(py, || trajectory::Maneuver::new(&step, n).at_many(&piece, phi))?;
+    let rows = points.len();
+    let out = PyDict::new(py);
+    let column = |f: fn(&trajectory::PathPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
+    out.set_item("u_a", column(|p| p.state.u_a))?;
+    out.set_item("v_a", column(|p| p.state.v_a))?;
+    out.set_item("psi", column(|p| p.state.psi))?;
+    out.set_item("u_o", column(|p| p.u_o))?;
+    out.set_item("v_o", column(|p| p.v_o))?;
+    let body: Vec<f64> = points.iter().flat_map(|p| p.body).collect();
+    out.set_item("body", PyArray1::from_vec(py, body).reshape([rows, 3])?)?;
+    let derivatives: Vec<f64> = points.iter().flat_map(|p| p.derivatives.into_iter().flatten()).collect();
+    out.set_item("derivatives", PyArray1::from_vec(py, derivatives).reshape([rows, 4, 2])?)?;
+    Ok(out)
+}
+
 /// `(h, eta)` of one movement step of `method` per cell, NaN outside the method's region; Viviani
 /// steps on `steps` RK4 steps (circles are closed form).
 #[pyfunction]
@@ -155,6 +200,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(path_points, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
     m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
     Ok(())

@@ -28,6 +28,7 @@ pub mod curves;
 pub mod kinematics;
 pub mod maps;
 pub mod planner;
+pub mod trajectory;
 pub mod viviani;
 
 #[cfg(feature = "python")]

@@ -213,7 +213,7 @@ fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let residual = closure_residual(&verified_end(&step, request.n)?, request);
+            let residual = closure_residual(&verified_end(&step, request.n)?.end, request);
             let h_step = shape.chord.norm();
             (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
         })
@@ -225,9 +225,17 @@ pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
     miss.max(wrap_angle(end.psi - request.psi).abs())
 }
 
+/// The end of a maneuver as verification finds it, and the level that gave it.
+#[derive(Clone, Copy, Debug)]
+pub struct VerifiedEnd {
+    pub end: PlaneState<f64>,
+    /// RK4 steps per movement step.
+    pub steps: usize,
+}
+
 /// The end of the maneuver by RK4 at increasing resolution, as described at [`VERIFY_AGREEMENT`].
 /// `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
-pub fn verified_end(step: &MovementStep, n: usize) -> Option<PlaneState<f64>> {
+pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
     let segments = step.segments();
     let end_at = |steps: usize| {
         let grids = segment_grids(&segments, steps);
@@ -245,7 +253,7 @@ pub fn verified_end(step: &MovementStep, n: usize) -> Option<PlaneState<f64>> {
         let fine = end_at(steps);
         let moved = Vector2::new(fine.u_a - coarse.u_a, fine.v_a - coarse.v_a).norm() / step.radius;
         if moved.max((fine.psi - coarse.psi).abs()) <= VERIFY_AGREEMENT {
-            return Some(fine);
+            return Some(VerifiedEnd { end: fine, steps });
         }
         coarse = fine;
     }
@@ -253,7 +261,7 @@ pub fn verified_end(step: &MovementStep, n: usize) -> Option<PlaneState<f64>> {
 }
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
-fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
     segments
         .iter()
         .map(|s| {

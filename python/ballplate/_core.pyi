@@ -16,6 +16,16 @@ def simulate(
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def path_points(
+    method_name: str,
+    a: float,
+    b: float,
+    theta: float,
+    radius: float,
+    n: int,
+    piece: npt.NDArray[np.int64],
+    phi: npt.NDArray[np.float64],
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def movement_steps(
     method_name: str, a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...

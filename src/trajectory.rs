@@ -1,0 +1,227 @@
+//! The geometric half of a time-domain trajectory (Section III-A.3): the contact state of a whole
+//! maneuver at any `phi` of any smooth piece, with the `phi`-derivatives `d^k u_ca / d phi^k`,
+//! `k = 1..4`, that a time law `phi(t)` is chained with. The time laws themselves live in Python.
+//!
+//! A maneuver is `n` movement steps, each made of the smooth pieces of [`MovementStep::segments`];
+//! piece `p` of the maneuver is segment `p % m` of step `p / m` (`m` segments a step). A piece is
+//! also evaluated a little beyond its ends: a time law that stops at a junction with non-zero
+//! acceleration carries the contact point past it along the same body curve and back.
+
+use crate::curves::{MovementStep, Segment};
+use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, roll, HalfAngle, PhiGrid, PlaneState};
+use crate::planner::{segment_grids, verified_end, MAX_VERIFY_STEPS};
+use num_dual::Dual3_64;
+use rayon::prelude::*;
+
+/// The contact state at one `phi` of a piece, and the plane path's `phi`-derivatives there.
+#[derive(Clone, Copy, Debug)]
+pub struct PathPoint {
+    pub state: PlaneState<f64>,
+    /// The contact point on the body, `c(phi)`.
+    pub body: [f64; 3],
+    pub u_o: f64,
+    pub v_o: f64,
+    /// `d^k u_ca / d phi^k` for `k = 1..4`.
+    pub derivatives: [[f64; 2]; 4],
+}
+
+impl PathPoint {
+    fn undefined() -> Self {
+        let nan = f64::NAN;
+        Self {
+            state: PlaneState { u_a: nan, v_a: nan, psi: nan },
+            body: [nan; 3],
+            u_o: nan,
+            v_o: nan,
+            derivatives: [[nan; 2]; 4],
+        }
+    }
+}
+
+/// A maneuver integrated once at the level that the planner's verification settles on, so that its
+/// end state is the one the plan's residual was measured on (the finest level if no two levels
+/// agree); every other `phi` is reached by RK4 from the nearest node.
+pub struct Maneuver {
+    radius: f64,
+    /// RK4 steps per movement step.
+    resolution: usize,
+    segments: Vec<Segment>,
+    grids: Vec<PhiGrid>,
+    /// `nodes[p][i]`: the plane state at node `i` of piece `p`.
+    nodes: Vec<Vec<PlaneState<f64>>>,
+}
+
+impl Maneuver {
+    pub fn new(step: &MovementStep, n: usize) -> Self {
+        let resolution = verified_end(step, n).map_or(MAX_VERIFY_STEPS, |v| v.steps);
+        let segments = step.segments();
+        let grids = segment_grids(&segments, resolution);
+        let mut nodes = Vec::with_capacity(n * segments.len());
+        let mut state = PlaneState::origin();
+        for _ in 0..n {
+            for (seg, grid) in segments.iter().zip(&grids) {
+                let mut piece = Vec::with_capacity(grid.steps() + 1);
+                state = roll(&seg.piece, grid, step.radius, state, |_, s| piece.push(*s));
+                nodes.push(piece);
+            }
+        }
+        Self { radius: step.radius, resolution, segments, grids, nodes }
+    }
+
+    /// RK4 steps per movement step between the nodes.
+    pub fn resolution(&self) -> usize {
+        self.resolution
+    }
+
+    /// The number of smooth pieces, `n` times the segments of a step.
+    pub fn pieces(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Piece `piece` at its own parameter `phi` (`[0, length]` inside the piece; beyond it, the
+    /// piece's body curve continued). NaN where `phi` is not finite.
+    pub fn at(&self, piece: usize, phi: f64) -> PathPoint {
+        if !phi.is_finite() {
+            return PathPoint::undefined();
+        }
+        let m = self.segments.len();
+        let (seg, grid) = (&self.segments[piece % m], &self.grids[piece % m]);
+        let h = grid.step();
+        let i = (phi / h).round().clamp(0.0, grid.steps() as f64) as usize;
+        let node = self.nodes[piece][i];
+        let gap = phi - grid.node(i);
+        let state = if gap == 0.0 {
+            node
+        } else {
+            // RK4 of (40)-(42) from the nearest node, in steps no longer than the grid's.
+            let steps = (gap.abs() / h).ceil().max(1.0) as usize;
+            roll(&seg.piece, &PhiGrid::new(grid.node(i), gap, steps), self.radius, node, |_, _| {})
+        };
+        // The curve on a jet in phi: (40)-(42) then give the jets of d u_ca/d phi at psi = 0 and
+        // of d psi/d phi; with psi's own jet (psi, psi', psi'', psi'''), plane_velocity is the jet
+        // (u', u'', u''', u'''') of the plane path.
+        let point = seg.piece.evaluate(&HalfAngle::new(Dual3_64::new(phi, 1.0, 0.0, 0.0)));
+        let rates = contact_rates(&point, self.radius);
+        let psi = Dual3_64::new(state.psi, rates.psi.re, rates.psi.v1, rates.psi.v2);
+        let [du, dv] = plane_velocity(&rates.plane, psi);
+        let body = point.point.map(|c| c.re);
+        let (u_o, v_o) = chart_coordinates(&body, self.radius);
+        PathPoint {
+            state,
+            body,
+            u_o,
+            v_o,
+            derivatives: [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]],
+        }
+    }
+
+    /// [`Maneuver::at`] over many `(piece, phi)` pairs, in parallel.
+    pub fn at_many(&self, pieces: &[usize], phi: &[f64]) -> Vec<PathPoint> {
+        pieces.par_iter().zip(phi).map(|(&p, &f)| self.at(p, f)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curves::Method;
+    use crate::planner::simulate;
+    use std::f64::consts::PI;
+
+    fn paper_steps() -> [MovementStep; 2] {
+        // The paper's example (CONVENTIONS.md, reference values).
+        [
+            MovementStep { method: Method::Circles, a: 0.084617158673, b: 0.075050336796, radius: 0.2, theta: -1.640965303280 },
+            MovementStep { method: Method::Viviani, a: 0.149498926496, b: 0.007168909945, radius: 0.2, theta: -0.149121459299 },
+        ]
+    }
+
+    fn position(p: &PathPoint) -> [f64; 2] {
+        [p.state.u_a, p.state.v_a]
+    }
+
+    #[test]
+    fn nodes_are_the_simulated_maneuver() {
+        for step in paper_steps() {
+            let maneuver = Maneuver::new(&step, 4);
+            let sim = simulate(&step, 4, maneuver.resolution());
+            let m = step.segments().len();
+            for (j, &phi) in sim.phi.iter().enumerate().step_by(37) {
+                // The node's step, segment and local phi, from the maneuver's phi.
+                let k = ((phi / (4.0 * PI)).floor() as usize).min(3);
+                let (seg, local) = step.locate(phi - 4.0 * PI * k as f64);
+                let s = step.segments().iter().position(|x| x.start == seg.start).unwrap();
+                let p = maneuver.at(k * m + s, local);
+                let miss = (p.state.u_a - sim.u_a[j]).hypot(p.state.v_a - sim.v_a[j]);
+                assert!(miss < 1e-13 && (p.state.psi - sim.psi[j]).abs() < 1e-13, "{:?} phi {phi}: {miss}", step.method);
+                assert!((p.body[0] - sim.body[j][0]).abs() < 1e-15 && (p.u_o - sim.u_o[j]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn derivatives_agree_with_central_differences() {
+        let delta = 1e-4;
+        for step in paper_steps() {
+            let maneuver = Maneuver::new(&step, 4);
+            for (piece, phi) in [(0, 0.3), (1, 2.9), (3, 5.1), (6, 1.234), (7, 0.01)] {
+                let piece = piece % maneuver.pieces();
+                let here = maneuver.at(piece, phi);
+                let (ahead, behind) = (maneuver.at(piece, phi + delta), maneuver.at(piece, phi - delta));
+                for k in 0..4 {
+                    let (f, b) = if k == 0 {
+                        (position(&ahead), position(&behind))
+                    } else {
+                        (ahead.derivatives[k - 1], behind.derivatives[k - 1])
+                    };
+                    let scale = here.derivatives[k][0].hypot(here.derivatives[k][1]).max(1e-3);
+                    for c in 0..2 {
+                        let difference = (f[c] - b[c]) / (2.0 * delta);
+                        let error = (difference - here.derivatives[k][c]).abs() / scale;
+                        assert!(error < 1e-6, "{:?} piece {piece} phi {phi} order {}: {error}", step.method, k + 1);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_circle_continued_past_its_ends_stays_on_its_plane_circle() {
+        // On the plane, body circle a (sigma = +1) is a circle of radius r(a) (6), turning left
+        // from the heading theta at the origin; its centre is r(a) to the left of the start.
+        let step = paper_steps()[0];
+        let maneuver = Maneuver::new(&step, 1);
+        let r = step.a / (1.0 - (step.a / step.radius).powi(2)).sqrt();
+        let centre = [-r * step.theta.sin(), r * step.theta.cos()];
+        for i in 0..=40 {
+            let phi = -0.5 + (2.0 * PI + 1.0) * i as f64 / 40.0;
+            let p = maneuver.at(0, phi);
+            let distance = (p.state.u_a - centre[0]).hypot(p.state.v_a - centre[1]);
+            assert!((distance - r).abs() < 1e-10, "phi {phi}: {}", distance - r);
+            // Speed a and curvature 1/r(a): |u'| = a, u'' = a^2 / r(a) towards the centre.
+            let [d1, d2] = [p.derivatives[0], p.derivatives[1]];
+            assert!((d1[0].hypot(d1[1]) - step.a).abs() < 1e-12);
+            let inward = [(centre[0] - p.state.u_a) / distance, (centre[1] - p.state.v_a) / distance];
+            assert!((d2[0] * inward[0] + d2[1] * inward[1] - step.a * step.a / r).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_end_is_the_verified_end() {
+        for step in paper_steps() {
+            let maneuver = Maneuver::new(&step, 4);
+            let verified = verified_end(&step, 4).unwrap();
+            let last = maneuver.pieces() - 1;
+            let length = step.segments().last().unwrap().length;
+            assert_eq!(maneuver.at(last, length).state, verified.end);
+            assert_eq!(maneuver.resolution(), verified.steps);
+        }
+    }
+
+    #[test]
+    fn undefined_phi_gives_nan() {
+        let maneuver = Maneuver::new(&paper_steps()[1], 2);
+        let p = maneuver.at(1, f64::NAN);
+        assert!(p.state.u_a.is_nan() && p.derivatives[3][1].is_nan() && p.body[2].is_nan());
+    }
+}
