@@ -9,15 +9,21 @@ from ._core import InfeasibleTarget
 from .animate import animate
 from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
+from .trajectory import TIMINGS, ContactState, Continuity, Samples, Trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ContactState",
+    "Continuity",
     "InfeasibleTarget",
     "Plan",
     "SOLVE_STEPS",
     "Simulation",
+    "Samples",
     "StepMap",
+    "TIMINGS",
+    "Trajectory",
     "animate",
     "circle_step",
     "plan",

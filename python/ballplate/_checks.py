@@ -11,12 +11,16 @@ import numpy as np
 METHODS = ("circles", "viviani")
 
 
-def method(value: object) -> str:
+def choice(value: object, name: str, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str):
-        raise TypeError(f"method: must be a string, one of {METHODS}, not {type(value).__name__}")
-    if value not in METHODS:
-        raise ValueError(f"method: must be one of {METHODS}, not {value!r}")
+        raise TypeError(f"{name}: must be a string, one of {choices}, not {type(value).__name__}")
+    if value not in choices:
+        raise ValueError(f"{name}: must be one of {choices}, not {value!r}")
     return value
+
+
+def method(value: object) -> str:
+    return choice(value, "method", METHODS)
 
 
 def real(value: object, name: str) -> float:

@@ -8,6 +8,7 @@ import sys
 
 from .paper import EXAMPLE, example_plans, table
 from .planning import plan
+from .trajectory import TIMINGS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -37,6 +38,15 @@ def _cmd_plan(args: argparse.Namespace) -> None:
         print(f"  {name:<9}= {getattr(p, name):.12g}")
 
 
+def _cmd_trajectory(args: argparse.Namespace) -> None:
+    trajectory = _plan_from(args).trajectory(args.duration, args.timing)
+    rows = trajectory.to_csv(args.out, args.rate)
+    continuity = trajectory.continuity()
+    print(f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: {rows} rows at {args.rate:g} Hz to {args.out}")
+    print(f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; largest relative jump by order:")
+    print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
+
+
 def _cmd_paper(args: argparse.Namespace) -> None:
     plans = example_plans()
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
@@ -62,6 +72,14 @@ def parser() -> argparse.ArgumentParser:
     _plan_arguments(p)
     p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan)
+
+    p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")
+    _plan_arguments(p)
+    p.add_argument("--timing", choices=TIMINGS["circles"], default="quintic", help="time law (rest: circles only)")
+    p.add_argument("--duration", type=float, required=True, help="duration of the maneuver [s]")
+    p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
+    p.add_argument("--out", required=True, help="CSV file to write")
+    p.set_defaults(run=_cmd_trajectory)
 
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import _checks, _core
+
+if TYPE_CHECKING:
+    from .trajectory import Trajectory
 
 #: RK4 steps per movement step used by the Viviani solve.
 SOLVE_STEPS: int = _core.SOLVE_STEPS
@@ -68,6 +72,32 @@ class Plan:
         if not np.isfinite(phi).all() or (phi < 0).any() or (phi > 4 * math.pi).any():
             raise ValueError("phi: must be finite and within [0, 4 pi]")
         return _core.body_curve(self.method, self.a, self.b, self.theta, self.radius, np.ascontiguousarray(phi))
+
+    def trajectory(self, duration: float, timing: str = "quintic") -> Trajectory:
+        """The maneuver in time, from rest at the origin to rest at the target.
+
+        Parameters
+        ----------
+        duration : float
+            The maneuver's duration, ``> 0``.
+        timing : {"quintic", "cubic", "rest", "smooth"}
+            The time law; "rest" is for circle plans only. See
+            :class:`~ballplate.trajectory.Trajectory` for each law and for how the duration is
+            shared between arcs.
+
+        Returns
+        -------
+        Trajectory
+
+        Raises
+        ------
+        ValueError
+            An invalid duration or timing, or a timing that the plan's method does not have; the
+            message names the argument.
+        """
+        from .trajectory import Trajectory
+
+        return Trajectory(self, duration, timing)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,453 @@
+"""Trajectories in time (Section III-A.3): a time law, chained with the plane path of a plan.
+
+The core gives the contact state at any ``phi`` of a smooth piece of the maneuver and the plane
+path's derivatives ``d^k u_ca / d phi^k`` (``k = 1..4``), from jets of (40)-(42). Here a time law
+gives ``phi(t)`` and its time derivatives, and Faa di Bruno's formula chains the two.
+
+A circle plan is ``2 n`` plane arcs. Its time laws act on the arc length ``s``, which on an arc of
+body circle radius ``a`` is ``s = a phi``; CONVENTIONS.md ("Time domain") gives what continuity of
+``s`` and its derivatives buys at a junction, where the curvature jumps. A Viviani plan's body
+curve is smooth, so its time laws act on the maneuver's ``phi`` (``4 pi`` a step) as a whole.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _checks, _core
+from .planning import Plan
+
+#: The timings of each method.
+TIMINGS: dict[str, tuple[str, ...]] = {
+    "circles": ("cubic", "quintic", "rest", "smooth"),
+    "viviani": ("cubic", "quintic", "smooth"),
+}
+
+#: The derivative orders a trajectory evaluates: position, velocity, acceleration, jerk, snap.
+ORDERS = 5
+
+#: A jump of a derivative at a junction above this fraction of the derivative's largest
+#: magnitude over the trajectory counts as a discontinuity.
+CONTINUITY_TOLERANCE = 1e-9
+
+#: Within this distance of its ends, the smooth step is 0 or 1 with every derivative 0 to the
+#: last bit: ``exp(-1/tau)`` underflows there.
+_FLAT = 1e-3
+
+
+def _chain(outer, inner):
+    """Faa di Bruno's formula: derivatives 1..4 of ``f(g(t))`` from ``f1..f4`` (at ``g(t)``) and
+    ``g1..g4``."""
+    f1, f2, f3, f4 = outer
+    g1, g2, g3, g4 = inner
+    return (
+        f1 * g1,
+        f2 * g1**2 + f1 * g2,
+        f3 * g1**3 + 3 * f2 * g1 * g2 + f1 * g3,
+        f4 * g1**4 + 6 * f3 * g1**2 * g2 + f2 * (3 * g2**2 + 4 * g1 * g3) + f1 * g4,
+    )
+
+
+def smooth_step(tau: np.ndarray) -> np.ndarray:
+    """The C-infinity step ``sigma(tau) = 1 / (1 + exp(1/tau - 1/(1 - tau)))`` on ``(0, 1)``, 0
+    before and 1 after, and its derivatives: an array ``(5, len(tau))``.
+
+    ``sigma`` is not analytic at 0 and 1, where every derivative vanishes; the derivatives are
+    the logistic function's, chained with those of ``x = 1/(1 - tau) - 1/tau``.
+    """
+    tau = np.asarray(tau, dtype=float)
+    out = np.zeros((ORDERS, tau.size))
+    out[0] = tau >= 0.5
+    inside = (tau > _FLAT) & (tau < 1 - _FLAT)
+    u, w = tau[inside], 1 - tau[inside]
+    x = [math.factorial(k) * (1 / w ** (k + 1) - (-1) ** k / u ** (k + 1)) for k in range(ORDERS)]
+    with np.errstate(over="ignore"):
+        level = 1 / (1 + np.exp(-x[0]))  # the logistic L(x)
+        q = level / (1 + np.exp(x[0]))  # L (1 - L) = L'
+    logistic = (q, q * (1 - 2 * level), q * (1 - 6 * q), q * (1 - 2 * level) * (1 - 12 * q))
+    out[0, inside] = level
+    out[1:, inside] = _chain(logistic, x[1:])
+    return out
+
+
+def _basis(tau: np.ndarray, order: int, degree: int) -> np.ndarray:
+    """``d^order / d tau^order`` of ``1, tau, ..., tau^degree``: an array ``(len(tau), degree + 1)``."""
+    powers = np.arange(degree + 1)
+    factors = np.array([math.perm(p, order) for p in powers], dtype=float)
+    return factors * np.asarray(tau, dtype=float)[:, None] ** np.maximum(powers - order, 0)
+
+
+@dataclass(frozen=True)
+class _TimeLaw:
+    """A rest-to-rest law ``x(t)`` through ``values`` at ``knots``, piece by piece: a polynomial of
+    ``tau = (t - t_i) / T_i`` with ``coefficients``, or (``coefficients is None``) the smooth step
+    from one value to the next."""
+
+    knots: np.ndarray
+    values: np.ndarray
+    coefficients: np.ndarray | None
+
+    def piece(self, t: np.ndarray) -> np.ndarray:
+        """The piece each time lies in; a knot begins a piece, the last piece holds the end."""
+        return np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.knots) - 2)
+
+    def derivatives(self, t: np.ndarray, piece: np.ndarray) -> np.ndarray:
+        """``x`` and ``d^k x / d t^k``, ``k = 1..4``, on the given pieces: ``(5, len(t))``."""
+        span = np.diff(self.knots)[piece]
+        tau = (t - self.knots[piece]) / span
+        if self.coefficients is None:
+            rise = self.values[piece + 1] - self.values[piece]
+            out = rise * smooth_step(tau)
+            out[0] += self.values[piece]
+        else:
+            out = np.array([np.sum(_basis(tau, k, self.coefficients.shape[1] - 1) * self.coefficients[piece], axis=1) for k in range(ORDERS)])
+        return out / span ** np.arange(ORDERS)[:, None]
+
+    def times_of(self, values: np.ndarray) -> np.ndarray:
+        """When a non-decreasing law reaches ``values``: bisection to the last bit."""
+        low, high = np.full(len(values), self.knots[0]), np.full(len(values), self.knots[-1])
+        for _ in range(64):
+            middle = 0.5 * (low + high)
+            below = self.derivatives(middle, self.piece(middle))[0] < values
+            low, high = np.where(below, middle, low), np.where(below, high, middle)
+        return 0.5 * (low + high)
+
+
+def _polynomials(knots, values, degree, *, zero_inside=(), match_inside=(), zero_ends=()) -> _TimeLaw:
+    """The piecewise polynomial of ``degree`` through ``values`` at ``knots`` whose derivatives of the
+    orders ``zero_inside`` vanish on both sides of every inner knot, of the orders ``match_inside``
+    are continuous there, and of the orders ``zero_ends`` vanish at the first and last knot."""
+    pieces, width = len(knots) - 1, degree + 1
+    span = np.diff(knots)
+
+    def row(piece, tau, order):
+        r = np.zeros(pieces * width)
+        r[piece * width : (piece + 1) * width] = _basis(np.array([tau]), order, degree)[0] / span[piece] ** order
+        return r
+
+    rows, rhs = [], []
+    for i in range(pieces):
+        rows += [row(i, 0.0, 0), row(i, 1.0, 0)]
+        rhs += [values[i], values[i + 1]]
+    for j in range(1, pieces):
+        rows += [row(j - 1, 1.0, k) for k in zero_inside] + [row(j, 0.0, k) for k in zero_inside]
+        rows += [row(j - 1, 1.0, k) - row(j, 0.0, k) for k in match_inside]
+        rhs += [0.0] * (2 * len(zero_inside) + len(match_inside))
+    rows += [row(0, 0.0, k) for k in zero_ends] + [row(pieces - 1, 1.0, k) for k in zero_ends]
+    rhs += [0.0] * (2 * len(zero_ends))
+    coefficients = np.linalg.solve(np.array(rows), np.array(rhs)).reshape(pieces, width)
+    return _TimeLaw(np.asarray(knots, dtype=float), np.asarray(values, dtype=float), coefficients)
+
+
+def _time_law(timing: str, lengths: np.ndarray, duration: float) -> _TimeLaw:
+    """The law of ``timing`` over pieces of the given lengths (of the law's variable).
+
+    The duration is shared in proportion to the lengths, except by "rest", which gives each piece
+    a share in proportion to the cube root of its length: a minimum-jerk piece of length ``L`` and
+    duration ``T`` starts and ends with jerk ``60 L / T^3``, so equal ``L / T^3`` match the jerk.
+    """
+    share = np.cbrt(lengths) if timing == "rest" else lengths
+    knots = np.concatenate([[0.0], np.cumsum(share)]) * (duration / np.sum(share))
+    knots[-1] = duration
+    values = np.concatenate([[0.0], np.cumsum(lengths)])
+    if timing == "smooth":
+        return _TimeLaw(knots, values, None)
+    if timing == "cubic":  # (24)-(25): a C2 cubic spline, at rest at both ends
+        return _polynomials(knots, values, 3, match_inside=(1, 2), zero_ends=(1,))
+    if timing == "quintic":  # stops at the knots, (25) and (29): acceleration and jerk continuous
+        return _polynomials(knots, values, 5, zero_inside=(1,), match_inside=(2, 3), zero_ends=(1, 2))
+    # "rest": minimum jerk on every piece
+    return _polynomials(knots, values, 5, zero_inside=(1, 2), zero_ends=(1, 2))
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """The contact state at times ``t``: ``u_o, v_o`` the contact point's chart coordinates (2) on
+    the body, ``body`` the point itself ``(N, 3)``, ``u_a, v_a`` the contact point on the plane,
+    ``psi`` the relative angle. NaN at times outside ``[0, duration]``."""
+
+    t: np.ndarray
+    u_o: np.ndarray
+    v_o: np.ndarray
+    u_a: np.ndarray
+    v_a: np.ndarray
+    psi: np.ndarray
+    body: np.ndarray
+
+
+#: The columns of :meth:`Trajectory.to_csv`, in order.
+CSV_COLUMNS = (
+    "t", "phase", "u_a", "v_a", "du_a", "dv_a", "d2u_a", "d2v_a", "d3u_a", "d3v_a", "d4u_a", "d4v_a",
+    "psi", "u_o", "v_o", "x_o", "y_o", "z_o",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Samples:
+    """A trajectory sampled at a control rate: times ``t = i / rate`` from 0 up to the duration.
+
+    ``derivatives[:, k]`` is ``d^k u_ca / d t^k`` ``(N, 2)`` for ``k = 0..4`` (position, velocity,
+    acceleration, jerk, snap); ``phase`` is the movement step's ``phi`` (:meth:`Trajectory.phase`);
+    the rest is the contact state (:class:`ContactState`).
+    """
+
+    rate: float
+    t: np.ndarray
+    phase: np.ndarray
+    derivatives: np.ndarray
+    state: ContactState
+
+    def table(self) -> np.ndarray:
+        """The samples as one array ``(N, len(CSV_COLUMNS))``, columns as in ``CSV_COLUMNS``."""
+        s = self.state
+        return np.column_stack(
+            [self.t, self.phase, self.derivatives.reshape(len(self.t), -1), s.psi, s.u_o, s.v_o, s.body]
+        )
+
+
+@dataclass(frozen=True)
+class Continuity:
+    """The measured continuity of a trajectory at its junctions.
+
+    Attributes
+    ----------
+    junctions : ndarray, shape (J,)
+        The junction times.
+    jumps : ndarray, shape (J, 5)
+        ``|d^k u_ca(t+) - d^k u_ca(t-)|`` at each junction, for ``k = 0..4``: the two one-sided
+        values come from the pieces on either side.
+    scale : ndarray, shape (5,)
+        The largest ``|d^k u_ca|`` over the trajectory (on 4097 equally spaced times).
+    speed : ndarray, shape (J,)
+        ``|d u_ca / dt|`` at each junction.
+    tolerance : float
+        The relative jump above which a derivative counts as discontinuous.
+    """
+
+    junctions: np.ndarray
+    jumps: np.ndarray
+    scale: np.ndarray
+    speed: np.ndarray
+    tolerance: float
+
+    @property
+    def relative(self) -> np.ndarray:
+        """The largest jump of each order, as a fraction of ``scale``: shape (5,)."""
+        return self.jumps.max(axis=0, initial=0.0) / self.scale
+
+    @property
+    def order(self) -> int:
+        """The highest ``k`` such that the derivatives of orders ``0..k`` are all continuous at every
+        junction (-1 if the position jumps). 4, the highest order measured, means at least 4."""
+        continuous = self.relative <= self.tolerance
+        return ORDERS - 1 if continuous.all() else int(np.argmin(continuous)) - 1
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A plan's maneuver in time: the contact point on the plane, its derivatives and the contact
+    state, from rest at ``t = 0`` to rest at the target at ``t = duration``.
+
+    Build it with :meth:`Plan.trajectory <ballplate.Plan.trajectory>`.
+
+    Parameters
+    ----------
+    plan : Plan
+    duration : float
+        The maneuver's duration, ``> 0``.
+    timing : str
+        The time law. For circle plans it acts on the arc length ``s`` of the plane path, arc by
+        arc (``2 n`` arcs, arc ``a`` then arc ``b`` in each step):
+
+        ``"cubic"``
+            The paper's cubic with (24)-(25): ``s`` is a C2 cubic spline through the junctions, at
+            rest at both ends. Junctions are passed moving, with continuous velocity; the
+            acceleration jumps there, its normal part ``s'^2 kappa`` changing sign (26).
+        ``"quintic"``
+            The paper's quintic: a quintic in time on every arc, stopping at each junction
+            (``s' = 0``), with the acceleration ``s''`` and the jerk ``s'''`` continuous (25), (29),
+            at rest with zero acceleration at both ends. The snap jumps: the paper's further
+            condition (32) leaves the system over-determined. Where ``s'' != 0`` at a junction the
+            velocity changes sign there: the contact point overshoots the junction along the arc it
+            arrives on and comes back, or, where ``s'' < 0``, backs from the junction along the next
+            arc before going on. For the paper's example, ``s''`` is non-zero at every junction.
+        ``"rest"``
+            Minimum jerk (``10 tau^3 - 15 tau^4 + 6 tau^5``) on every arc: stops at each junction
+            with zero velocity and acceleration, never running backward; the arcs' durations make
+            the jerk continuous, and the snap jumps.
+        ``"smooth"``
+            The C-infinity step :func:`smooth_step` on every arc: every derivative is zero at the
+            junctions, hence continuous.
+
+        For Viviani plans the law acts on the maneuver's ``phi`` in ``[0, 4 pi n]``, rest to rest
+        over the whole duration: ``"cubic"`` ``3 tau^2 - 2 tau^3``, ``"quintic"``
+        ``10 tau^3 - 15 tau^4 + 6 tau^5`` and ``"smooth"`` :func:`smooth_step`, with ``tau = t /
+        duration``.
+
+    Notes
+    -----
+    How the duration is shared between the arcs of a circle plan: "cubic", "quintic" and "smooth"
+    give each arc a share in proportion to its length (``2 pi a`` or ``2 pi b``), so that "smooth"
+    reaches the same peak speed on every arc; "rest" gives each arc a share in proportion to the
+    cube root of its length, the one share that makes the jerk continuous. A Viviani plan has one
+    law over the whole duration, and its steps take the time the law gives them.
+
+    Attributes
+    ----------
+    junctions : ndarray
+        The times where two arcs meet (circles, ``2 n - 1`` of them) or two steps meet (viviani,
+        ``n - 1``).
+    """
+
+    plan: Plan
+    duration: float
+    timing: str = "quintic"
+    junctions: np.ndarray = field(init=False, repr=False, compare=False)
+    _law: _TimeLaw = field(init=False, repr=False, compare=False)
+    # Piece p of the core's maneuver: its phi is (x - _offset[p]) * _gain[p] for the law's x.
+    _offset: np.ndarray = field(init=False, repr=False, compare=False)
+    _gain: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.plan, Plan):
+            raise TypeError(f"plan: must be a Plan, not {type(self.plan).__name__}")
+        duration = _checks.positive(self.duration, "duration")
+        timing = _checks.choice(self.timing, "timing", TIMINGS["circles"])
+        if timing not in TIMINGS[self.plan.method]:
+            raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
+        p = self.plan
+        if p.method == "circles":
+            body_radius = np.tile([p.a, p.b], p.n)
+            lengths = 2 * np.pi * body_radius
+            offset, gain = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]), 1 / body_radius
+        else:
+            lengths = np.array([4 * np.pi * p.n])
+            offset, gain = 4 * np.pi * np.arange(p.n), np.ones(p.n)
+        law = _time_law(timing, lengths, duration)
+        if p.method == "circles":
+            junctions = law.knots[1:-1].copy()
+        else:
+            junctions = law.times_of(4 * np.pi * np.arange(1, p.n))
+        junctions.flags.writeable = False
+        for name, value in [("duration", duration), ("timing", timing), ("junctions", junctions),
+                            ("_law", law), ("_offset", offset), ("_gain", gain)]:  # fmt: skip
+            object.__setattr__(self, name, value)
+
+    # -- internals ----------------------------------------------------------------------------
+
+    def _times(self, t) -> tuple[np.ndarray, np.ndarray]:
+        t = np.atleast_1d(_checks.float_array(t, "t")).ravel()
+        return t, np.isfinite(t) & (t >= 0) & (t <= self.duration)
+
+    def _core_piece(self, law_piece: np.ndarray, x: np.ndarray) -> np.ndarray:
+        if self.plan.method == "circles":
+            return law_piece
+        return np.clip(np.floor(x / (4 * np.pi)), 0, self.plan.n - 1).astype(np.int64)
+
+    def _at(self, t: np.ndarray, law_piece=None, core_piece=None) -> dict:
+        """Everything at times ``t`` inside ``[0, duration]``, on the pieces the times lie in unless
+        given: the core's path points, ``derivatives`` ``(N, 5, 2)`` in time, and ``phase``."""
+        law_piece = self._law.piece(t) if law_piece is None else law_piece
+        x = self._law.derivatives(t, law_piece)
+        core_piece = self._core_piece(law_piece, x[0]) if core_piece is None else core_piece
+        gain = self._gain[core_piece]
+        phi = (x[0] - self._offset[core_piece]) * gain
+        p = self.plan
+        out = _core.path_points(p.method, p.a, p.b, p.theta, p.radius, p.n,
+                                np.ascontiguousarray(core_piece, dtype=np.int64), np.ascontiguousarray(phi))  # fmt: skip
+        position = np.column_stack([out["u_a"], out["v_a"]])
+        in_time = _chain(out["derivatives"].transpose(1, 0, 2), (x[1:] * gain)[:, :, None])
+        out["derivatives"] = np.stack([position, *in_time], axis=1)
+        # The half-step: an arc of a circle plan; for viviani, from the maneuver's phi.
+        if p.method == "circles":
+            half, local = core_piece, phi
+        else:
+            half = np.clip(np.floor(x[0] / (2 * np.pi)), 0, 2 * p.n - 1)
+            local = x[0] - 2 * np.pi * half
+        phase = 2 * np.pi * (half % 2) + np.mod(local, 2 * np.pi)
+        # A phi just short of a step's end rounds to 4 pi; it belongs to the step.
+        out["phase"] = np.minimum(phase, np.nextafter(4 * np.pi, 0))
+        return out
+
+    def _defined(self, t, *keys: str) -> list[np.ndarray]:
+        """The named results of :meth:`_at` at times ``t``, NaN outside ``[0, duration]``."""
+        t, valid = self._times(t)
+        got = self._at(t[valid]) if valid.any() else None
+        results = []
+        for key in keys:
+            shape = {"body": (3,), "derivatives": (ORDERS, 2)}.get(key, ())
+            result = np.full((len(t), *shape), np.nan)
+            if got is not None:
+                result[valid] = got[key]
+            results.append(result)
+        return results
+
+    # -- public -------------------------------------------------------------------------------
+
+    def evaluate(self, t, order: int = 0) -> np.ndarray:
+        """The contact point on the plane (``order = 0``) or its time derivative of ``order`` (1 to
+        4: velocity, acceleration, jerk, snap) at times ``t``: shape ``(len(t), 2)``.
+
+        From the core's ``phi``-derivatives of the plane path, chained with the time law's
+        (Faa di Bruno), not from finite differences. A time that is a junction is evaluated on the
+        piece it begins. NaN outside ``[0, duration]``.
+        """
+        order = _checks.count(order, "order", minimum=0)
+        if order >= ORDERS:
+            raise ValueError(f"order: must be an integer from 0 to {ORDERS - 1}, not {order}")
+        (derivatives,) = self._defined(t, "derivatives")
+        return derivatives[:, order]
+
+    def phase(self, t) -> np.ndarray:
+        """The movement step's ``phi`` in ``[0, 4 pi)`` at times ``t``: ``phi < 2 pi`` on the first
+        half-step (circle ``a``), ``phi >= 2 pi`` on the second (circle ``b``).
+
+        The half-step is the one the time lies in, so a circle plan's ``"quintic"``, which runs
+        past a junction and back, stays on its half-step meanwhile (its ``phi`` taken mod ``2 pi``
+        within it). A half-step's end is the next one's start; at ``t = duration`` the last
+        half-step ends, at ``phi = 2 pi``. NaN outside ``[0, duration]``.
+        """
+        (phase,) = self._defined(t, "phase")
+        return phase
+
+    def state(self, t) -> ContactState:
+        """The contact state at times ``t`` (NaN outside ``[0, duration]``)."""
+        keys = ("u_o", "v_o", "u_a", "v_a", "psi", "body")
+        return ContactState(t=self._times(t)[0], **dict(zip(keys, self._defined(t, *keys))))
+
+    def sample(self, rate: float) -> Samples:
+        """The trajectory at a control rate: ``t = i / rate`` for ``i = 0, 1, ...`` up to the
+        duration (which is the last sample only when ``duration * rate`` is an integer)."""
+        rate = _checks.positive(rate, "rate")
+        count = math.floor(self.duration * rate * (1 + 1e-12)) + 1
+        t = np.minimum(np.arange(count) / rate, self.duration)
+        phase, derivatives = self._defined(t, "phase", "derivatives")
+        return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t))
+
+    def to_csv(self, path, rate: float) -> int:
+        """Write :meth:`sample` ``(rate)`` to ``path`` as CSV with a header line of ``CSV_COLUMNS``;
+        returns the number of rows."""
+        table = self.sample(rate).table()
+        np.savetxt(path, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.17g")
+        return len(table)
+
+    def continuity(self) -> Continuity:
+        """Measure the jump of every derivative order at every junction, from the pieces on its two
+        sides, and the order of continuity it implies."""
+        t = self.junctions
+        if self.plan.method == "circles":
+            law = np.arange(len(t))
+            left = self._at(t, law, law)
+            right = self._at(t, law + 1, law + 1)
+        else:
+            law, steps = np.zeros(len(t), dtype=np.int64), np.arange(1, len(t) + 1)
+            left = self._at(t, law, steps - 1)
+            right = self._at(t, law, steps)
+        jumps = np.linalg.norm(right["derivatives"] - left["derivatives"], axis=2)
+        everywhere = self._at(np.linspace(0.0, self.duration, 4097))["derivatives"]
+        scale = np.linalg.norm(everywhere, axis=2).max(axis=0)
+        speed = np.linalg.norm(left["derivatives"][:, 1], axis=1)
+        return Continuity(junctions=t, jumps=jumps, scale=scale, speed=speed, tolerance=CONTINUITY_TOLERANCE)
