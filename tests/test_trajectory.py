@@ -108,7 +108,7 @@ def one_sided(tr: ballplate.Trajectory, order: int, eps: float) -> np.ndarray:
 
 # -- derivatives --------------------------------------------------------------------------------
 
-FD_STEP = 1e-3
+FD_STEP = 1e-4
 
 
 def check_finite_differences(method: str, timing: str, fraction: float) -> None:
@@ -119,7 +119,8 @@ def check_finite_differences(method: str, timing: str, fraction: float) -> None:
     floor = 1e-3 * peaks(method, timing)
     stencil = t + FD_STEP * np.array([-2, -1, 1, 2])
     for k in range(1, 5):
-        # The central difference of fourth order: near a stop the jerk is large beside the speed.
+        # The central difference of fourth order: near a stop the jerk is large beside the speed,
+        # and the smooth step is steep near its flat ends.
         values = tr.evaluate(stencil, k - 1)
         difference = (values[0] - 8 * values[1] + 8 * values[2] - values[3]) / (12 * FD_STEP)
         analytic = tr.evaluate([t], k)[0]
