@@ -270,10 +270,13 @@ class Trajectory:
             The paper's quintic: a quintic in time on every arc, stopping at each junction
             (``s' = 0``), with the acceleration ``s''`` and the jerk ``s'''`` continuous (25), (29),
             at rest with zero acceleration at both ends. The snap jumps: the paper's further
-            condition (32) leaves the system over-determined. Where ``s'' != 0`` at a junction the
-            velocity changes sign there: the contact point overshoots the junction along the arc it
-            arrives on and comes back, or, where ``s'' < 0``, backs from the junction along the next
-            arc before going on. For the paper's example, ``s''`` is non-zero at every junction.
+            condition (32) leaves the system over-determined. It does overshoot: where
+            ``s'' != 0`` at a junction the velocity changes sign there, so the contact point runs
+            past the junction along the arc it arrives on and comes back (``s'' > 0``), or backs
+            from it along the next arc before going on (``s'' < 0``), on the arc's circle continued.
+            For the paper's example ``s''`` is non-zero at every junction, of alternating sign: the
+            point runs past the end of every arc ``a`` by up to 3.5e-5 m and comes back, and backs
+            up to 2.1e-5 m behind the start of every later arc ``a`` (the same for any duration).
         ``"rest"``
             Minimum jerk (``10 tau^3 - 15 tau^4 + 6 tau^5``) on every arc: stops at each junction
             with zero velocity and acceleration, never running backward; the arcs' durations make
