@@ -52,11 +52,20 @@ def _chain(outer, inner):
 
 
 def smooth_step(tau: np.ndarray) -> np.ndarray:
-    """The C-infinity step ``sigma(tau) = 1 / (1 + exp(1/tau - 1/(1 - tau)))`` on ``(0, 1)``, 0
-    before and 1 after, and its derivatives: an array ``(5, len(tau))``.
+    """The C-infinity step ``sigma(tau) = 1 / (1 + exp(1/tau - 1/(1 - tau)))`` and its derivatives.
 
-    ``sigma`` is not analytic at 0 and 1, where every derivative vanishes; the derivatives are
-    the logistic function's, chained with those of ``x = 1/(1 - tau) - 1/tau``.
+    ``sigma`` is 0 before ``(0, 1)`` and 1 after, and not analytic at 0 and 1, where every
+    derivative vanishes. The derivatives are the logistic function's, chained with those of
+    ``x = 1/(1 - tau) - 1/tau``.
+
+    Parameters
+    ----------
+    tau : array_like, shape (N,)
+
+    Returns
+    -------
+    ndarray, shape (5, N)
+        ``sigma`` and ``d^k sigma / d tau^k`` for ``k = 1..4``.
     """
     tau = np.asarray(tau, dtype=float)
     out = np.zeros((ORDERS, tau.size))
@@ -391,12 +400,28 @@ class Trajectory:
     # -- public -------------------------------------------------------------------------------
 
     def evaluate(self, t, order: int = 0) -> np.ndarray:
-        """The contact point on the plane (``order = 0``) or its time derivative of ``order`` (1 to
-        4: velocity, acceleration, jerk, snap) at times ``t``: shape ``(len(t), 2)``.
+        """The contact point on the plane or one of its time derivatives.
 
         From the core's ``phi``-derivatives of the plane path, chained with the time law's
         (Faa di Bruno), not from finite differences. A time that is a junction is evaluated on the
-        piece it begins. NaN outside ``[0, duration]``.
+        piece it begins.
+
+        Parameters
+        ----------
+        t : array_like
+            Times.
+        order : int
+            0 for the position ``u_ca``, 1 to 4 for the velocity, acceleration, jerk or snap.
+
+        Returns
+        -------
+        ndarray, shape (len(t), 2)
+            NaN at times outside ``[0, duration]``.
+
+        Raises
+        ------
+        ValueError
+            ``order`` is not an integer from 0 to 4.
         """
         order = _checks.count(order, "order", minimum=0)
         if order >= ORDERS:
@@ -405,25 +430,62 @@ class Trajectory:
         return derivatives[:, order]
 
     def phase(self, t) -> np.ndarray:
-        """The movement step's ``phi`` in ``[0, 4 pi)`` at times ``t``: ``phi < 2 pi`` on the first
-        half-step (circle ``a``), ``phi >= 2 pi`` on the second (circle ``b``).
+        """The movement step's parameter ``phi`` at times ``t``.
 
-        The half-step is the one the time lies in, so a circle plan's ``"quintic"``, which runs
-        past a junction and back, stays on its half-step meanwhile (its ``phi`` taken mod ``2 pi``
-        within it). A half-step's end is the next one's start; at ``t = duration`` the last
-        half-step ends, at ``phi = 2 pi``. NaN outside ``[0, duration]``.
+        ``phi < 2 pi`` on the first half-step (circle ``a``), ``phi >= 2 pi`` on the second
+        (circle ``b``). The half-step is the one the time lies in, so a circle plan's
+        ``"quintic"``, which runs past a junction and back, stays on its half-step meanwhile (its
+        ``phi`` taken mod ``2 pi`` within it). A half-step's end is the next one's start; at
+        ``t = duration`` the last half-step ends, at ``phi = 2 pi``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times.
+
+        Returns
+        -------
+        ndarray, shape (len(t),)
+            ``phi`` in ``[0, 4 pi)``; NaN at times outside ``[0, duration]``.
         """
         (phase,) = self._defined(t, "phase")
         return phase
 
     def state(self, t) -> ContactState:
-        """The contact state at times ``t`` (NaN outside ``[0, duration]``)."""
+        """The contact state at times ``t``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times.
+
+        Returns
+        -------
+        ContactState
+            ``u_o, v_o, u_a, v_a, psi`` and the body point; NaN at times outside ``[0, duration]``.
+        """
         keys = ("u_o", "v_o", "u_a", "v_a", "psi", "body")
         return ContactState(t=self._times(t)[0], **dict(zip(keys, self._defined(t, *keys))))
 
     def sample(self, rate: float) -> Samples:
-        """The trajectory at a control rate: ``t = i / rate`` for ``i = 0, 1, ...`` up to the
-        duration (which is the last sample only when ``duration * rate`` is an integer)."""
+        """The trajectory at a control rate.
+
+        Parameters
+        ----------
+        rate : float
+            Samples per second, ``> 0``.
+
+        Returns
+        -------
+        Samples
+            At ``t = i / rate`` for ``i = 0, 1, ...`` up to the duration, which is the last sample
+            only when ``duration * rate`` is an integer.
+
+        Raises
+        ------
+        ValueError
+            ``rate`` is not a finite number ``> 0``.
+        """
         rate = _checks.positive(rate, "rate")
         count = math.floor(self.duration * rate * (1 + 1e-12)) + 1
         t = np.minimum(np.arange(count) / rate, self.duration)
@@ -431,15 +493,33 @@ class Trajectory:
         return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t))
 
     def to_csv(self, path, rate: float) -> int:
-        """Write :meth:`sample` ``(rate)`` to ``path`` as CSV with a header line of ``CSV_COLUMNS``;
-        returns the number of rows."""
+        """Write :meth:`sample` ``(rate)`` to a CSV file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file; its first line names the columns, ``CSV_COLUMNS``.
+        rate : float
+            Samples per second, ``> 0``.
+
+        Returns
+        -------
+        int
+            The number of rows written below the header.
+        """
         table = self.sample(rate).table()
         np.savetxt(path, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.17g")
         return len(table)
 
     def continuity(self) -> Continuity:
-        """Measure the jump of every derivative order at every junction, from the pieces on its two
-        sides, and the order of continuity it implies."""
+        """Measure the continuity at the junctions.
+
+        Returns
+        -------
+        Continuity
+            The jump of every derivative order at every junction, from the pieces on its two
+            sides, and the order of continuity it implies.
+        """
         t = self.junctions
         if self.plan.method == "circles":
             law = np.arange(len(t))
