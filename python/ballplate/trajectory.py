@@ -112,7 +112,8 @@ class _TimeLaw:
             out = rise * smooth_step(tau)
             out[0] += self.values[piece]
         else:
-            out = np.array([np.sum(_basis(tau, k, self.coefficients.shape[1] - 1) * self.coefficients[piece], axis=1) for k in range(ORDERS)])
+            degree, coefficients = self.coefficients.shape[1] - 1, self.coefficients[piece]
+            out = np.array([np.sum(_basis(tau, k, degree) * coefficients, axis=1) for k in range(ORDERS)])
         return out / span ** np.arange(ORDERS)[:, None]
 
     def times_of(self, values: np.ndarray) -> np.ndarray:
@@ -168,7 +169,7 @@ def _time_law(timing: str, lengths: np.ndarray, duration: float) -> _TimeLaw:
         return _polynomials(knots, values, 3, match_inside=(1, 2), zero_ends=(1,))
     if timing == "quintic":  # stops at the knots, (25) and (29): acceleration and jerk continuous
         return _polynomials(knots, values, 5, zero_inside=(1,), match_inside=(2, 3), zero_ends=(1, 2))
-    # "rest": minimum jerk on every piece
+    # "rest": minimum jerk on every piece, (26) met by stopping with s' = s'' = 0
     return _polynomials(knots, values, 5, zero_inside=(1, 2), zero_ends=(1, 2))
 
 
@@ -380,7 +381,7 @@ class Trajectory:
             half = np.clip(np.floor(x[0] / (2 * np.pi)), 0, 2 * p.n - 1)
             local = x[0] - 2 * np.pi * half
         phase = 2 * np.pi * (half % 2) + np.mod(local, 2 * np.pi)
-        # A phi just short of a step's end rounds to 4 pi; it belongs to the step.
+        # Rounding can carry a phi just short of the step's end to 4 pi; it belongs to the step.
         out["phase"] = np.minimum(phase, np.nextafter(4 * np.pi, 0))
         return out
 
