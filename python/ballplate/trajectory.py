@@ -33,6 +33,9 @@ ORDERS = 5
 #: magnitude over the trajectory counts as a discontinuity.
 CONTINUITY_TOLERANCE = 1e-9
 
+#: A phi this close to a half-step's ends [rad] is at the end, not past it.
+_ROUNDING = 1e-9
+
 #: Within this distance of its ends, the smooth step is 0 or 1 with every derivative 0 to the
 #: last bit: ``exp(-1/tau)`` underflows there.
 _FLAT = 1e-3
@@ -380,9 +383,12 @@ class Trajectory:
         else:
             half = np.clip(np.floor(x[0] / (2 * np.pi)), 0, 2 * p.n - 1)
             local = x[0] - 2 * np.pi * half
-        phase = 2 * np.pi * (half % 2) + np.mod(local, 2 * np.pi)
-        # Rounding can carry a phi just short of the step's end to 4 pi; it belongs to the step.
-        out["phase"] = np.minimum(phase, np.nextafter(4 * np.pi, 0))
+        # phi stays in the time's half-step: within rounding of it, clipped to it; a circle run past
+        # its ends (the quintic's overshoot), mod 2 pi; the half-step's end, just short of it.
+        near = (local > -_ROUNDING) & (local < 2 * np.pi + _ROUNDING)
+        local = np.where(near, np.clip(local, 0, 2 * np.pi), np.mod(local, 2 * np.pi))
+        start = 2 * np.pi * (half % 2)
+        out["phase"] = np.minimum(start + local, np.nextafter(start + 2 * np.pi, 0))
         return out
 
     def _defined(self, t, *keys: str) -> list[np.ndarray]:
@@ -436,8 +442,9 @@ class Trajectory:
         ``phi < 2 pi`` on the first half-step (circle ``a``), ``phi >= 2 pi`` on the second
         (circle ``b``). The half-step is the one the time lies in, so a circle plan's
         ``"quintic"``, which runs past a junction and back, stays on its half-step meanwhile (its
-        ``phi`` taken mod ``2 pi`` within it). A half-step's end is the next one's start; at
-        ``t = duration`` the last half-step ends, at ``phi = 2 pi``.
+        ``phi`` taken mod ``2 pi`` within it), and where the contact point rests at a half-step's
+        end (the smooth laws), as at ``t = duration``, ``phi`` is the largest number below
+        ``2 pi`` or ``4 pi``.
 
         Parameters
         ----------
