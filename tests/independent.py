@@ -71,14 +71,22 @@ def _rates(curve, radius: float):
     return rhs
 
 
-def roll(method: str, a: float, b: float, radius: float, theta: float, n: int) -> np.ndarray:
-    """The plane state ``(u_a, v_a, psi)`` after ``n`` movement steps from the origin."""
-    state = np.zeros(3)
+def solve(method: str, a: float, b: float, radius: float, theta: float, n: int, *, dense: bool = False) -> list:
+    """Every smooth piece of the ``n``-step maneuver from the origin, in order, as SciPy solutions
+    over the piece's own ``phi`` (with dense output if asked)."""
+    state, solutions = np.zeros(3), []
     for _ in range(n):
         for curve, length in pieces(method, a, b, radius, theta):
-            sol = solve_ivp(_rates(curve, radius), (0.0, length), state, method="DOP853", rtol=RTOL, atol=ATOL * radius)
+            rates = _rates(curve, radius)
+            sol = solve_ivp(rates, (0.0, length), state, method="DOP853", rtol=RTOL, atol=ATOL * radius, dense_output=dense)
             state = sol.y[:, -1]
-    return state
+            solutions.append(sol)
+    return solutions
+
+
+def roll(method: str, a: float, b: float, radius: float, theta: float, n: int) -> np.ndarray:
+    """The plane state ``(u_a, v_a, psi)`` after ``n`` movement steps from the origin."""
+    return solve(method, a, b, radius, theta, n)[-1].y[:, -1]
 
 
 def closure(plan) -> float:

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import ballplate
+import independent
 from ballplate.cli import main
 from ballplate.paper import EXAMPLE
 from ballplate.trajectory import CSV_COLUMNS, smooth_step
@@ -159,6 +160,35 @@ def test_circle_positions_lie_on_the_closed_form_arcs(timing):
     tr = trajectory("circles", timing)
     points = tr.evaluate(np.linspace(0, tr.duration, 3001), 0)
     assert nearest_arc(points, plane_arcs(tr.plan))[0].max() < 1e-10
+
+
+#: The rest-to-rest laws of a Viviani plan on tau = t / duration, written out (CONVENTIONS.md).
+VIVIANI_LAWS = {
+    "cubic": lambda tau: 3 * tau**2 - 2 * tau**3,
+    "quintic": lambda tau: 10 * tau**3 - 15 * tau**4 + 6 * tau**5,
+    "smooth": lambda tau: 1 / (1 + np.exp(1 / tau - 1 / (1 - tau))),
+}
+
+
+@pytest.mark.parametrize("timing", ballplate.TIMINGS["viviani"])
+def test_viviani_states_are_an_independent_integration_at_the_law_phi(timing):
+    # SciPy's DOP853 on (3)-(5) (tests/independent.py), at phi(t) = 4 pi n law(t / duration).
+    tr = trajectory("viviani", timing)
+    p = tr.plan
+    (step,) = independent.pieces(p.method, p.a, p.b, p.radius, p.theta)
+    solutions = independent.solve(p.method, p.a, p.b, p.radius, p.theta, p.n, dense=True)
+    t = np.linspace(0, tr.duration, 201)[1:-1]
+    phi = 4 * np.pi * p.n * VIVIANI_LAWS[timing](t / tr.duration)
+    k = np.minimum(phi // (4 * np.pi), p.n - 1).astype(int)
+    local = phi - 4 * np.pi * k
+    expected = np.array([solutions[j].sol(f) for j, f in zip(k, local)])
+    state = tr.state(t)
+    assert np.abs(state.u_a - expected[:, 0]).max() < 1e-9 * p.radius
+    assert np.abs(state.v_a - expected[:, 1]).max() < 1e-9 * p.radius
+    assert np.abs(state.psi - expected[:, 2]).max() < 1e-9
+    assert np.abs(state.body - np.array([step[0](f) for f in local])).max() < 1e-12
+    turn = np.mod(tr.phase(t) - phi, 4 * np.pi)
+    assert np.minimum(turn, 4 * np.pi - turn).max() < 1e-9
 
 
 @pytest.mark.parametrize("method", ["circles", "viviani"])
