@@ -241,6 +241,7 @@ def test_missing_matplotlib_names_the_extra(plans, monkeypatch):
 FIGURES = [
     "fig3_circle.png",
     "fig5_circles_plan.png",
+    "fig6_velocity.png",
     "fig7_viviani_curves.png",
     "fig8_admissible.png",
     "fig9_step_maps.png",
@@ -254,8 +255,6 @@ def test_paper_command_writes_the_figures_and_summary(tmp_path, capsys, plans):
     for name in FIGURES:
         assert (tmp_path / name).is_file() and non_blank(tmp_path / name), name
         assert f"wrote {tmp_path / name}" in out
-    if not hasattr(ballplate.Plan, "trajectory"):
-        assert "skipped fig6_velocity.png" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
     for method, plan in plans.items():
         assert summary["plans"][method] == plan.to_dict()

@@ -112,9 +112,6 @@ def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Pat
     }
     written = []
     for name, make in makers.items():
-        if name == "fig6_velocity.png" and not hasattr(circles, "trajectory"):
-            progress(f"skipped {name}: needs Plan.trajectory (issue 3)")
-            continue
         fig = make()
         fig.savefig(out / name, dpi=_DPI, bbox_inches="tight", pad_inches=0.15)
         plot._pyplot().close(fig)
