@@ -64,8 +64,8 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| integrate_step_extrapolated(black_box(alpha), black_box(beta), &solve))
     });
     let piece = Piece::Viviani(Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) });
-    g.bench_function("step_table_256", |bench| bench.iter(|| black_box(&piece).step_table(&solve, 1.0)));
-    let table = piece.step_table(&solve, 1.0);
+    g.bench_function("step_table_256", |bench| bench.iter(|| black_box(&piece).step_table(&solve, 1.0, 2)));
+    let table = piece.step_table(&solve, 1.0, 2);
     g.bench_function("take_table_256", |bench| {
         bench.iter(|| roll_pair_table(black_box(&table), RollPair::new(PlaneState::origin())))
     });

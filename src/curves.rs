@@ -4,7 +4,7 @@
 //! Every curve starts at the south pole `p0 = (0, 0, -R)` and is turned about the body `z` axis by
 //! the heading `theta` (CONVENTIONS.md: "The body curve of a plan").
 
-use crate::kinematics::{step_table, BodyCurve, CurvePoint, HalfAngle, PhiGrid, Real, StepTable};
+use crate::kinematics::{step_table, BodyCurve, CurvePoint, HalfAngle, Lanes, PhiGrid, Real, StepTable};
 use std::f64::consts::PI;
 
 /// A rotation about the body `z` axis by `theta`.
@@ -167,28 +167,40 @@ impl Piece {
     }
 }
 
-impl Piece {
-    /// [`step_table`] of this piece on `grid`, four points at a time, compiled for AVX2 where the
-    /// processor has it (found at run time; every lane is computed as plain `f64` would be).
-    pub fn step_table(&self, grid: &PhiGrid, radius: f64) -> StepTable {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,fma")]
-            fn avx2(piece: &Piece, grid: &PhiGrid, radius: f64) -> StepTable {
-                step_table::<4, _>(piece, grid, radius)
-            }
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-                // SAFETY: the processor has AVX2 and FMA.
-                return unsafe { avx2(self, grid, radius) };
-            }
-        }
-        step_table::<4, _>(self, grid, radius)
+/// A piece evaluated on [`Lanes`] of several points at once (a wrapper, so that rolling a
+/// [`Piece`] on `f64` needs no type annotation).
+#[derive(Clone, Copy, Debug)]
+pub struct LanePiece<'a>(pub &'a Piece);
+
+impl<const L: usize> BodyCurve<Lanes<L>> for LanePiece<'_> {
+    #[inline(always)]
+    fn at(&self, angle: &HalfAngle<Lanes<L>>) -> CurvePoint<Lanes<L>> {
+        self.0.evaluate(angle)
     }
 }
 
-impl<T: Real> BodyCurve<T> for Piece {
+impl Piece {
+    /// [`step_table`] of this piece on `grid` with `levels` levels, four points at a time, compiled for AVX2 where the
+    /// processor has it (found at run time; every lane is computed as plain `f64` would be).
+    pub fn step_table(&self, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            fn avx2(piece: &Piece, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
+                step_table::<4, _>(&LanePiece(piece), grid, radius, levels)
+            }
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the processor has AVX2 and FMA.
+                return unsafe { avx2(self, grid, radius, levels) };
+            }
+        }
+        step_table::<4, _>(&LanePiece(self), grid, radius, levels)
+    }
+}
+
+impl BodyCurve<f64> for Piece {
     #[inline(always)]
-    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+    fn at(&self, angle: &HalfAngle<f64>) -> CurvePoint<f64> {
         self.evaluate(angle)
     }
 }

@@ -518,11 +518,14 @@ pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f6
 /// and of every coarse step. The rates (40)-(42) at the grid's points are independent of each
 /// other, so they are evaluated `L` at a time on [`Lanes`] (see `Piece::step_table` for the
 /// lane count the processor runs best).
+///
+/// `levels` integrations are tabled: RK4 with the grid's steps, half as many, and so on (2 for a
+/// [`RollPair`]); all of their points are points of the grid.
 #[inline(always)]
-pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiGrid, radius: f64) -> StepTable {
+pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
     let points = grid.angles.len();
     let steps = grid.steps();
-    assert!(steps % 2 == 0, "Richardson extrapolation needs an even number of RK4 steps");
+    assert!(levels >= 1 && steps % (1 << (levels - 1)) == 0, "each level needs a whole number of RK4 steps");
     // Written into a vector sized up front: a `push` per lane (a possible reallocation) would
     // make the compiler compute the rates lane by lane instead of on the whole vector.
     let blank = ContactRates { plane: [0.0; 2], psi: 0.0 };
@@ -536,7 +539,7 @@ pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiG
     }
     let h = grid.step;
     // The steps are independent of each other too: their increments are computed L at a time.
-    StepTable { fine: increments::<L>(&rates, steps, 2, h), coarse: increments::<L>(&rates, steps / 2, 4, 2.0 * h) }
+    StepTable { levels: (0..levels).map(|k| increments::<L>(&rates, steps >> k, 2 << k, h * (1 << k) as f64)).collect() }
 }
 
 /// The increments of `count` RK4 steps of length `h` whose start, midpoint and end rates are
@@ -577,18 +580,23 @@ fn gather<const L: usize>(rates: &[ContactRates<f64>], first: usize, count: usiz
 /// The fine and coarse RK4 steps along one curve; see [`step_table`].
 #[derive(Clone, Debug)]
 pub struct StepTable {
-    fine: Vec<Increment<f64>>,
-    coarse: Vec<Increment<f64>>,
+    /// `levels[k]`: the increments of RK4 with `steps / 2^k` steps.
+    levels: Vec<Vec<Increment<f64>>>,
 }
 
 impl StepTable {
-    /// The number of fine steps.
+    /// The number of steps of the finest level.
     pub fn len(&self) -> usize {
-        self.fine.len()
+        self.levels[0].len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.fine.is_empty()
+        self.levels[0].is_empty()
+    }
+
+    /// The integrations of `levels` levels at the origin, for [`roll_levels_table`].
+    pub fn start(levels: usize) -> Vec<Rk4<f64>> {
+        vec![Rk4::new(PlaneState::origin()); levels]
     }
 }
 
@@ -598,12 +606,27 @@ pub fn roll_pair_table(table: &StepTable, pair: RollPair<f64>) -> RollPair<f64> 
     let mut pair = pair;
     // Two fine steps and the coarse step over the same interval, interleaved: the two
     // integrations are independent chains of rotations, which the processor then overlaps.
-    for (fine, coarse) in table.fine.chunks_exact(2).zip(&table.coarse) {
+    for (fine, coarse) in table.levels[0].chunks_exact(2).zip(&table.levels[1]) {
         pair.fine.take(&fine[0]);
         pair.coarse.take(coarse);
         pair.fine.take(&fine[1]);
     }
     pair
+}
+
+/// Every RK4 step of every level of `table`, each integration continuing from its state in
+/// `states` (one per level, finest first); the levels are interleaved as in [`roll_pair_table`].
+pub fn roll_levels_table(table: &StepTable, states: Vec<Rk4<f64>>) -> Vec<Rk4<f64>> {
+    let mut states = states;
+    let levels = states.len().min(table.levels.len());
+    let span = 1 << (levels - 1); // finest steps per coarsest step
+    for j in 0..table.levels[levels - 1].len() {
+        for (k, state) in states.iter_mut().enumerate().take(levels) {
+            let count = span >> k;
+            table.levels[k][j * count..(j + 1) * count].iter().for_each(|step| state.take(step));
+        }
+    }
+    states
 }
 
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.

@@ -1,7 +1,7 @@
 //! Tests of the numerical tricks that make the core fast: each against the plain computation it
 //! replaces.
 
-use crate::curves::{viviani_admissible, Heading, Method, MovementStep, Piece, Viviani};
+use crate::curves::{viviani_admissible, Heading, LanePiece, Method, MovementStep, Viviani};
 use crate::dual::Dual2;
 use crate::kinematics::{
     contact_rates, plane_velocity, roll, roll_extrapolated, roll_pair, roll_pair_table, step_table, BodyCurve,
@@ -166,7 +166,7 @@ fn step_table_equals_rolling_the_curve() {
     let grid = step_grid(256);
     let start = RollPair::new(PlaneState { u_a: 0.01, v_a: 0.02, psi: 0.4 });
     let direct = roll_pair(&piece, &grid, 0.2, start);
-    for table in [piece.step_table(&grid, 0.2), step_table::<1, Piece>(&piece, &grid, 0.2)] {
+    for table in [piece.step_table(&grid, 0.2, 2), step_table::<1, _>(&LanePiece(&piece), &grid, 0.2, 3)] {
         let tabled = roll_pair_table(&table, start);
         assert!(max_diff(&direct.fine.state, &tabled.fine.state) < 1e-15);
         assert!(max_diff(&direct.coarse.state, &tabled.coarse.state) < 1e-15);

@@ -5,9 +5,10 @@
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, roll, roll_pair_table, BodyCurve, PhiGrid, PlaneState, StepTable, RollPair};
+use crate::kinematics::{chart_coordinates, roll, roll_levels_table, BodyCurve, PhiGrid, PlaneState, StepTable};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 use std::sync::OnceLock;
@@ -43,11 +44,15 @@ pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
 pub const MAX_RESIDUAL: f64 = 1e-8;
 /// RK4 steps per movement step in the Viviani solve, Richardson-extrapolated with RK4 on half as
-/// many; verification uses twice as many.
+/// many.
 pub const SOLVE_STEPS: usize = 256;
-/// RK4 steps per movement step (per `4 pi` of `phi`) when a plan is verified, Richardson-
-/// extrapolated over the whole maneuver with RK4 on half as many.
-pub const VERIFY_STEPS: usize = 2 * SOLVE_STEPS;
+/// Verification integrates the whole maneuver with `SOLVE_STEPS`, then twice as many, doubling on
+/// until two levels agree within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`); the finer level
+/// gives the residual. Circles near the hemisphere limit pass close to the chart's pole
+/// `(0, +-R, 0)`, where (40)-(42) grow like `1 / cos v_o` and need the finer levels.
+pub const VERIFY_AGREEMENT: f64 = 1e-10;
+/// The finest verification level, RK4 steps per movement step.
+pub const MAX_VERIFY_STEPS: usize = 1 << 17;
 
 /// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps.
 #[derive(Clone, Copy, Debug)]
@@ -122,9 +127,10 @@ fn requirements(method: Method, n: usize, h_des: f64, psi_des: f64) -> Vec<Requi
         .map(|k| (base + TAU * k as f64) / n as f64)
         .filter(|eta| eta.abs() < limit)
         .filter_map(|eta| {
-            let ratio = (n as f64 * eta / 2.0).sin();
-            // n eta = 2 pi m makes (18) singular: n equal steps then close a polygon.
-            (ratio.abs() > 1e-9).then(|| Requirement { eta, h: h_des * ((eta / 2.0).sin() / ratio).abs() })
+            // (18) is h_des / |gain|; its limit at psi_des = 0 is h_des / n. n eta = 2 pi m with
+            // m != 0 makes it singular: n equal steps then close a polygon.
+            let gain = composition(n, eta).0.abs();
+            (gain > 1e-9).then(|| Requirement { eta, h: h_des / gain })
         })
         .collect();
     out.sort_by(|p, q| p.eta.abs().total_cmp(&q.eta.abs()));
@@ -180,21 +186,24 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
 /// [`MAX_RESIDUAL`].
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
-    let (grid, verify) = (solve_grid(), VerifyGrids::of(request.method));
-    attempt(request, grid, verify).ok_or_else(|| {
+    let h_des = Vector2::from(request.target).norm();
+    if h_des == 0.0 {
+        // (18) asks h(a, b) = 0 on every regular branch, and the singular ones (n eta = 2 pi m)
+        // need psi_des = 0 mod 2 pi, where there is nothing to do.
+        let detail = "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string();
+        return Err(PlanError::Infeasible { n: request.n, smallest_n: None, detail });
+    }
+    let grid = solve_grid();
+    attempt(request, grid).ok_or_else(|| {
         let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
-            .find(|&n| attempt(&Request { n, ..*request }, grid, verify).is_some());
-        let h_des = Vector2::from(request.target).norm();
-        let detail = if h_des == 0.0 {
-            "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string()
-        } else {
-            format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi))
-        };
+            .into_par_iter()
+            .find_first(|&n| attempt(&Request { n, ..*request }, grid).is_some());
+        let detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi));
         PlanError::Infeasible { n: request.n, smallest_n, detail }
     })
 }
 
-fn attempt(request: &Request, grid: &PhiGrid, verify: &VerifyGrids) -> Option<Plan> {
+fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
     let target = Vector2::from(request.target);
     let h_des = target.norm();
     requirements(request.method, request.n, h_des, request.psi)
@@ -204,10 +213,9 @@ fn attempt(request: &Request, grid: &PhiGrid, verify: &VerifyGrids) -> Option<Pl
             let (gain, turn) = composition(request.n, shape.eta);
             let total = turn * shape.chord * gain; // d^(0), (16)
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
-            let theta = if h_des == 0.0 { 0.0 } else { wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x)) };
+            let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let end = verify.maneuver_end(&step, request.n);
-            let residual = closure_residual(&end, request);
+            let residual = closure_residual(&verified_end_extrapolated(&step, request.n)?.end, request);
             let h_step = shape.chord.norm();
             (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
         })
@@ -219,9 +227,39 @@ pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
     miss.max(wrap_angle(end.psi - request.psi).abs())
 }
 
-/// RK4 grids for every segment of a step, with steps in proportion to the segment's `phi` length.
-struct VerifyGrids {
-    grids: Vec<PhiGrid>,
+/// The end of a maneuver as verification finds it, and the level that gave it.
+#[derive(Clone, Copy, Debug)]
+pub struct VerifiedEnd {
+    pub end: PlaneState<f64>,
+    /// RK4 steps per movement step.
+    pub steps: usize,
+}
+
+/// The end of the maneuver by RK4 at increasing resolution, as described at [`VERIFY_AGREEMENT`].
+/// `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
+pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
+    let segments = step.segments();
+    let end_at = |steps: usize| {
+        let grids = segment_grids(&segments, steps);
+        (0..n).fold(PlaneState::origin(), |state, _| {
+            segments
+                .iter()
+                .zip(&grids)
+                .fold(state, |s, (seg, grid)| roll(&seg.piece, grid, step.radius, s, |_, _| {}))
+        })
+    };
+    let mut steps = SOLVE_STEPS;
+    let mut coarse = end_at(steps);
+    while steps < MAX_VERIFY_STEPS {
+        steps *= 2;
+        let fine = end_at(steps);
+        let moved = Vector2::new(fine.u_a - coarse.u_a, fine.v_a - coarse.v_a).norm() / step.radius;
+        if moved.max((fine.psi - coarse.psi).abs()) <= VERIFY_AGREEMENT {
+            return Some(VerifiedEnd { end: fine, steps });
+        }
+        coarse = fine;
+    }
+    None
 }
 
 /// The Viviani solve's RK4 grid, built once: its nodes' trigonometry is the same for every plan.
@@ -230,45 +268,47 @@ fn solve_grid() -> &'static PhiGrid {
     GRID.get_or_init(|| step_grid(SOLVE_STEPS))
 }
 
-impl VerifyGrids {
-    fn new(method: Method) -> Self {
-        let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
-        Self { grids: segment_grids(&probe.segments(), VERIFY_STEPS, true) }
-    }
-
-    /// The grids of `method`, built once.
-    fn of(method: Method) -> &'static Self {
-        static CIRCLES: OnceLock<VerifyGrids> = OnceLock::new();
-        static VIVIANI: OnceLock<VerifyGrids> = OnceLock::new();
-        let cell = match method {
-            Method::Circles => &CIRCLES,
-            Method::Viviani => &VIVIANI,
-        };
-        cell.get_or_init(|| Self::new(method))
-    }
-
-    /// The end of the whole maneuver: all `n` steps integrated through (40)-(42) by RK4 on the
-    /// verification grids and on grids of half as many steps, the two ends Richardson-extrapolated.
-    fn maneuver_end(&self, step: &MovementStep, n: usize) -> PlaneState<f64> {
-        // Every step traces the same body curve, so (40)-(42)'s body-curve factors at each RK4
-        // point are evaluated once; the n steps are then integrated one after another.
-        let tables: Vec<StepTable> =
-            step.segments().iter().zip(&self.grids).map(|(seg, grid)| seg.piece.step_table(grid, step.radius)).collect();
-        let pair = (0..n).fold(RollPair::new(PlaneState::origin()), |pair, _| {
-            tables.iter().fold(pair, |p, table| roll_pair_table(table, p))
+/// The planner's verification: [`verified_end`]'s doubling of levels, each level Richardson-
+/// extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver; the first
+/// comparison is of level `2 SOLVE_STEPS` (twice the solve's steps) with level `SOLVE_STEPS`, both
+/// from one evaluation of the body curve's rates on the finer grid (RK4 at `N`, `N / 2` and
+/// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
+/// body curve, so its rates are evaluated once per level and the `n` steps then taken one after
+/// another from the states they start at. `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
+pub fn verified_end_extrapolated(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
+    let segments = step.segments();
+    let mut steps = 2 * SOLVE_STEPS;
+    while steps <= MAX_VERIFY_STEPS {
+        let tables: Vec<StepTable> = segment_grids(&segments, steps)
+            .iter()
+            .zip(&segments)
+            .map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3))
+            .collect();
+        let levels = (0..n).fold(StepTable::start(3), |levels, _| {
+            tables.iter().fold(levels, |l, table| roll_levels_table(table, l))
         });
-        pair.extrapolate()
+        let [fine, mid, coarse] = [0, 1, 2].map(|k| levels[k].state);
+        let extrapolate = |f: PlaneState<f64>, c: PlaneState<f64>| PlaneState {
+            u_a: f.u_a + (f.u_a - c.u_a) / 15.0,
+            v_a: f.v_a + (f.v_a - c.v_a) / 15.0,
+            psi: f.psi + (f.psi - c.psi) / 15.0,
+        };
+        let (end, previous) = (extrapolate(fine, mid), extrapolate(mid, coarse));
+        let moved = Vector2::new(end.u_a - previous.u_a, end.v_a - previous.v_a).norm() / step.radius;
+        if moved.max((end.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
+            return Some(VerifiedEnd { end, steps });
+        }
+        steps *= 2;
     }
+    None
 }
 
-/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length, each an
-/// even number of steps when `even`.
-fn segment_grids(segments: &[Segment], steps_per_step: usize, even: bool) -> Vec<PhiGrid> {
+/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
+pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
     segments
         .iter()
         .map(|s| {
-            let share = steps_per_step as f64 * s.length / (4.0 * PI);
-            let steps = if even { 2 * ((share / 2.0).round() as usize).max(1) } else { (share.round() as usize).max(1) };
+            let steps = ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1);
             PhiGrid::new(0.0, s.length, steps)
         })
         .collect()
@@ -290,7 +330,7 @@ pub struct Simulation {
 /// movement step, recording every node.
 pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
     let segments = step.segments();
-    let grids = segment_grids(&segments, samples_per_step, false);
+    let grids = segment_grids(&segments, samples_per_step);
     let mut out = Simulation::default();
     let mut state = PlaneState::origin();
     for k in 0..n {
@@ -314,4 +354,83 @@ pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simul
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_example(method: Method) -> Request {
+        Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: PI / 6.0 }
+    }
+
+    #[test]
+    fn reference_values_of_the_paper_example() {
+        // reference-values.json, from an adaptive 8th-order solver at rtol 1e-12.
+        for (method, a, b, theta) in [
+            (Method::Circles, 0.084617158673, 0.075050336796, -1.640965303280),
+            (Method::Viviani, 0.149498926496, 0.007168909945, -0.149121459299),
+        ] {
+            let p = plan(&paper_example(method)).unwrap();
+            assert!((p.step.a - a).abs() < 1e-8 && (p.step.b - b).abs() < 1e-8, "{p:?}");
+            assert!((p.step.theta - theta).abs() < 1e-8, "{p:?}");
+            assert!(p.residual < 1e-9, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn composition_is_the_sum_of_turned_steps() {
+        for (n, eta) in [(1, 0.3), (4, PI / 24.0), (7, -0.8), (5, 2.0 * PI / 5.0), (3, 0.0)] {
+            let v = Vector2::new(0.3, -0.1);
+            let sum: Vector2<f64> = (0..n).map(|k| Rotation2::new(-(k as f64) * eta) * v).sum();
+            let (gain, turn) = composition(n, eta);
+            assert!((turn * v * gain - sum).norm() < 1e-12, "n = {n}, eta = {eta}");
+        }
+    }
+
+    #[test]
+    fn a_turn_on_the_spot_is_infeasible_for_every_n() {
+        let request = Request { target: [0.0, 0.0], psi: 1.0, ..paper_example(Method::Circles) };
+        match plan(&request) {
+            Err(PlanError::Infeasible { smallest_n: None, .. }) => {}
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_target_too_far_for_n_names_a_larger_n() {
+        let request = Request { n: 1, ..paper_example(Method::Viviani) };
+        match plan(&request) {
+            Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => {
+                assert!(m > 1);
+                assert!(plan(&Request { n: m, ..request }).is_ok());
+                assert!(plan(&Request { n: m - 1, ..request }).is_err());
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn invalid_requests_name_the_argument() {
+        let base = paper_example(Method::Viviani);
+        for (request, name) in [
+            (Request { radius: -1.0, ..base }, "radius"),
+            (Request { radius: f64::NAN, ..base }, "radius"),
+            (Request { n: 0, ..base }, "n"),
+            (Request { target: [f64::INFINITY, 0.0], ..base }, "target"),
+            (Request { psi: f64::NAN, ..base }, "psi"),
+        ] {
+            match plan(&request) {
+                Err(PlanError::InvalidArgument { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn angles_wrap_into_the_half_open_circle() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-15);
+        assert!((wrap_angle(7.0) - (7.0 - TAU)).abs() < 1e-15);
+    }
 }

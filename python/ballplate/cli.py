@@ -9,6 +9,7 @@ import sys
 from .paper import EXAMPLE, example_plans, table
 from .planning import plan
 from .steps import step_map
+from .trajectory import TIMINGS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -38,10 +39,30 @@ def _cmd_plan(args: argparse.Namespace) -> None:
         print(f"  {name:<9}= {getattr(p, name):.12g}")
 
 
+def _cmd_trajectory(args: argparse.Namespace) -> None:
+    trajectory = _plan_from(args).trajectory(args.duration, args.timing)
+    rows = trajectory.to_csv(args.out, args.rate)
+    continuity = trajectory.continuity()
+    print(f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: {rows} rows at {args.rate:g} Hz to {args.out}")
+    print(f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; largest relative jump by order:")
+    print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
+
+
 def _cmd_paper(args: argparse.Namespace) -> None:
     plans = example_plans()
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
     print(table(plans))
+    if args.out is not None:
+        from .figures import write_paper_figures  # needs matplotlib, the plot extra
+
+        write_paper_figures(args.out, plans)
+
+
+def _cmd_animate(args: argparse.Namespace) -> None:
+    from .animate import animate  # needs matplotlib, the plot extra
+
+    p = _plan_from(args)
+    print(f"wrote {animate(p, args.out, fps=args.fps, frames_per_step=args.frames_per_step)}")
 
 
 def _cmd_map(args: argparse.Namespace) -> None:
@@ -73,9 +94,24 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output file (numpy .npz with a, b, h, eta)")
     p.set_defaults(run=_cmd_map)
 
+    p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")
+    _plan_arguments(p)
+    p.add_argument("--timing", choices=TIMINGS["circles"], default="quintic", help="time law (rest: circles only)")
+    p.add_argument("--duration", type=float, required=True, help="duration of the maneuver [s]")
+    p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
+    p.add_argument("--out", required=True, help="CSV file to write")
+    p.set_defaults(run=_cmd_trajectory)
+
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")
     p.set_defaults(run=_cmd_paper)
+
+    p = commands.add_parser("animate", help="animate the hemisphere rolling along a plan")
+    _plan_arguments(p)
+    p.add_argument("--out", required=True, help="the animation file, .gif or .mp4 (needs ffmpeg)")
+    p.add_argument("--fps", type=int, default=30, help="frames per second")
+    p.add_argument("--frames-per-step", type=int, default=40, help="frames per movement step")
+    p.set_defaults(run=_cmd_animate)
     return top
 
 
@@ -83,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         args.run(args)
-    except (ValueError, TypeError, OSError) as error:
+    except (ValueError, TypeError, OSError, ImportError) as error:
         print(f"ballplate: error: {error}", file=sys.stderr)
         return 1
     return 0
