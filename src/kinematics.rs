@@ -539,7 +539,12 @@ pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiG
     }
     let h = grid.step;
     // The steps are independent of each other too: their increments are computed L at a time.
-    StepTable { levels: (0..levels).map(|k| increments::<L>(&rates, steps >> k, 2 << k, h * (1 << k) as f64)).collect() }
+    let mut tabled = Vec::with_capacity(levels);
+    for k in 0..levels {
+        // (A loop, not `map`: a closure would not inherit the caller's target features.)
+        tabled.push(increments::<L>(&rates, steps >> k, 2 << k, h * (1 << k) as f64));
+    }
+    StepTable { levels: tabled }
 }
 
 /// The increments of `count` RK4 steps of length `h` whose start, midpoint and end rates are

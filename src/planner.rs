@@ -279,7 +279,14 @@ pub fn verified_end_extrapolated(step: &MovementStep, n: usize) -> Option<Verifi
     let segments = step.segments();
     let mut steps = 2 * SOLVE_STEPS;
     while steps <= MAX_VERIFY_STEPS {
-        let tables: Vec<StepTable> = segment_grids(&segments, steps)
+        let built;
+        let grids = if steps == 2 * SOLVE_STEPS {
+            first_verify_grids(step.method)
+        } else {
+            built = segment_grids(&segments, steps);
+            &built
+        };
+        let tables: Vec<StepTable> = grids
             .iter()
             .zip(&segments)
             .map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3))
@@ -301,6 +308,21 @@ pub fn verified_end_extrapolated(step: &MovementStep, n: usize) -> Option<Verifi
         steps *= 2;
     }
     None
+}
+
+/// The grids of the first verification level of `method`, built once (the trigonometry of their
+/// nodes is the same for every plan).
+fn first_verify_grids(method: Method) -> &'static [PhiGrid] {
+    static CIRCLES: OnceLock<Vec<PhiGrid>> = OnceLock::new();
+    static VIVIANI: OnceLock<Vec<PhiGrid>> = OnceLock::new();
+    let cell = match method {
+        Method::Circles => &CIRCLES,
+        Method::Viviani => &VIVIANI,
+    };
+    cell.get_or_init(|| {
+        let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
+        segment_grids(&probe.segments(), 2 * SOLVE_STEPS)
+    })
 }
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
