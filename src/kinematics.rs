@@ -634,6 +634,47 @@ pub fn roll_levels_table(table: &StepTable, states: Vec<Rk4<f64>>) -> Vec<Rk4<f6
     states
 }
 
+/// Two Richardson extrapolations combined once more: RK4 with `N`, `N / 2` and `N / 4` steps give
+/// `E(N) = (16 RK4(N) - RK4(N / 2)) / 15` and `E(N / 2)`, whose leading error is `C h^5` here (the
+/// RK4 error of (40)-(42) along these curves has a non-vanishing `h^5` term, measured), so
+/// `(32 E(N) - E(N / 2)) / 31` cancels it too. `fine`, `mid`, `coarse` are the three RK4 ends.
+pub fn romberg<T: Real>(fine: PlaneState<T>, mid: PlaneState<T>, coarse: PlaneState<T>) -> PlaneState<T> {
+    let level = |f: T, c: T| f + (f - c) * (1.0 / 15.0);
+    let combine = |f: T, m: T, c: T| {
+        let (e1, e2) = (level(f, m), level(m, c));
+        e1 + (e1 - e2) * (1.0 / 31.0)
+    };
+    PlaneState {
+        u_a: combine(fine.u_a, mid.u_a, coarse.u_a),
+        v_a: combine(fine.v_a, mid.v_a, coarse.v_a),
+        psi: combine(fine.psi, mid.psi, coarse.psi),
+    }
+}
+
+/// RK4 on `grid` (a multiple of 4 steps), on half and on a quarter as many steps at once, from
+/// `start`, combined by [`romberg`]. The coarser integrations' points are points of the grid.
+#[inline(always)]
+pub fn roll_romberg<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>) -> PlaneState<T> {
+    let (steps, h) = (grid.steps(), grid.step);
+    assert!(steps % 4 == 0, "three levels need a multiple of 4 RK4 steps");
+    let rates = CurveRates { curve, grid, radius };
+    let [mut fine, mut mid, mut coarse] = [Rk4::new(start); 3];
+    let mut k = [rates.at(0); 9];
+    for i in (0..steps).step_by(4) {
+        for (j, slot) in k.iter_mut().enumerate().skip(1) {
+            *slot = rates.at(2 * i + j);
+        }
+        for q in 0..4 {
+            fine.advance(&k[2 * q], &k[2 * q + 1], &k[2 * q + 2], h);
+        }
+        mid.advance(&k[0], &k[2], &k[4], 2.0 * h);
+        mid.advance(&k[4], &k[6], &k[8], 2.0 * h);
+        coarse.advance(&k[0], &k[4], &k[8], 4.0 * h);
+        k[0] = k[8];
+    }
+    romberg(fine.state, mid.state, coarse.state)
+}
+
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.
 #[inline(always)]
 pub fn roll_extrapolated<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>) -> PlaneState<T> {

@@ -4,12 +4,13 @@
 use crate::curves::{viviani_admissible, Heading, LanePiece, Method, MovementStep, Viviani};
 use crate::dual::Dual2;
 use crate::kinematics::{
-    contact_rates, plane_velocity, roll, roll_extrapolated, roll_pair, roll_pair_table, step_table, BodyCurve,
+    contact_rates, plane_velocity, roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, romberg,
+    step_table, BodyCurve, StepTable,
     HalfAngle, Lanes, PhiGrid, PlaneState, RollPair, Turn, SMALL_ANGLE,
 };
 use crate::maps::{viviani_steps, Scheme};
 use crate::planner::{closure_residual, plan, Request, SOLVE_STEPS};
-use crate::viviani::{integrate_step, integrate_step_extrapolated, linearize, probe, solve_shape, step_grid};
+use crate::viviani::{integrate_step, integrate_step_extrapolated, integrate_step_romberg, linearize, probe, solve_shape, step_grid};
 use nalgebra::Vector2;
 use num_dual::DualSVec64;
 use std::f64::consts::PI;
@@ -197,10 +198,16 @@ fn probe_jacobian_matches_the_dual_one() {
     let grid = step_grid(64);
     let goal = Vector2::new(0.4, 0.1);
     for x in [Vector2::new(0.7475, 0.0358), Vector2::new(0.65, -0.1), Vector2::new(0.85, 0.05)] {
-        let (p, d) = (probe(x, goal, &grid), linearize(x, goal, &grid));
-        assert!((p.residual - d.residual).amax() < 1e-10);
-        let scale = d.jacobian.amax();
-        assert!((p.jacobian - d.jacobian).amax() < 1e-8 * scale, "{x:?}");
+        // The probe's model (RK4 on the grid and on half of it, extrapolated) on dual numbers.
+        let p = probe(x, goal, &grid);
+        let d = integrate_step_extrapolated(Dual2::variable(x[0], 0), Dual2::variable(x[1], 1), &grid);
+        let (h, eta) = (d.length(), d.eta);
+        assert!((p.residual[0] - (h.re - goal[0])).abs() < 1e-10 && (p.residual[1] - (eta.re - goal[1])).abs() < 1e-10);
+        let jacobian = nalgebra::Matrix2::new(h.eps[0], h.eps[1], eta.eps[0], eta.eps[1]);
+        assert!((p.jacobian - jacobian).amax() < 1e-8 * jacobian.amax(), "{x:?}");
+        // And the full model's dual Jacobian (three levels) is close to it.
+        let full = linearize(x, goal, &grid);
+        assert!((full.jacobian - jacobian).amax() < 1e-5 * jacobian.amax());
     }
 }
 
@@ -216,9 +223,9 @@ fn solve_shape_solves_across_the_region() {
             if !viviani_admissible(a, b, 1.0) {
                 continue;
             }
-            let step = integrate_step_extrapolated(a, b, &grid);
+            let step = integrate_step_romberg(a, b, &grid);
             let sol = solve_shape(step.length(), step.eta, &grid).expect("a goal from the image is reachable");
-            let check = integrate_step_extrapolated(sol.shape[0], sol.shape[1], &grid);
+            let check = integrate_step_romberg(sol.shape[0], sol.shape[1], &grid);
             assert!((check.length() - step.length()).abs() <= 1e-12 && (check.eta - step.eta).abs() <= 1e-12);
             solved += 1;
         }
@@ -243,4 +250,23 @@ fn paper_plans_meet_the_perf_accuracy() {
     let piece = v.step.segments()[0].piece;
     let end = (0..4).fold(PlaneState::origin(), |s, _| roll(&piece, &grid, 0.2, s, |_, _| {}));
     assert!((closure_residual(&end, &v.request) - v.residual).abs() < 1e-11);
+}
+
+#[test]
+fn romberg_cancels_the_h5_term() {
+    // Near the region's edge the chord's h^5 term dominates the extrapolated error.
+    let (a, b) = (0.6695, 0.1588);
+    let reference = integrate_step(a, b, &step_grid(16384));
+    let miss = |s: crate::viviani::VivianiStep<f64>| {
+        (s.chord[0] - reference.chord[0]).abs().max((s.chord[1] - reference.chord[1]).abs())
+    };
+    let grid = step_grid(256);
+    let (two, three) = (miss(integrate_step_extrapolated(a, b, &grid)), miss(integrate_step_romberg(a, b, &grid)));
+    assert!(three < 2e-11 && three < two / 5.0, "two levels {two:e}, three {three:e}");
+    // The tabled three levels (the solve's f64 check) are the same integration.
+    let piece = MovementStep { method: Method::Viviani, a, b, radius: 1.0, theta: 0.0 }.segments()[0].piece;
+    let levels = roll_levels_table(&piece.step_table(&grid, 1.0, 3), StepTable::start(3));
+    let tabled = romberg(levels[0].state, levels[1].state, levels[2].state);
+    let direct = crate::kinematics::roll_romberg(&piece, &grid, 1.0, PlaneState::origin());
+    assert!(max_diff(&tabled, &direct) < 1e-15);
 }

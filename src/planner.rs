@@ -5,7 +5,7 @@
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, roll, roll_levels_table, BodyCurve, PhiGrid, PlaneState, StepTable};
+use crate::kinematics::{chart_coordinates, roll, roll_levels_table, romberg, BodyCurve, PhiGrid, PlaneState, StepTable};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use rayon::prelude::*;
@@ -269,7 +269,8 @@ fn solve_grid() -> &'static PhiGrid {
 }
 
 /// The planner's verification: [`verified_end`]'s doubling of levels, each level Richardson-
-/// extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver; the first
+/// extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver, and the
+/// end returned is the two agreeing levels combined by [`romberg`]; the first
 /// comparison is of level `2 SOLVE_STEPS` (twice the solve's steps) with level `SOLVE_STEPS`, both
 /// from one evaluation of the body curve's rates on the finer grid (RK4 at `N`, `N / 2` and
 /// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
@@ -300,10 +301,11 @@ pub fn verified_end_extrapolated(step: &MovementStep, n: usize) -> Option<Verifi
             v_a: f.v_a + (f.v_a - c.v_a) / 15.0,
             psi: f.psi + (f.psi - c.psi) / 15.0,
         };
-        let (end, previous) = (extrapolate(fine, mid), extrapolate(mid, coarse));
-        let moved = Vector2::new(end.u_a - previous.u_a, end.v_a - previous.v_a).norm() / step.radius;
-        if moved.max((end.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
-            return Some(VerifiedEnd { end, steps });
+        let (level, previous) = (extrapolate(fine, mid), extrapolate(mid, coarse));
+        let moved = Vector2::new(level.u_a - previous.u_a, level.v_a - previous.v_a).norm() / step.radius;
+        if moved.max((level.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
+            // The two agreeing levels, combined once more (as the solve's model is).
+            return Some(VerifiedEnd { end: romberg(fine, mid, coarse), steps });
         }
         steps *= 2;
     }

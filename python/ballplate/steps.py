@@ -37,7 +37,7 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
     """``(h, eta)`` of a generalized Viviani step (33)-(34), by RK4 of (40)-(42) over
     ``phi`` in ``[0, 4 pi]`` with ``steps`` steps.
 
-    With ``extrapolate`` (the default, as in the planner's solve) the result is the Richardson
+    With ``extrapolate`` (the default) the result is the Richardson
     extrapolation ``(16 RK4(steps) - RK4(steps / 2)) / 15``, which cancels RK4's ``h^4`` error term;
     ``steps`` must then be even. ``extrapolate=False`` gives plain RK4.
 
