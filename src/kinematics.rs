@@ -525,7 +525,7 @@ pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f6
 pub fn step_table<const L: usize, C: BodyCurve<Lanes<L>>>(curve: &C, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
     let points = grid.angles.len();
     let steps = grid.steps();
-    assert!(levels >= 1 && steps % (1 << (levels - 1)) == 0, "each level needs a whole number of RK4 steps");
+    assert!(levels >= 1 && steps.is_multiple_of(1 << (levels - 1)), "each level needs a whole number of RK4 steps");
     // Written into a vector sized up front: a `push` per lane (a possible reallocation) would
     // make the compiler compute the rates lane by lane instead of on the whole vector.
     let blank = ContactRates { plane: [0.0; 2], psi: 0.0 };
