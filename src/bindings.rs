@@ -175,7 +175,7 @@ fn movement_steps<'py>(
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let method = method(method_name)?;
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
-    if steps < 1 || (extrapolate && steps % 2 != 0) {
+    if steps < 1 || (extrapolate && !steps.is_multiple_of(2)) {
         return Err(PyValueError::new_err(format!(
             "steps: must be an integer >= 1, and even when extrapolating, not {steps}"
         )));
