@@ -268,13 +268,14 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
     let mut iterations = 0;
     let mut x = start;
     if grid.steps() > APPROACH_STEPS {
-        if let Some((near, approach_lin, approach)) = newton(start, goal, approach_grid(), APPROACH_TOLERANCE, probe) {
+        if let Some((near, _, approach)) = newton(start, goal, approach_grid(), APPROACH_TOLERANCE, probe) {
             iterations = approach;
             x = near;
-            // Simplified Newton on the full model with the approach model's Jacobian, which
-            // differs from the full one by the approach model's discretization error: from a
-            // residual of that size, one step lands within the tolerance.
-            let lu = approach_lin.jacobian.lu();
+            // Simplified Newton on the full model with the approach model's Jacobian from dual
+            // numbers through its integration, which differs from the full one by the approach
+            // model's discretization error: from a residual of that size, one step lands within
+            // the tolerance.
+            let lu = linearize(near, goal, approach_grid()).jacobian.lu();
             let (mut residual, mut chord) = evaluate(x, goal, grid);
             for _ in 0..FINE_STEPS {
                 if residual.amax() <= TOLERANCE {
