@@ -46,9 +46,9 @@ pub const MAX_RESIDUAL: f64 = 1e-8;
 /// RK4 steps per movement step in the Viviani solve, Richardson-extrapolated with RK4 on half as
 /// many.
 pub const SOLVE_STEPS: usize = 256;
-/// Verification integrates the whole maneuver with `SOLVE_STEPS`, then twice as many, doubling on
-/// until two levels agree within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`); the finer level
-/// gives the residual. Circles near the hemisphere limit pass close to the chart's pole
+/// Verification integrates the whole maneuver at `2 SOLVE_STEPS` and `SOLVE_STEPS` RK4 steps per
+/// movement step (each level Richardson-extrapolated), doubling on until two levels agree within
+/// [`VERIFY_AGREEMENT`] (times `R`, and in `psi`); the two combined give the residual. Circles near the hemisphere limit pass close to the chart's pole
 /// `(0, +-R, 0)`, where (40)-(42) grow like `1 / cos v_o` and need the finer levels.
 pub const VERIFY_AGREEMENT: f64 = 1e-10;
 /// The finest verification level, RK4 steps per movement step.
@@ -215,7 +215,7 @@ fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let residual = closure_residual(&verified_end_extrapolated(&step, request.n)?.end, request);
+            let residual = closure_residual(&verified_end(&step, request.n)?.end, request);
             let h_step = shape.chord.norm();
             (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
         })
@@ -235,48 +235,21 @@ pub struct VerifiedEnd {
     pub steps: usize,
 }
 
-/// The end of the maneuver by RK4 at increasing resolution, as described at [`VERIFY_AGREEMENT`].
-/// `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
-pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
-    let segments = step.segments();
-    let end_at = |steps: usize| {
-        let grids = segment_grids(&segments, steps);
-        (0..n).fold(PlaneState::origin(), |state, _| {
-            segments
-                .iter()
-                .zip(&grids)
-                .fold(state, |s, (seg, grid)| roll(&seg.piece, grid, step.radius, s, |_, _| {}))
-        })
-    };
-    let mut steps = SOLVE_STEPS;
-    let mut coarse = end_at(steps);
-    while steps < MAX_VERIFY_STEPS {
-        steps *= 2;
-        let fine = end_at(steps);
-        let moved = Vector2::new(fine.u_a - coarse.u_a, fine.v_a - coarse.v_a).norm() / step.radius;
-        if moved.max((fine.psi - coarse.psi).abs()) <= VERIFY_AGREEMENT {
-            return Some(VerifiedEnd { end: fine, steps });
-        }
-        coarse = fine;
-    }
-    None
-}
-
 /// The Viviani solve's RK4 grid, built once: its nodes' trigonometry is the same for every plan.
 fn solve_grid() -> &'static PhiGrid {
     static GRID: OnceLock<PhiGrid> = OnceLock::new();
     GRID.get_or_init(|| step_grid(SOLVE_STEPS))
 }
 
-/// The planner's verification: [`verified_end`]'s doubling of levels, each level Richardson-
-/// extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver, and the
+/// The planner's verification, as described at [`VERIFY_AGREEMENT`]: levels doubling until two
+/// agree, each level Richardson-extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver, and the
 /// end returned is the two agreeing levels combined by [`romberg`]; the first
 /// comparison is of level `2 SOLVE_STEPS` (twice the solve's steps) with level `SOLVE_STEPS`, both
 /// from one evaluation of the body curve's rates on the finer grid (RK4 at `N`, `N / 2` and
 /// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
 /// body curve, so its rates are evaluated once per level and the `n` steps then taken one after
 /// another from the states they start at. `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
-pub fn verified_end_extrapolated(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
+pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
     let segments = step.segments();
     let mut steps = 2 * SOLVE_STEPS;
     while steps <= MAX_VERIFY_STEPS {

@@ -38,9 +38,10 @@ impl PathPoint {
     }
 }
 
-/// A maneuver integrated once at the level that the planner's verification settles on, so that its
-/// end state is the one the plan's residual was measured on (the finest level if no two levels
-/// agree); every other `phi` is reached by RK4 from the nearest node.
+/// A maneuver integrated once by plain RK4 at the resolution that the planner's verification
+/// settles on (the finest level if no two levels agree): its end state is within plain RK4's error
+/// there (about 1e-10 R for the paper's plans) of the one the plan's residual was measured on;
+/// every other `phi` is reached by RK4 from the nearest node.
 pub struct Maneuver {
     radius: f64,
     /// RK4 steps per movement step.
@@ -213,7 +214,9 @@ mod tests {
             let verified = verified_end(&step, 4).unwrap();
             let last = maneuver.pieces() - 1;
             let length = step.segments().last().unwrap().length;
-            assert_eq!(maneuver.at(last, length).state, verified.end);
+            let end = maneuver.at(last, length).state;
+            let miss = (end.u_a - verified.end.u_a).hypot(end.v_a - verified.end.v_a) / step.radius;
+            assert!(miss.max((end.psi - verified.end.psi).abs()) < 1e-9, "{end:?} {verified:?}");
             assert_eq!(maneuver.resolution(), verified.steps);
         }
     }
