@@ -5,9 +5,10 @@
 use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
 use ballplate::dual::Dual2;
 use ballplate::kinematics::{roll_pair_table, PlaneState, RollPair};
-use ballplate::maps::{viviani_steps, Scheme};
+use ballplate::kinematics::Scheme;
+use ballplate::maps::viviani_steps;
 use ballplate::planner::{plan, Request, SOLVE_STEPS};
-use ballplate::viviani::{integrate_step, integrate_step_extrapolated, solve_shape, step_grid};
+use ballplate::viviani::{integrate_step, solve_shape, step_grid};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
@@ -58,10 +59,10 @@ fn benches(c: &mut Criterion) {
     let solve = step_grid(SOLVE_STEPS);
     let approach = step_grid(64);
     g.bench_function("step_f64_rk4_256", |bench| {
-        bench.iter(|| integrate_step(black_box(alpha), black_box(beta), &solve))
+        bench.iter(|| integrate_step(black_box(alpha), black_box(beta), &solve, Scheme::Rk4))
     });
     g.bench_function("step_f64_extrapolated_256", |bench| {
-        bench.iter(|| integrate_step_extrapolated(black_box(alpha), black_box(beta), &solve))
+        bench.iter(|| integrate_step(black_box(alpha), black_box(beta), &solve, Scheme::Extrapolated))
     });
     let piece = Piece::Viviani(Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) });
     g.bench_function("step_table_256", |bench| bench.iter(|| black_box(&piece).step_table(&solve, 1.0, 2)));
@@ -70,7 +71,7 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| roll_pair_table(black_box(&table), RollPair::new(PlaneState::origin())))
     });
     g.bench_function("step_dual_extrapolated_64", |bench| {
-        bench.iter(|| integrate_step_extrapolated(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach))
+        bench.iter(|| integrate_step(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach, Scheme::Extrapolated))
     });
     g.bench_function("solve_shape_paper", |bench| {
         bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve).unwrap())

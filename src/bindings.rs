@@ -2,6 +2,7 @@
 //! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
 
 use crate::curves::{Method, MovementStep};
+use crate::kinematics::Scheme;
 use crate::{curves, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
@@ -180,7 +181,7 @@ fn movement_steps<'py>(
             "steps: must be an integer >= 1, and even when extrapolating, not {steps}"
         )));
     }
-    let scheme = if extrapolate { maps::Scheme::Extrapolated } else { maps::Scheme::Rk4 };
+    let scheme = if extrapolate { Scheme::Extrapolated } else { Scheme::Rk4 };
     let (h, eta) = guarded(py, || match method {
         Method::Circles => maps::circle_steps(a, b, radius),
         Method::Viviani => maps::viviani_steps(a, b, radius, steps, scheme),

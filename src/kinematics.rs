@@ -675,6 +675,30 @@ pub fn roll_romberg<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius:
     romberg(fine.state, mid.state, coarse.state)
 }
 
+/// How a body curve is integrated over a grid: all three are RK4 of (40)-(42), on the grid's
+/// steps and, for the extrapolated schemes, on coarser subsets of its points as well.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scheme {
+    /// Classical RK4 on the grid ([`roll`]).
+    Rk4,
+    /// RK4 on the grid (an even number of steps) and on half as many, Richardson-extrapolated
+    /// ([`roll_extrapolated`]).
+    Extrapolated,
+    /// RK4 on the grid (a multiple of 4 steps), on half and on a quarter as many, combined by
+    /// [`romberg`] ([`roll_romberg`]).
+    Romberg,
+}
+
+/// The end of integrating `curve` over `grid` from `start` by `scheme`.
+#[inline(always)]
+pub fn roll_to_end<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>, scheme: Scheme) -> PlaneState<T> {
+    match scheme {
+        Scheme::Rk4 => roll(curve, grid, radius, start, |_, _| {}),
+        Scheme::Extrapolated => roll_extrapolated(curve, grid, radius, start),
+        Scheme::Romberg => roll_romberg(curve, grid, radius, start),
+    }
+}
+
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.
 #[inline(always)]
 pub fn roll_extrapolated<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>) -> PlaneState<T> {

@@ -9,7 +9,8 @@
 use crate::circles;
 use crate::curves::viviani_admissible;
 use crate::kinematics::{Lanes, PhiGrid};
-use crate::viviani::{integrate_step, integrate_step_extrapolated, step_grid};
+use crate::kinematics::Scheme;
+use crate::viviani::{integrate_step, step_grid};
 use rayon::prelude::*;
 
 /// `(h, eta)` per cell for `a[i], b[i]` by `cell(a, b)`, NaN where `cell` returns `None`.
@@ -27,22 +28,10 @@ pub fn circle_steps(a: &[f64], b: &[f64], radius: f64) -> (Vec<f64>, Vec<f64>) {
     sweep(a, b, |a, b| circles::circle_step(a, b, radius).map(|s| (s.chord.norm(), s.eta)))
 }
 
-/// How a Viviani step is integrated over `phi` in `[0, 4 pi]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Scheme {
-    /// Classical RK4 with the given number of steps.
-    Rk4,
-    /// RK4 with the given (even) number of steps and with half as many, Richardson-extrapolated.
-    Extrapolated,
-}
-
 /// `(h/R, eta)` of `L` cells given on the unit sphere, one kernel call on lanes.
 #[inline(always)]
 fn batch<const L: usize>(alpha: [f64; L], beta: [f64; L], grid: &PhiGrid, scheme: Scheme) -> ([f64; L], [f64; L]) {
-    let step = match scheme {
-        Scheme::Rk4 => integrate_step(Lanes(alpha), Lanes(beta), grid),
-        Scheme::Extrapolated => integrate_step_extrapolated(Lanes(alpha), Lanes(beta), grid),
-    };
+    let step = integrate_step(Lanes(alpha), Lanes(beta), grid, scheme);
     (step.length().0, step.eta.0)
 }
 

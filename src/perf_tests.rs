@@ -8,9 +8,10 @@ use crate::kinematics::{
     step_table, BodyCurve, StepTable,
     HalfAngle, Lanes, PhiGrid, PlaneState, RollPair, Turn, SMALL_ANGLE,
 };
-use crate::maps::{viviani_steps, Scheme};
+use crate::maps::viviani_steps;
+use crate::kinematics::Scheme;
 use crate::planner::{closure_residual, plan, Request, SOLVE_STEPS};
-use crate::viviani::{integrate_step, integrate_step_extrapolated, integrate_step_romberg, linearize, probe, solve_shape, step_grid};
+use crate::viviani::{integrate_step, linearize, probe, solve_shape, step_grid};
 use nalgebra::Vector2;
 use num_dual::DualSVec64;
 use std::f64::consts::PI;
@@ -111,10 +112,10 @@ fn extrapolation_reaches_reference_values() {
         (0.13, 0.005, 0.912216558246, 0.115282341299),
         (0.17, -0.008, 0.159185055965, -0.105446420217),
     ] {
-        let step = integrate_step_extrapolated(a / 0.2, b / 0.2, &step_grid(SOLVE_STEPS));
+        let step = integrate_step(a / 0.2, b / 0.2, &step_grid(SOLVE_STEPS), Scheme::Extrapolated);
         assert!((step.length() - h).abs() < 1e-11 && (step.eta - eta).abs() < 1e-11, "{a} {b}");
         // And 128 steps extrapolated (the map's) stay well within the map's 1e-9.
-        let x = integrate_step_extrapolated(a / 0.2, b / 0.2, &step_grid(128));
+        let x = integrate_step(a / 0.2, b / 0.2, &step_grid(128), Scheme::Extrapolated);
         let (dh, de) = ((x.length() - h).abs(), (x.eta - eta).abs());
         assert!(dh < 5e-10 && de < 1e-11, "{a} {b}: {dh:e} {de:e}");
     }
@@ -127,10 +128,10 @@ fn lanes_equal_the_scalar_path() {
     let four = |k: usize| cells[k.min(cells.len() - 1)];
     let alpha = Lanes::<4>(std::array::from_fn(|k| four(k).0));
     let beta = Lanes::<4>(std::array::from_fn(|k| four(k).1));
-    let (lanes, lanes_x) = (integrate_step(alpha, beta, &grid), integrate_step_extrapolated(alpha, beta, &grid));
+    let (lanes, lanes_x) = (integrate_step(alpha, beta, &grid, Scheme::Rk4), integrate_step(alpha, beta, &grid, Scheme::Extrapolated));
     for k in 0..4 {
         let (a, b) = four(k);
-        let (s, x) = (integrate_step(a, b, &grid), integrate_step_extrapolated(a, b, &grid));
+        let (s, x) = (integrate_step(a, b, &grid, Scheme::Rk4), integrate_step(a, b, &grid, Scheme::Extrapolated));
         assert_eq!((lanes.chord[0].0[k], lanes.chord[1].0[k], lanes.eta.0[k]), (s.chord[0], s.chord[1], s.eta));
         assert_eq!((lanes_x.chord[0].0[k], lanes_x.chord[1].0[k], lanes_x.eta.0[k]), (x.chord[0], x.chord[1], x.eta));
     }
@@ -148,10 +149,7 @@ fn lanes_equal_the_scalar_path() {
         let grid = step_grid(steps);
         for i in 0..a.len() {
             if viviani_admissible(a[i], b[i], 0.2) {
-                let s = match scheme {
-                    Scheme::Rk4 => integrate_step(a[i] / 0.2, b[i] / 0.2, &grid),
-                    Scheme::Extrapolated => integrate_step_extrapolated(a[i] / 0.2, b[i] / 0.2, &grid),
-                };
+                let s = integrate_step(a[i] / 0.2, b[i] / 0.2, &grid, scheme);
                 assert_eq!((h[i], eta[i]), (s.length() * 0.2, s.eta), "cell {i}");
             } else {
                 assert!(h[i].is_nan() && eta[i].is_nan(), "cell {i}");
@@ -178,12 +176,11 @@ fn step_table_equals_rolling_the_curve() {
 fn dual2_matches_num_dual() {
     let grid = step_grid(64);
     let (x, y) = (0.7475, 0.0358);
-    let ours = integrate_step_extrapolated(Dual2::variable(x, 0), Dual2::variable(y, 1), &grid);
-    let theirs = integrate_step_extrapolated(
+    let ours = integrate_step(Dual2::variable(x, 0), Dual2::variable(y, 1), &grid, Scheme::Extrapolated);
+    let theirs = integrate_step(
         DualSVec64::<2>::from_re(x).derivative(0),
         DualSVec64::<2>::from_re(y).derivative(1),
-        &grid,
-    );
+        &grid, Scheme::Extrapolated);
     let e = theirs.eta.eps.unwrap_generic(nalgebra::U2, nalgebra::U1);
     assert!((ours.eta.re - theirs.eta.re).abs() < 1e-15);
     assert!((ours.eta.eps[0] - e[0]).abs() < 1e-12 && (ours.eta.eps[1] - e[1]).abs() < 1e-12);
@@ -200,7 +197,7 @@ fn probe_jacobian_matches_the_dual_one() {
     for x in [Vector2::new(0.7475, 0.0358), Vector2::new(0.65, -0.1), Vector2::new(0.85, 0.05)] {
         // The probe's model (RK4 on the grid and on half of it, extrapolated) on dual numbers.
         let p = probe(x, goal, &grid);
-        let d = integrate_step_extrapolated(Dual2::variable(x[0], 0), Dual2::variable(x[1], 1), &grid);
+        let d = integrate_step(Dual2::variable(x[0], 0), Dual2::variable(x[1], 1), &grid, Scheme::Extrapolated);
         let (h, eta) = (d.length(), d.eta);
         assert!((p.residual[0] - (h.re - goal[0])).abs() < 1e-10 && (p.residual[1] - (eta.re - goal[1])).abs() < 1e-10);
         let jacobian = nalgebra::Matrix2::new(h.eps[0], h.eps[1], eta.eps[0], eta.eps[1]);
@@ -223,9 +220,9 @@ fn solve_shape_solves_across_the_region() {
             if !viviani_admissible(a, b, 1.0) {
                 continue;
             }
-            let step = integrate_step_romberg(a, b, &grid);
+            let step = integrate_step(a, b, &grid, Scheme::Romberg);
             let sol = solve_shape(step.length(), step.eta, &grid).expect("a goal from the image is reachable");
-            let check = integrate_step_romberg(sol.shape[0], sol.shape[1], &grid);
+            let check = integrate_step(sol.shape[0], sol.shape[1], &grid, Scheme::Romberg);
             assert!((check.length() - step.length()).abs() <= 1e-12 && (check.eta - step.eta).abs() <= 1e-12);
             solved += 1;
         }
@@ -256,12 +253,12 @@ fn paper_plans_meet_the_perf_accuracy() {
 fn romberg_cancels_the_h5_term() {
     // Near the region's edge the chord's h^5 term dominates the extrapolated error.
     let (a, b) = (0.6695, 0.1588);
-    let reference = integrate_step(a, b, &step_grid(16384));
+    let reference = integrate_step(a, b, &step_grid(16384), Scheme::Rk4);
     let miss = |s: crate::viviani::VivianiStep<f64>| {
         (s.chord[0] - reference.chord[0]).abs().max((s.chord[1] - reference.chord[1]).abs())
     };
     let grid = step_grid(256);
-    let (two, three) = (miss(integrate_step_extrapolated(a, b, &grid)), miss(integrate_step_romberg(a, b, &grid)));
+    let (two, three) = (miss(integrate_step(a, b, &grid, Scheme::Extrapolated)), miss(integrate_step(a, b, &grid, Scheme::Romberg)));
     assert!(three < 2e-11 && three < two / 5.0, "two levels {two:e}, three {three:e}");
     // The tabled three levels (the solve's f64 check) are the same integration.
     let piece = MovementStep { method: Method::Viviani, a, b, radius: 1.0, theta: 0.0 }.segments()[0].piece;

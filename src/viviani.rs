@@ -6,10 +6,10 @@
 //! `eta` do not depend on `R`.
 
 use crate::curves::{viviani_admissible, Heading, Piece, Viviani};
-use crate::kinematics::{roll, roll_extrapolated, roll_levels_table, roll_romberg, romberg, PhiGrid, PlaneState, Real, StepTable};
+use crate::kinematics::{roll_levels_table, roll_to_end, romberg, PhiGrid, PlaneState, Real, Scheme, StepTable};
 use nalgebra::{Matrix2, Vector2};
 use crate::dual::Dual2;
-use crate::maps::{batch4, Scheme};
+use crate::maps::batch4;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -32,33 +32,14 @@ pub fn step_grid(steps: usize) -> PhiGrid {
     PhiGrid::new(0.0, 4.0 * PI, steps)
 }
 
-/// One step for normalized parameters `(alpha, beta) = (a/R, b/R)`, integrated on `grid`.
-/// The caller checks admissibility.
+/// One step for normalized parameters `(alpha, beta) = (a/R, b/R)`, integrated on `grid` by
+/// `scheme`. The caller checks admissibility. [`Scheme::Romberg`] is the planner's model of a
+/// step: its chord is accurate to ~6e-12 at 256 steps over the admissible region (2e-10 for
+/// [`Scheme::Extrapolated`]), whose `h^4` error term cancels.
 #[inline(always)]
-pub fn integrate_step<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -> VivianiStep<T> {
+pub fn integrate_step<T: Real>(alpha: T, beta: T, grid: &PhiGrid, scheme: Scheme) -> VivianiStep<T> {
     let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
-    let end = roll(&curve, grid, 1.0, PlaneState::origin(), |_, _| {});
-    VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
-}
-
-/// [`integrate_step`] Richardson-extrapolated from RK4 on `grid` and on half its steps (see
-/// [`roll_extrapolated`]): the `h^4` error term cancels, so far fewer steps reach a given accuracy.
-/// `grid` must have an even number of steps.
-#[inline(always)]
-pub fn integrate_step_extrapolated<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -> VivianiStep<T> {
-    let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
-    let end = roll_extrapolated(&curve, grid, 1.0, PlaneState::origin());
-    VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
-}
-
-
-/// [`integrate_step`] on `grid` (a multiple of 4 steps), on half and on a quarter as many steps,
-/// combined by [`romberg`]: the planner's model of a step. Its chord is accurate to ~6e-12 at
-/// 256 steps over the admissible region (2e-10 for [`integrate_step_extrapolated`]).
-#[inline(always)]
-pub fn integrate_step_romberg<T: Real>(alpha: T, beta: T, grid: &PhiGrid) -> VivianiStep<T> {
-    let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
-    let end = roll_romberg(&curve, grid, 1.0, PlaneState::origin());
+    let end = roll_to_end(&curve, grid, 1.0, PlaneState::origin(), scheme);
     VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
 }
 
@@ -73,7 +54,7 @@ pub(crate) struct Linearization {
 pub(crate) fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Linearization {
     let alpha = Dual2::variable(x[0], 0);
     let beta = Dual2::variable(x[1], 1);
-    let step = integrate_step_romberg(alpha, beta, grid);
+    let step = integrate_step(alpha, beta, grid, Scheme::Romberg);
     let length = step.length();
     let (dh, de) = (length.eps, step.eta.eps);
     Linearization {
@@ -104,7 +85,7 @@ fn start_table() -> &'static StartTable {
                 let alpha = 0.5 + 0.5 * i as f64 / TABLE_SIDE as f64;
                 let beta = -0.25 + 0.5 * j as f64 / TABLE_SIDE as f64;
                 if viviani_admissible(alpha, beta, 1.0) {
-                    let step = integrate_step_extrapolated(alpha, beta, &grid);
+                    let step = integrate_step(alpha, beta, &grid, Scheme::Extrapolated);
                     nodes.push((Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta)));
                 }
             }
@@ -244,7 +225,7 @@ fn newton(
 }
 
 /// Solves (12) and (18), `h(a, b)/R = length` and `eta(a, b) = eta`, for the step on `grid`
-/// ([`integrate_step_romberg`]: a multiple of 4 RK4 steps) to [`TOLERANCE`], keeping every iterate
+/// ([`integrate_step`] by [`Scheme::Romberg`]: a multiple of 4 RK4 steps) to [`TOLERANCE`], keeping every iterate
 /// inside the admissible region.
 /// `None` where the goal is outside the image of the admissible region.
 ///
@@ -310,7 +291,7 @@ mod tests {
     ];
 
     fn step(a: f64, b: f64, steps: usize) -> VivianiStep<f64> {
-        integrate_step(a / 0.2, b / 0.2, &step_grid(steps))
+        integrate_step(a / 0.2, b / 0.2, &step_grid(steps), Scheme::Rk4)
     }
 
     #[test]
@@ -326,8 +307,8 @@ mod tests {
     fn shift_is_even_and_phase_odd_in_b() {
         for (alpha, beta) in [(0.75, 0.05), (0.62, 0.1), (0.9, 0.04)] {
             let grid = step_grid(800);
-            let plus: VivianiStep<f64> = integrate_step(alpha, beta, &grid);
-            let minus: VivianiStep<f64> = integrate_step(alpha, -beta, &grid);
+            let plus: VivianiStep<f64> = integrate_step(alpha, beta, &grid, Scheme::Rk4);
+            let minus: VivianiStep<f64> = integrate_step(alpha, -beta, &grid, Scheme::Rk4);
             assert!((plus.length() - minus.length()).abs() < 1e-13);
             assert!((plus.eta + minus.eta).abs() < 1e-13);
         }
@@ -352,8 +333,8 @@ mod tests {
         for k in 0..2 {
             let mut e = Vector2::zeros();
             e[k] = eps;
-            let p: VivianiStep<f64> = integrate_step(x[0] + e[0], x[1] + e[1], &grid);
-            let m: VivianiStep<f64> = integrate_step(x[0] - e[0], x[1] - e[1], &grid);
+            let p: VivianiStep<f64> = integrate_step(x[0] + e[0], x[1] + e[1], &grid, Scheme::Rk4);
+            let m: VivianiStep<f64> = integrate_step(x[0] - e[0], x[1] - e[1], &grid, Scheme::Rk4);
             let dh = (p.length() - m.length()) / (2.0 * eps);
             let de = (p.eta - m.eta) / (2.0 * eps);
             assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 && (lin.jacobian[(1, k)] - de).abs() < 1e-7);
@@ -365,7 +346,7 @@ mod tests {
         let grid = step_grid(SOLVE_STEPS_FOR_TESTS);
         for (alpha, beta) in [(0.6, 0.05), (0.75, -0.1), (0.92, 0.03), (0.7475, 0.0358)] {
             // The solve's model: RK4 on `grid`, half and a quarter of it, extrapolated.
-            let s = integrate_step_romberg(alpha, beta, &grid);
+            let s = integrate_step(alpha, beta, &grid, Scheme::Romberg);
             let sol = solve_shape(s.length(), s.eta, &grid).expect("reachable by construction");
             assert!((sol.shape - Vector2::new(alpha, beta)).amax() < 1e-9, "{:?}", sol.shape);
         }
