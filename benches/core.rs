@@ -3,9 +3,9 @@
 //! `benches/peers.py`, which times the peers on the same work in the same process.
 
 use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
-use ballplate::dual::Dual2;
-use ballplate::kinematics::{roll_pair_table, PlaneState, RollPair};
-use ballplate::kinematics::Scheme;
+use ballplate::integration::{roll_pair_table, RollPair, Scheme};
+use ballplate::kinematics::PlaneState;
+use ballplate::numbers::Dual2;
 use ballplate::maps::viviani_steps;
 use ballplate::planner::{plan, Request, SOLVE_STEPS};
 use ballplate::viviani::{integrate_step, solve_shape, step_grid};

@@ -2,7 +2,7 @@
 //! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
 
 use crate::curves::{Method, MovementStep};
-use crate::kinematics::Scheme;
+use crate::integration::Scheme;
 use crate::{curves, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;

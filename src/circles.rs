@@ -107,7 +107,8 @@ pub fn solve_radii(h: f64, eta: f64, radius: f64) -> Option<(f64, f64)> {
 mod tests {
     use super::*;
     use crate::curves::{Circle, Heading, Method, MovementStep};
-    use crate::kinematics::{roll, PhiGrid, PlaneState};
+    use crate::integration::{roll, PhiGrid};
+    use crate::kinematics::PlaneState;
 
     fn roll_circle(a: f64, sigma: f64, radius: f64, start: PlaneState<f64>) -> PlaneState<f64> {
         let circle = Circle { a, sigma, radius, heading: Heading::new(0.0) };

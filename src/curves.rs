@@ -4,7 +4,9 @@
 //! Every curve starts at the south pole `p0 = (0, 0, -R)` and is turned about the body `z` axis by
 //! the heading `theta` (CONVENTIONS.md: "The body curve of a plan").
 
-use crate::kinematics::{step_table, BodyCurve, CurvePoint, HalfAngle, Lanes, PhiGrid, Real, StepTable};
+use crate::integration::{best_step_table, PhiGrid, StepTable};
+use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
+use crate::numbers::{Lanes, Real};
 use std::f64::consts::PI;
 
 /// A rotation about the body `z` axis by `theta`.
@@ -180,21 +182,10 @@ impl<const L: usize> BodyCurve<Lanes<L>> for LanePiece<'_> {
 }
 
 impl Piece {
-    /// [`step_table`] of this piece on `grid` with `levels` levels, four points at a time, compiled for AVX2 where the
-    /// processor has it (found at run time; every lane is computed as plain `f64` would be).
+    /// The step table of this piece on `grid` with `levels` levels, [`LANES`](crate::integration::LANES) points at a time
+    /// ([`best_step_table`]).
     pub fn step_table(&self, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2,fma")]
-            fn avx2(piece: &Piece, grid: &PhiGrid, radius: f64, levels: usize) -> StepTable {
-                step_table::<4, _>(&LanePiece(piece), grid, radius, levels)
-            }
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-                // SAFETY: the processor has AVX2 and FMA.
-                return unsafe { avx2(self, grid, radius, levels) };
-            }
-        }
-        step_table::<4, _>(&LanePiece(self), grid, radius, levels)
+        best_step_table::<LanePiece<'_>>(&LanePiece(self), grid, radius, levels)
     }
 }
 

@@ -5,6 +5,18 @@
 //! The science lives in pure-Rust modules that know nothing of Python; `bindings` (feature
 //! `python`) wraps them for the `ballplate._core` extension.
 //!
+//! The modules are layers, each importing only from the ones above it:
+//!
+//! 1. [`numbers`]: the number types the kernel runs on (`Real`, `Lanes`, `Dual2`);
+//! 2. [`kinematics`]: the science, (2)-(5) written along a body curve as (40)-(42);
+//! 3. [`integration`]: RK4 of (40)-(42) on a `phi` grid, step tables, Richardson/Romberg, `Scheme`,
+//!    and the SIMD dispatch;
+//! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
+//! 5. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
+//! 6. [`planner`]: the n-step composition (12)-(19), branches and verification;
+//! 7. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 8. `bindings`: the Python extension.
+//!
 //! ```
 //! use ballplate::curves::Method;
 //! use ballplate::planner::{plan, Request};
@@ -23,17 +35,26 @@
 //! assert!(plan.residual < 1e-9);
 //! ```
 
-pub mod circles;
-pub mod curves;
-pub mod dual;
+pub mod numbers;
+
 pub mod kinematics;
-pub mod maps;
-pub mod planner;
-pub mod trajectory;
+
+pub mod integration;
+
+pub mod curves;
+
+pub mod circles;
 pub mod viviani;
+
+pub mod planner;
+
+pub mod maps;
+pub mod trajectory;
 
 #[cfg(feature = "python")]
 mod bindings;
 
 #[cfg(test)]
 mod perf_tests;
+#[cfg(test)]
+mod pinned_tests;

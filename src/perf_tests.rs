@@ -2,14 +2,13 @@
 //! replaces.
 
 use crate::curves::{viviani_admissible, Heading, LanePiece, Method, MovementStep, Viviani};
-use crate::dual::Dual2;
-use crate::kinematics::{
-    contact_rates, plane_velocity, roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, romberg,
-    step_table, BodyCurve, StepTable,
-    HalfAngle, Lanes, PhiGrid, PlaneState, RollPair, Turn, SMALL_ANGLE,
+use crate::integration::{
+    roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, roll_romberg, romberg, step_table, PhiGrid,
+    RollPair, Scheme, StepTable,
 };
+use crate::kinematics::{contact_rates, plane_velocity, BodyCurve, HalfAngle, PlaneState, Turn, SMALL_ANGLE};
 use crate::maps::viviani_steps;
-use crate::kinematics::Scheme;
+use crate::numbers::{Dual2, Lanes};
 use crate::planner::{closure_residual, plan, Request, SOLVE_STEPS};
 use crate::viviani::{integrate_step, linearize, probe, solve_shape, step_grid};
 use nalgebra::Vector2;
@@ -264,6 +263,6 @@ fn romberg_cancels_the_h5_term() {
     let piece = MovementStep { method: Method::Viviani, a, b, radius: 1.0, theta: 0.0 }.segments()[0].piece;
     let levels = roll_levels_table(&piece.step_table(&grid, 1.0, 3), StepTable::start(3));
     let tabled = romberg(levels[0].state, levels[1].state, levels[2].state);
-    let direct = crate::kinematics::roll_romberg(&piece, &grid, 1.0, PlaneState::origin());
+    let direct = roll_romberg(&piece, &grid, 1.0, PlaneState::origin());
     assert!(max_diff(&tabled, &direct) < 1e-15);
 }

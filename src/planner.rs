@@ -5,7 +5,8 @@
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, roll, roll_levels_table, romberg, BodyCurve, PhiGrid, PlaneState, StepTable};
+use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, StepTable};
+use crate::kinematics::{chart_coordinates, BodyCurve, PlaneState};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use rayon::prelude::*;

@@ -8,7 +8,8 @@
 //! acceleration carries the contact point past it along the same body curve and back.
 
 use crate::curves::{MovementStep, Segment};
-use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, roll, HalfAngle, PhiGrid, PlaneState};
+use crate::integration::{roll, PhiGrid};
+use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, HalfAngle, PlaneState};
 use crate::planner::{segment_grids, verified_end, MAX_VERIFY_STEPS};
 use num_dual::Dual3_64;
 use rayon::prelude::*;

@@ -6,10 +6,10 @@
 //! `eta` do not depend on `R`.
 
 use crate::curves::{viviani_admissible, Heading, Piece, Viviani};
-use crate::kinematics::{roll_levels_table, roll_to_end, romberg, PhiGrid, PlaneState, Real, Scheme, StepTable};
+use crate::integration::{on_best_lanes, roll_levels_table, roll_to_end, romberg, LaneWork, PhiGrid, Scheme, StepTable};
+use crate::kinematics::PlaneState;
+use crate::numbers::{Dual2, Lanes, Real};
 use nalgebra::{Matrix2, Vector2};
-use crate::dual::Dual2;
-use crate::maps::batch4;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -41,6 +41,32 @@ pub fn integrate_step<T: Real>(alpha: T, beta: T, grid: &PhiGrid, scheme: Scheme
     let curve = Viviani { a: alpha, b: beta, radius: 1.0, heading: Heading::new(0.0) };
     let end = roll_to_end(&curve, grid, 1.0, PlaneState::origin(), scheme);
     VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi }
+}
+
+/// `(h/R, eta)` of `L` cells given on the unit sphere, one kernel call on lanes.
+#[inline(always)]
+pub fn lanes_step<const L: usize>(alpha: [f64; L], beta: [f64; L], grid: &PhiGrid, scheme: Scheme) -> ([f64; L], [f64; L]) {
+    let step = integrate_step(Lanes(alpha), Lanes(beta), grid, scheme);
+    (step.length().0, step.eta.0)
+}
+
+/// `(h/R, eta)` of four cells on the unit sphere at once, compiled for the processor
+/// ([`on_best_lanes`]): the planner's finite-difference probes.
+pub(crate) fn batch4(alpha: [f64; 4], beta: [f64; 4], grid: &PhiGrid, scheme: Scheme) -> ([f64; 4], [f64; 4]) {
+    struct Four<'a> {
+        alpha: [f64; 4],
+        beta: [f64; 4],
+        grid: &'a PhiGrid,
+        scheme: Scheme,
+    }
+    impl LaneWork for Four<'_> {
+        type Output = ([f64; 4], [f64; 4]);
+        #[inline(always)]
+        fn run(self) -> Self::Output {
+            lanes_step::<4>(self.alpha, self.beta, self.grid, self.scheme)
+        }
+    }
+    on_best_lanes(Four { alpha, beta, grid, scheme })
 }
 
 /// The step, its residual against the goal `(h/R, eta)`, and the Jacobian of that residual with
