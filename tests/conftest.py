@@ -4,7 +4,14 @@ import sys
 
 import pytest
 
+import ballplate
+
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
+
+
+def pytest_report_header(config):
+    """Where the package under test lives: the source tree, or a venv's site-packages (scripts/wheel-test)."""
+    return f"ballplate: {ballplate.__file__}"
 
 
 @pytest.fixture(scope="session")

@@ -1,10 +1,8 @@
 """The step map over whole arrays, its CLI, and the planner's accuracy after the speed work."""
 
-import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,19 +10,9 @@ import pytest
 import ballplate
 from ballplate.cli import main
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference-values.json"
-if not REFERENCE.exists():
-    REFERENCE = Path("/work/shared/reference-values.json")
 
-
-def _reference():
-    if not REFERENCE.exists():
-        pytest.skip("shared/reference-values.json not found")
-    return json.loads(REFERENCE.read_text())
-
-
-def test_viviani_step_matches_reference_steps():
-    for s in _reference()["viviani_steps"]:
+def test_viviani_step_matches_reference_steps(reference):
+    for s in reference["viviani_steps"]:
         h, eta = ballplate.viviani_step(s["a"], s["b"], s["radius"])
         assert abs(h / s["radius"] - s["h_over_R"]) < 1e-10
         assert abs(eta - s["eta"]) < 1e-10
@@ -53,12 +41,11 @@ def test_step_map_is_nan_exactly_outside_the_region():
     assert np.allclose(m.eta, -m.eta[:, ::-1], rtol=0, atol=1e-7, equal_nan=True)
 
 
-def test_paper_plans_after_speedup():
-    ref = _reference()
-    ex = ref["example"]
+def test_paper_plans_after_speedup(reference):
+    ex = reference["example"]
     for method in ("viviani", "circles"):
         p = ballplate.plan(ex["target"], ex["psi_des"], ex["n"], method=method, radius=ex["radius"])
-        r = ref[method]
+        r = reference[method]
         assert abs(p.a - r["a"]) < 1e-8 and abs(p.b - r["b"]) < 1e-8 and abs(p.theta - r["theta"]) < 1e-8
         assert p.residual <= 1e-10
 

@@ -1,12 +1,18 @@
-"""The README's Python examples run as written."""
+"""The README's Python examples run as written.
 
+From the source tree the README is read beside ``tests/``; against an installed wheel (the wheel
+test copies ``tests/`` elsewhere) it is the package's long description, the same text.
+"""
+
+import importlib.metadata
 import pathlib
 import re
 
 import pytest
 
 README = pathlib.Path(__file__).parent.parent / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+TEXT = README.read_text() if README.exists() else importlib.metadata.metadata("ballplate").get_payload()
+BLOCKS = re.findall(r"```python\n(.*?)```", TEXT, flags=re.S)
 
 
 def test_readme_has_python_examples():
