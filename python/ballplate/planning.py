@@ -59,7 +59,13 @@ class Plan:
     residual: float
 
     def to_dict(self) -> dict:
-        """The plan as a JSON-ready dictionary."""
+        """The plan as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+            The fields by name; ``target`` as a list.
+        """
         out = asdict(self)
         out["target"] = list(self.target)
         return out
@@ -69,6 +75,15 @@ class Plan:
 
         For circles ``phi`` in ``[0, 2 pi]`` is the circle of radius ``a`` and ``[2 pi, 4 pi]`` the
         circle of radius ``b``; for viviani it is the parameter of (33).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Parameters of the curve, in ``[0, 4 pi]``.
+
+        Returns
+        -------
+        ndarray, shape (len(phi), 3)
         """
         phi = np.atleast_1d(_checks.float_array(phi, "phi")).ravel()
         if not np.isfinite(phi).all() or (phi < 0).any() or (phi > 4 * math.pi).any():
@@ -106,9 +121,18 @@ class Plan:
 class Simulation:
     """A maneuver integrated through the kinematics (40)-(42), sampled at every RK4 node.
 
-    ``phi`` runs on over the steps (``4 pi`` per step); ``body`` is the contact point on the body
-    ``(N, 3)``, ``u_o, v_o`` its chart coordinates (2); ``u_a, v_a`` the contact point on the plane;
-    ``psi`` the relative angle.
+    Attributes
+    ----------
+    phi : ndarray, shape (N,)
+        The curve's parameter, running on over the steps (``4 pi`` per step).
+    body : ndarray, shape (N, 3)
+        The contact point on the body.
+    u_o, v_o : ndarray, shape (N,)
+        Its chart coordinates (2).
+    u_a, v_a : ndarray, shape (N,)
+        The contact point on the plane.
+    psi : ndarray, shape (N,)
+        The relative angle.
     """
 
     phi: np.ndarray
@@ -168,6 +192,10 @@ def simulate(plan: Plan, samples_per_step: int = 512) -> Simulation:
     samples_per_step : int
         RK4 steps per movement step (shared between the two circles of a circle step); every
         node is returned, ``n * samples_per_step + 1`` samples in all.
+
+    Returns
+    -------
+    Simulation
     """
     if not isinstance(plan, Plan):
         raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")

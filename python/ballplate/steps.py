@@ -26,6 +26,19 @@ def circle_step(a, b, radius: float = 1.0):
 
     Broadcasts over arrays. NaN where a circle leaves the lower hemisphere (``a, b`` outside
     ``[0, R / sqrt(2))``).
+
+    Parameters
+    ----------
+    a, b : array_like
+        Radii of the two circles on the body, broadcast together.
+    radius : float
+        Radius ``R`` of the hemisphere.
+
+    Returns
+    -------
+    h, eta : float or ndarray
+        The step's displacement on the plane (10) and its turn of ``psi`` (11), in the broadcast
+        shape of ``a`` and ``b``.
     """
     radius = _checks.positive(radius, "radius")
     a, b, shape = _pair(a, b)
@@ -43,6 +56,23 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
 
     Broadcasts over arrays, computed in parallel without the GIL. NaN outside the admissible
     region (35)-(37).
+
+    Parameters
+    ----------
+    a, b : array_like
+        Parameters of (34), ``d(phi) = a - b sin(phi/2)``, broadcast together.
+    radius : float
+        Radius ``R`` of the hemisphere.
+    steps : int
+        RK4 steps over ``[0, 4 pi]``; even when extrapolating.
+    extrapolate : bool
+        Richardson-extrapolate RK4 at ``steps`` and ``steps / 2``.
+
+    Returns
+    -------
+    h, eta : float or ndarray
+        The step's displacement on the plane and its turn of ``psi``, in the broadcast shape of
+        ``a`` and ``b``.
     """
     radius = _checks.positive(radius, "radius")
     steps = _checks.count(steps, "steps")
@@ -54,7 +84,20 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
 
 
 def viviani_admissible(a, b, radius: float = 1.0):
-    """The boolean mask of the admissible region (35)-(37) of the generalized Viviani curve."""
+    """The boolean mask of the admissible region (35)-(37) of the generalized Viviani curve.
+
+    Parameters
+    ----------
+    a, b : array_like
+        Parameters of (34), broadcast together.
+    radius : float
+        Radius ``R`` of the hemisphere.
+
+    Returns
+    -------
+    bool or ndarray of bool
+        True where ``(a, b)`` draws a well-defined figure eight on the lower hemisphere.
+    """
     radius = _checks.positive(radius, "radius")
     a, b, shape = _pair(a, b)
     return _scalar_or_array(_core.viviani_admissible(a, b, radius), shape)
@@ -62,8 +105,18 @@ def viviani_admissible(a, b, radius: float = 1.0):
 
 @dataclass(frozen=True)
 class StepMap:
-    """``h(a, b)`` and ``eta(a, b)`` on a grid (Fig. 9); all arrays ``(grid, grid)``, ``a`` along
-    axis 0; NaN outside the admissible region."""
+    """``h(a, b)`` and ``eta(a, b)`` on a grid (Fig. 9), from :func:`step_map`.
+
+    Attributes
+    ----------
+    method : {"viviani", "circles"}
+    radius : float
+        Radius ``R`` of the hemisphere.
+    a, b : ndarray, shape (grid, grid)
+        The shapes at the cell centres, ``a`` along axis 0.
+    h, eta : ndarray, shape (grid, grid)
+        The step's displacement and turn; NaN outside the admissible region.
+    """
 
     method: str
     radius: float
@@ -80,6 +133,20 @@ def step_map(
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
     for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
+
+    Parameters
+    ----------
+    method : {"viviani", "circles"}
+    radius : float
+        Radius ``R`` of the hemisphere.
+    grid : int
+        Cells along each axis, ``>= 2``.
+    steps, extrapolate
+        The integration of a Viviani step, as in :func:`viviani_step`; unused for circles.
+
+    Returns
+    -------
+    StepMap
     """
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")

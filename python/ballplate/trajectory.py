@@ -214,7 +214,13 @@ class Samples:
     state: ContactState
 
     def table(self) -> np.ndarray:
-        """The samples as one array ``(N, len(CSV_COLUMNS))``, columns as in ``CSV_COLUMNS``."""
+        """The samples as one array.
+
+        Returns
+        -------
+        ndarray, shape (N, len(CSV_COLUMNS))
+            Columns as in ``CSV_COLUMNS``.
+        """
         s = self.state
         return np.column_stack(
             [self.t, self.phase, self.derivatives.reshape(len(self.t), -1), s.psi, s.u_o, s.v_o, s.body]
