@@ -61,9 +61,12 @@ html_theme = "pydata_sphinx_theme"
 html_title = "ballplate"
 html_theme_options = {
     "navigation_with_keys": False,
+    "navbar_persistent": ["search-button"],
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version", "theme-version"],
 }
 html_show_sourcelink = False
+# Pages without sub-pages need no section navigation; the equation tables get the width.
+html_sidebars = {page: [] for page in ("index", "install", "theory", "performance")}

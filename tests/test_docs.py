@@ -75,7 +75,8 @@ def test_api_pages_name_real_objects():
 
 def test_equation_page_covers_every_equation():
     text = (DOCS / "theory.rst").read_text()
-    rows = {int(number) for number in re.findall(r"^\s*\* - \((\d+)\)", text, flags=re.M)}
+    # "\(1)": the backslash keeps reST from reading "(1)" as an enumerated list.
+    rows = {int(number) for number in re.findall(r"^\s*\* - \\\((\d+)\)$", text, flags=re.M)}
     assert rows == set(range(1, 43)), f"missing rows: {sorted(set(range(1, 43)) - rows)}"
 
 
