@@ -55,6 +55,7 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "backreferences_dir": None,
     "show_memory": False,
+    "capture_repr": (),  # print() shows what a script computes; the axes it returns are drawn
 }
 
 html_theme = "pydata_sphinx_theme"

@@ -244,6 +244,10 @@ class Continuity:
         ``|d u_ca / dt|`` at each junction.
     tolerance : float
         The relative jump above which a derivative counts as discontinuous.
+    relative : ndarray, shape (5,)
+        The largest jump of each order over ``scale`` (a property).
+    order : int
+        The order of continuity that the jumps imply (a property).
     """
 
     junctions: np.ndarray
