@@ -43,9 +43,9 @@ def public_names(module) -> set[str]:
     for name, value in vars(module).items():
         if name.startswith("_"):
             continue
-        if (inspect.isfunction(value) or inspect.isclass(value)) and value.__module__ == module.__name__:
-            own.add(name)
-        elif name.isupper() and not inspect.ismodule(value):
+        defined_here = (inspect.isfunction(value) or inspect.isclass(value)) and value.__module__ == module.__name__
+        constant = name.isupper() and not inspect.ismodule(value)
+        if defined_here or constant:
             own.add(name)
     return {f"{module.__name__}.{name}" for name in own}
 
@@ -76,7 +76,7 @@ def test_api_pages_name_real_objects():
 def test_equation_page_covers_every_equation():
     text = (DOCS / "theory.rst").read_text()
     # "\(1)": the backslash keeps reST from reading "(1)" as an enumerated list.
-    rows = {int(number) for number in re.findall(r"^\s*\* - \\\((\d+)\)$", text, flags=re.M)}
+    rows = {int(number) for number in re.findall(r"^\s*\* - \\\((\d+)\)$", text, flags=re.MULTILINE)}
     assert rows == set(range(1, 43)), f"missing rows: {sorted(set(range(1, 43)) - rows)}"
 
 

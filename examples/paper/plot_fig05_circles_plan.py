@@ -10,9 +10,8 @@ it to the target.
 
 import math
 
-import matplotlib.pyplot as plt
-
 import ballplate
+import matplotlib.pyplot as plt
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 

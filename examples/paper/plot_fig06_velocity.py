@@ -8,9 +8,8 @@ of the paper's 3rd-order (left) and 5th-order (right) polynomials. Solid: ``du_a
 (24)-(25); the quintic stops at each junction.
 """
 
-import matplotlib.pyplot as plt
-
 import ballplate
+import matplotlib.pyplot as plt
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 

@@ -9,7 +9,6 @@ curves' projections on the coordinate planes.
 """
 
 import matplotlib.pyplot as plt
-
 from ballplate import plot
 
 R = 0.2

@@ -9,10 +9,9 @@ are NaN. For two circles the closed forms (10)-(11) give the step; for a Viviani
 (40)-(42).
 """
 
+import ballplate
 import matplotlib.pyplot as plt
 import numpy as np
-
-import ballplate
 
 R = 0.2
 maps = {method: ballplate.step_map(method, R, grid=128) for method in ("circles", "viviani")}
