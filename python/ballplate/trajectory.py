@@ -214,7 +214,13 @@ class Samples:
     state: ContactState
 
     def table(self) -> np.ndarray:
-        """The samples as one array ``(N, len(CSV_COLUMNS))``, columns as in ``CSV_COLUMNS``."""
+        """The samples as one array.
+
+        Returns
+        -------
+        ndarray, shape (N, len(CSV_COLUMNS))
+            Columns as in ``CSV_COLUMNS``.
+        """
         s = self.state
         return np.column_stack(
             [self.t, self.phase, self.derivatives.reshape(len(self.t), -1), s.psi, s.u_o, s.v_o, s.body]
@@ -238,6 +244,10 @@ class Continuity:
         ``|d u_ca / dt|`` at each junction.
     tolerance : float
         The relative jump above which a derivative counts as discontinuous.
+    relative : ndarray, shape (5,)
+        The largest jump of each order over ``scale`` (a property).
+    order : int
+        The order of continuity that the jumps imply (a property).
     """
 
     junctions: np.ndarray
