@@ -33,7 +33,7 @@ fn admissible_cells() -> (Vec<f64>, Vec<f64>) {
 }
 
 fn paper(method: Method) -> Request {
-    Request { method, radius: R, n: 4, target: [0.2, 0.3], psi: std::f64::consts::PI / 6.0 }
+    Request::new(method, R, 4, [0.2, 0.3], std::f64::consts::PI / 6.0)
 }
 
 fn benches(c: &mut Criterion) {
@@ -74,7 +74,7 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| integrate_step(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach, Scheme::Extrapolated))
     });
     g.bench_function("solve_shape_paper", |bench| {
-        bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve).unwrap())
+        bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve, std::f64::consts::FRAC_PI_2).unwrap())
     });
     g.finish();
 }

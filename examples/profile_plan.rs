@@ -4,7 +4,7 @@ use std::time::Instant;
 fn main() {
     let methods = if std::env::var("ONLY").is_ok() { vec![Method::Viviani] } else { vec![Method::Viviani, Method::Circles] };
     for method in methods {
-        let req = Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: std::f64::consts::PI / 6.0 };
+        let req = Request::new(method, 0.2, 4, [0.2, 0.3], std::f64::consts::PI / 6.0);
         let t = Instant::now();
         let p = plan(&req).unwrap();
         let first = t.elapsed();
@@ -14,7 +14,7 @@ fn main() {
         println!("{:?} first {:?} median {:.1} us residual {:.2e} a {:.12} b {:.12} theta {:.12}", method, first, ts[ts.len()/2]*1e6, p.residual, p.step.a, p.step.b, p.step.theta);
     }
     let g = ballplate::viviani::step_grid(ballplate::planner::SOLVE_STEPS);
-    let s = ballplate::viviani::solve_shape(0.45557, 0.1309, &g);
+    let s = ballplate::viviani::solve_shape(0.45557, 0.1309, &g, std::f64::consts::FRAC_PI_2);
     println!("{:?}", s.map(|s| s.iterations));
 }
 #[allow(dead_code)]

@@ -3,8 +3,8 @@
 
 use crate::curves::{Method, MovementStep};
 use crate::integration::Scheme;
-use crate::{curves, maps, planner, trajectory};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use crate::{curves, feasibility, maps, planner, trajectory};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -43,30 +43,168 @@ fn slice<'a>(array: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [
         .map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
 }
 
-/// Plans `n` equal movement steps from the origin to `target` with relative angle `psi`.
+fn plan_error(error: planner::PlanError) -> PyErr {
+    match error {
+        planner::PlanError::InvalidArgument { .. } => PyValueError::new_err(error.to_string()),
+        _ => InfeasibleTarget::new_err(error.to_string()),
+    }
+}
+
+fn steps(n: Option<usize>) -> planner::Steps {
+    n.map_or(planner::Steps::Auto, planner::Steps::Given)
+}
+
+/// Plans `n` equal movement steps (`None`: the fewest that work) from the origin to `target`
+/// with relative angle `psi`, every body point within `max_polar_angle` of the south pole.
 #[pyfunction]
-#[pyo3(signature = (method_name, target, psi, n, radius))]
+#[pyo3(signature = (method_name, target, psi, n, radius, max_polar_angle))]
 fn plan<'py>(
     py: Python<'py>,
     method_name: &str,
     target: (f64, f64),
     psi: f64,
-    n: usize,
+    n: Option<usize>,
     radius: f64,
+    max_polar_angle: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let request = planner::Request { method: method(method_name)?, radius, n, target: [target.0, target.1], psi };
-    let plan = guarded(py, || planner::plan(&request))?.map_err(|e| match e {
-        planner::PlanError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
-        planner::PlanError::Infeasible { .. } => InfeasibleTarget::new_err(e.to_string()),
-    })?;
+    let request = planner::Request {
+        method: method(method_name)?,
+        radius,
+        n: steps(n),
+        target: [target.0, target.1],
+        psi,
+        max_polar_angle,
+    };
+    let plan = guarded(py, || planner::plan(&request))?.map_err(plan_error)?;
     let out = PyDict::new(py);
+    out.set_item("n", plan.n)?;
     out.set_item("a", plan.step.a)?;
     out.set_item("b", plan.step.b)?;
     out.set_item("theta", plan.step.theta)?;
     out.set_item("h_step", plan.h_step)?;
     out.set_item("eta_step", plan.eta_step)?;
     out.set_item("residual", plan.residual)?;
+    out.set_item("max_polar_angle_reached", plan.max_polar_angle_reached)?;
     Ok(out)
+}
+
+/// Plans every row of `targets` (N, 2) with `psis` (N,) and `n` (N,; 0 for the fewest steps
+/// that work), in parallel, `chunk` rows at a time; between chunks `progress(rows_done)` is
+/// called (if given) and Ctrl-C is honoured. Failed rows are NaN (n = -1) with a short reason.
+#[pyfunction]
+#[pyo3(signature = (method_name, targets, psis, n, radius, max_polar_angle, chunk, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn plan_many<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    targets: PyReadonlyArray2<'py, f64>,
+    psis: PyReadonlyArray1<'py, f64>,
+    n: PyReadonlyArray1<'py, i64>,
+    radius: f64,
+    max_polar_angle: f64,
+    chunk: usize,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let method = method(method_name)?;
+    let (rows, columns) = (targets.shape()[0], targets.shape()[1]);
+    let targets = targets
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("targets: must be a contiguous float64 array"))?;
+    let psis = slice(&psis, "psis")?;
+    let n = n.as_slice().map_err(|_| PyValueError::new_err("n: must be a contiguous int64 array"))?;
+    if columns != 2 || psis.len() != rows || n.len() != rows || chunk == 0 {
+        return Err(PyValueError::new_err("targets: must have shape (N, 2), with psis and n of shape (N,)"));
+    }
+    let requests = (0..rows)
+        .map(|i| {
+            let steps = match usize::try_from(n[i]) {
+                Ok(0) => planner::Steps::Auto,
+                Ok(k) => planner::Steps::Given(k),
+                Err(_) => return Err(PyValueError::new_err(format!("n: must be >= 0 (0: auto), not {}", n[i]))),
+            };
+            let target = [targets[2 * i], targets[2 * i + 1]];
+            Ok(planner::Request { method, radius, n: steps, target, psi: psis[i], max_polar_angle })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut outcomes = Vec::with_capacity(rows);
+    for part in requests.chunks(chunk) {
+        outcomes.extend(guarded(py, || planner::plan_many(part))?);
+        py.check_signals()?;
+        if let Some(callback) = &progress {
+            callback.call1((outcomes.len(),))?;
+        }
+    }
+    let out = PyDict::new(py);
+    let column = |f: fn(&planner::Plan) -> f64| {
+        outcomes.iter().map(|o| o.as_ref().map_or(f64::NAN, f)).collect::<Vec<f64>>().into_pyarray(py)
+    };
+    out.set_item("a", column(|p| p.step.a))?;
+    out.set_item("b", column(|p| p.step.b))?;
+    out.set_item("theta", column(|p| p.step.theta))?;
+    out.set_item("h_step", column(|p| p.h_step))?;
+    out.set_item("eta_step", column(|p| p.eta_step))?;
+    out.set_item("residual", column(|p| p.residual))?;
+    out.set_item("max_polar_angle_reached", column(|p| p.max_polar_angle_reached))?;
+    let steps: Vec<i64> = outcomes.iter().map(|o| o.as_ref().map_or(-1, |p| p.n as i64)).collect();
+    out.set_item("n", steps.into_pyarray(py))?;
+    let ok: Vec<bool> = outcomes.iter().map(|o| o.is_ok()).collect();
+    out.set_item("ok", ok.into_pyarray(py))?;
+    let reasons: Vec<String> = outcomes.iter().map(|o| o.as_ref().err().map_or(String::new(), |e| e.short())).collect();
+    out.set_item("reason", reasons)?;
+    Ok(out)
+}
+
+fn step_count(n: usize) -> PyResult<usize> {
+    if n == 0 {
+        return Err(PyValueError::new_err("n: must be an integer >= 1"));
+    }
+    Ok(n)
+}
+
+/// The reachable set of `n` steps of `method` (see `planner::reachable_bounds`): the branches
+/// `k` of (12) and the lower and upper bounds of `h_des / R`, shape (branches, len(psi)).
+#[pyfunction]
+fn reachable<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    n: usize,
+    max_polar_angle: f64,
+    psi: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let (method, n) = (method(method_name)?, step_count(n)?);
+    let psi = slice(&psi, "psi")?;
+    let (branches, bounds) = guarded(py, || {
+        planner::reachable_bounds(&feasibility::Image::new(method, max_polar_angle), n, psi)
+    })?;
+    let rows = branches.len();
+    let side = |k: usize| bounds.iter().flat_map(|row| row.iter().map(move |b| b[k])).collect::<Vec<f64>>();
+    Ok((
+        branches.into_pyarray(py),
+        PyArray1::from_vec(py, side(0)).reshape([rows, psi.len()])?,
+        PyArray1::from_vec(py, side(1)).reshape([rows, psi.len()])?,
+    ))
+}
+
+/// Whether `n` steps reach each `(h_des / R, psi_des)`.
+#[pyfunction]
+fn reachable_mask<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    n: usize,
+    max_polar_angle: f64,
+    h: PyReadonlyArray1<'py, f64>,
+    psi: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let (method, n) = (method(method_name)?, step_count(n)?);
+    let (h, psi) = (slice(&h, "h_des")?, slice(&psi, "psi_des")?);
+    if h.len() != psi.len() {
+        return Err(PyValueError::new_err("psi_des: must have the shape of h_des"));
+    }
+    let mask = guarded(py, || {
+        let image = feasibility::Image::new(method, max_polar_angle);
+        h.iter().zip(psi).map(|(&h, &psi)| planner::reachable(&image, n, h, psi)).collect::<Vec<bool>>()
+    })?;
+    Ok(mask.into_pyarray(py))
 }
 
 fn movement_step(method_name: &str, a: f64, b: f64, theta: f64, radius: f64) -> PyResult<MovementStep> {
@@ -207,7 +345,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasibleTarget", m.py().get_type::<InfeasibleTarget>())?;
     m.add("SOLVE_STEPS", planner::SOLVE_STEPS)?;
     m.add("MAX_RESIDUAL", planner::MAX_RESIDUAL)?;
+    m.add("MAX_SEARCHED_N", planner::MAX_SEARCHED_N)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_many, m)?)?;
+    m.add_function(wrap_pyfunction!(reachable, m)?)?;
+    m.add_function(wrap_pyfunction!(reachable_mask, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
     m.add_function(wrap_pyfunction!(path_points, m)?)?;

@@ -1,9 +1,9 @@
 //! The circle-based movement step in closed form, (6)-(11), and the solution of (12) and (18) for
 //! the radii `(a, b)`.
 
-use crate::curves::circle_admissible;
+use crate::curves::{circle_admissible, circle_admissible_within};
 use nalgebra::{Rotation2, Vector2};
-use std::f64::consts::{FRAC_1_SQRT_2, PI};
+use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
 /// `sqrt(1 - (a/R)^2)`, the cosine of the circle's angular radius seen from the sphere centre.
 fn cos_angular_radius(a: f64, radius: f64) -> f64 {
@@ -61,15 +61,18 @@ pub fn step_length(a: f64, b: f64, radius: f64) -> f64 {
     (h_a * h_a + h_b * h_b + 2.0 * h_a * h_b * half.cos()).sqrt()
 }
 
-/// Solves (12) and (18), `eta(a, b) = eta` and `h(a, b) = h`, for radii on the lower hemisphere.
+/// Solves (12) and (18), `eta(a, b) = eta` and `h(a, b) = h`, for radii on the lower hemisphere
+/// whose circles keep within `max_polar_angle` of the south pole (`pi / 2`: no further limit),
+/// that is `s >= cos(max_polar_angle / 2)`.
 ///
 /// With `s = sqrt(1 - (a/R)^2)`, (11) reads `2 pi (s_a - s_b) = -eta`, a line in `(s_a, s_b)`, so
 /// the system reduces to one equation in `s_a`. Its roots are bracketed on a fine scan and refined
 /// by bisection to machine precision; of several roots the one with the smaller larger radius (the
 /// smaller contact area) is returned.
-pub fn solve_radii(h: f64, eta: f64, radius: f64) -> Option<(f64, f64)> {
+pub fn solve_radii(h: f64, eta: f64, radius: f64, max_polar_angle: f64) -> Option<(f64, f64)> {
     let shift = eta / (2.0 * PI); // s_b = s_a + shift
-    let lo = FRAC_1_SQRT_2.max(FRAC_1_SQRT_2 - shift);
+    let floor = if max_polar_angle >= FRAC_PI_2 { FRAC_1_SQRT_2 } else { (max_polar_angle / 2.0).cos() };
+    let lo = floor.max(floor - shift);
     let hi = 1.0_f64.min(1.0 - shift);
     if lo >= hi {
         return None;
@@ -94,7 +97,8 @@ pub fn solve_radii(h: f64, eta: f64, radius: f64) -> Option<(f64, f64)> {
             }
             let s_a = 0.5 * (left + right);
             let (a, b) = (radius_of(s_a), radius_of(s_a + shift));
-            let interior = a > 0.0 && b > 0.0 && circle_admissible(a, radius) && circle_admissible(b, radius);
+            let within = |r| circle_admissible_within(r, radius, max_polar_angle);
+            let interior = a > 0.0 && b > 0.0 && within(a) && within(b);
             if interior && best.is_none_or(|(ba, bb)| a.max(b) < ba.max(bb)) {
                 best = Some((a, b));
             }
@@ -153,10 +157,14 @@ mod tests {
     #[test]
     fn solved_radii_meet_12_and_18() {
         for (h, eta) in [(0.4556, PI / 24.0), (0.2, -0.3), (1.5, 0.05)] {
-            let (a, b) = solve_radii(h, eta, 1.0).unwrap();
+            let (a, b) = solve_radii(h, eta, 1.0, FRAC_PI_2).unwrap();
             let step = circle_step(a, b, 1.0).unwrap();
             assert!((step.chord.norm() - h).abs() < 1e-13 && (step.eta - eta).abs() < 1e-13);
         }
-        assert!(solve_radii(10.0, 0.1, 1.0).is_none(), "beyond the hemisphere limit");
+        assert!(solve_radii(10.0, 0.1, 1.0, FRAC_PI_2).is_none(), "beyond the hemisphere limit");
+        // Under a polar limit of 0.8 rad both radii stay below sin(0.4).
+        let (a, b) = solve_radii(0.3, 0.05, 1.0, 0.8).unwrap();
+        assert!(a <= 0.4_f64.sin() && b <= 0.4_f64.sin());
+        assert!(solve_radii(1.0, 0.05, 1.0, 0.8).is_none(), "beyond the polar limit");
     }
 }

@@ -109,6 +109,31 @@ pub fn circle_admissible(a: f64, radius: f64) -> bool {
     (0.0..radius * std::f64::consts::FRAC_1_SQRT_2).contains(&a)
 }
 
+/// The largest polar angle (from the south pole) of a body point on a circle of radius `a`
+/// through the pole: its far point `p0 + 2 a w` has `cos = 1 - 2 (a/R)^2`, so the angle is
+/// `2 asin(a/R)`.
+pub fn circle_max_polar_angle(a: f64, radius: f64) -> f64 {
+    2.0 * (a / radius).clamp(-1.0, 1.0).asin()
+}
+
+/// The largest polar angle of a body point on the Viviani curve `(a, b)`. By (33), `cos` of the
+/// polar angle is `1 - (1 - d/R)(1 - cos phi)`; for `b >= 0` both factors are largest at
+/// `phi = pi`, where `d = a - b` (for `b < 0` at `phi = 3 pi`, `d = a + b`), so the angle is
+/// `acos(2 (a - |b|)/R - 1)`.
+pub fn viviani_max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
+    (2.0 * (a - b.abs()) / radius - 1.0).clamp(-1.0, 1.0).acos()
+}
+
+/// (35)-(37), and every body point within `max_polar_angle` of the south pole.
+pub fn viviani_admissible_within(a: f64, b: f64, radius: f64, max_polar_angle: f64) -> bool {
+    viviani_admissible(a, b, radius) && viviani_max_polar_angle(a, b, radius) <= max_polar_angle
+}
+
+/// On the lower hemisphere, and every body point within `max_polar_angle` of the south pole.
+pub fn circle_admissible_within(a: f64, radius: f64, max_polar_angle: f64) -> bool {
+    circle_admissible(a, radius) && circle_max_polar_angle(a, radius) <= max_polar_angle
+}
+
 /// The two ways of drawing a movement step on the body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
@@ -246,6 +271,16 @@ impl MovementStep {
     pub fn point(&self, phi: f64) -> [f64; 3] {
         let (segment, local) = self.locate(phi);
         segment.piece.at(&HalfAngle::new(local)).point
+    }
+
+    /// The largest polar angle (from the south pole) of a body point of the step.
+    pub fn max_polar_angle(&self) -> f64 {
+        match self.method {
+            Method::Circles => {
+                circle_max_polar_angle(self.a, self.radius).max(circle_max_polar_angle(self.b, self.radius))
+            }
+            Method::Viviani => viviani_max_polar_angle(self.a, self.b, self.radius),
+        }
     }
 
     /// Whether the shape lies in the region where the method is defined.

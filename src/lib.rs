@@ -13,22 +13,19 @@
 //!    and the SIMD dispatch;
 //! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
 //! 5. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
-//! 6. [`planner`]: the n-step composition (12)-(19), branches and verification;
-//! 7. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 8. `bindings`: the Python extension.
+//! 6. [`feasibility`]: the image of the admissible region, which decides (12) and (18) before
+//!    any solve;
+//! 7. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
+//!    `n`, reachable sets and many plans at once;
+//! 8. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 9. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
 //! use ballplate::planner::{plan, Request};
 //!
 //! // The paper's example (Section III-B.3): R = 0.2, target (0.2, 0.3), psi_des = pi/6, n = 4.
-//! let request = Request {
-//!     method: Method::Viviani,
-//!     radius: 0.2,
-//!     n: 4,
-//!     target: [0.2, 0.3],
-//!     psi: std::f64::consts::PI / 6.0,
-//! };
+//! let request = Request::new(Method::Viviani, 0.2, 4, [0.2, 0.3], std::f64::consts::PI / 6.0);
 //! let plan = plan(&request).unwrap();
 //! assert!((plan.step.a - 0.1495).abs() < 5e-5 && (plan.step.b - 0.0072).abs() < 5e-5);
 //! assert!((plan.step.theta + 0.1491).abs() < 5e-5);
@@ -45,6 +42,8 @@ pub mod curves;
 
 pub mod circles;
 pub mod viviani;
+
+pub mod feasibility;
 
 pub mod planner;
 

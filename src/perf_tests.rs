@@ -220,7 +220,7 @@ fn solve_shape_solves_across_the_region() {
                 continue;
             }
             let step = integrate_step(a, b, &grid, Scheme::Romberg);
-            let sol = solve_shape(step.length(), step.eta, &grid).expect("a goal from the image is reachable");
+            let sol = solve_shape(step.length(), step.eta, &grid, std::f64::consts::FRAC_PI_2).expect("a goal from the image is reachable");
             let check = integrate_step(sol.shape[0], sol.shape[1], &grid, Scheme::Romberg);
             assert!((check.length() - step.length()).abs() <= 1e-12 && (check.eta - step.eta).abs() <= 1e-12);
             solved += 1;
@@ -231,7 +231,7 @@ fn solve_shape_solves_across_the_region() {
 
 #[test]
 fn paper_plans_meet_the_perf_accuracy() {
-    let request = |method| Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: PI / 6.0 };
+    let request = |method| Request::new(method, 0.2, 4, [0.2, 0.3], PI / 6.0);
     let v = plan(&request(Method::Viviani)).unwrap();
     assert!(v.residual <= 1e-10, "viviani residual {:e}", v.residual);
     assert!((v.step.a - 0.149498926496).abs() < 1e-8);

@@ -23,7 +23,7 @@ fn grid() -> (Vec<f64>, Vec<f64>) {
 }
 
 fn paper_plan_bits(method: Method) -> [u64; 6] {
-    let p = plan(&Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: PI / 6.0 }).unwrap();
+    let p = plan(&Request::new(method, 0.2, 4, [0.2, 0.3], PI / 6.0)).unwrap();
     [p.step.a, p.step.b, p.step.theta, p.h_step, p.eta_step, p.residual].map(f64::to_bits)
 }
 

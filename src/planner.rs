@@ -1,16 +1,18 @@
 //! Parallel parking of the rolling body: `n` equal movement steps carry the contact point from
 //! the origin (`psi = 0`) to a target with a desired `psi`. The n-step composition (13)-(17), the
 //! step requirements (12) and (18), the heading `theta` (14), (19), and the re-simulation that
-//! every plan is verified by.
+//! every plan is verified by; the choice of `n`, the reachable sets of `n` steps, and many
+//! plans at once.
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
+use crate::feasibility::{Image, Verdict};
 use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, StepTable};
 use crate::kinematics::{chart_coordinates, BodyCurve, PlaneState};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use rayon::prelude::*;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::fmt;
 use std::sync::OnceLock;
 
@@ -19,16 +21,28 @@ use std::sync::OnceLock;
 pub enum PlanError {
     /// An argument is out of its domain; `name` is the argument's name.
     InvalidArgument { name: &'static str, reason: String },
-    /// No admissible movement step reaches the target with this `n`.
-    Infeasible { n: usize, smallest_n: Option<usize>, detail: String },
+    /// A turn on the spot: the target is the origin and `psi_des != 0 mod 2 pi`. (18) then asks
+    /// `h(a, b) = 0`, which no movement step has, for every `n`.
+    TurnOnTheSpot { psi: f64 },
+    /// No admissible movement step reaches the target with `n` steps (with `Steps::Auto`: with
+    /// any `n` up to [`MAX_SEARCHED_N`]); `smallest_n` is the smallest `n` that does, if any.
+    Infeasible { n: Steps, smallest_n: Option<usize>, detail: String },
 }
 
 impl fmt::Display for PlanError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PlanError::InvalidArgument { name, reason } => write!(f, "{name}: {reason}"),
+            PlanError::TurnOnTheSpot { psi } => write!(
+                f,
+                "a turn on the spot (target at the origin, psi_des = {psi:.6} != 0 mod 2 pi) needs \
+                 h(a, b) = 0, which no movement step has: no n up to {MAX_SEARCHED_N} reaches it"
+            ),
             PlanError::Infeasible { n, smallest_n, detail } => {
-                write!(f, "no admissible movement step reaches the target with n = {n} ({detail})")?;
+                match n {
+                    Steps::Given(n) => write!(f, "no admissible movement step reaches the target with n = {n} ({detail})")?,
+                    Steps::Auto => write!(f, "no admissible movement step reaches the target ({detail})")?,
+                }
                 match smallest_n {
                     Some(m) => write!(f, "; the smallest n that reaches it is {m}"),
                     None => write!(f, "; no n up to {MAX_SEARCHED_N} reaches it"),
@@ -38,9 +52,22 @@ impl fmt::Display for PlanError {
     }
 }
 
+impl PlanError {
+    /// A few words for a table of many plans.
+    pub fn short(&self) -> String {
+        match self {
+            PlanError::InvalidArgument { name, .. } => format!("invalid {name}"),
+            PlanError::TurnOnTheSpot { .. } => "turn on the spot".into(),
+            PlanError::Infeasible { smallest_n: Some(m), .. } => format!("needs n = {m}"),
+            PlanError::Infeasible { smallest_n: None, .. } => format!("no n up to {MAX_SEARCHED_N}"),
+        }
+    }
+}
+
 impl std::error::Error for PlanError {}
 
-/// The largest `n` tried when looking for the smallest `n` that reaches an infeasible target.
+/// The largest `n` that `Steps::Auto` tries, and that an infeasible request is searched up to
+/// for the smallest `n` that reaches its target.
 pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
 pub const MAX_RESIDUAL: f64 = 1e-8;
@@ -55,22 +82,45 @@ pub const VERIFY_AGREEMENT: f64 = 1e-10;
 /// The finest verification level, RK4 steps per movement step.
 pub const MAX_VERIFY_STEPS: usize = 1 << 17;
 
-/// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps.
+/// How many equal movement steps a plan takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Steps {
+    Given(usize),
+    /// The smallest `n` in `1..=MAX_SEARCHED_N` for which an admissible step reaches the target.
+    Auto,
+}
+
+/// What the user asks for: reach `target` with relative angle `psi` in `n` equal steps, every
+/// body point of every step within `max_polar_angle` of the south pole (in `(0, pi/2]`; `pi/2`
+/// is the method's own region on the lower hemisphere).
 #[derive(Clone, Copy, Debug)]
 pub struct Request {
     pub method: Method,
     pub radius: f64,
-    pub n: usize,
+    pub n: Steps,
     pub target: [f64; 2],
     pub psi: f64,
+    pub max_polar_angle: f64,
+}
+
+impl Request {
+    /// `n` given steps on the method's whole region.
+    pub fn new(method: Method, radius: f64, n: usize, target: [f64; 2], psi: f64) -> Request {
+        Request { method, radius, n: Steps::Given(n), target, psi, max_polar_angle: FRAC_PI_2 }
+    }
 }
 
 /// A verified plan.
 #[derive(Clone, Copy, Debug)]
 pub struct Plan {
     pub request: Request,
-    /// The movement step, repeated `n` times.
+    /// The number of steps (the request's, or the smallest that works); 0 for the empty plan
+    /// of a request that asks for no motion.
+    pub n: usize,
+    /// The movement step, repeated `n` times (NaN shape in the empty plan).
     pub step: MovementStep,
+    /// The largest polar angle of the step's body points (0 in the empty plan).
+    pub max_polar_angle_reached: f64,
     /// `h(a, b)` (a length) and `eta(a, b)` of one step.
     pub h_step: f64,
     pub eta_step: f64,
@@ -109,24 +159,14 @@ struct Requirement {
     h: f64,
 }
 
-/// The largest `|eta|` one step of the method can make.
-fn eta_limit(method: Method) -> f64 {
-    match method {
-        // (11) with zeta in [sqrt(2) pi, 2 pi].
-        Method::Circles => (2.0 - std::f64::consts::SQRT_2) * PI,
-        // Generously above the largest |eta| of the admissible region (Fig. 9).
-        Method::Viviani => 1.0,
-    }
-}
-
-/// The branches of (12) worth trying, in order of increasing `|eta|`.
-fn requirements(method: Method, n: usize, h_des: f64, psi_des: f64) -> Vec<Requirement> {
+/// The branches of (12) that meet the image's range of `eta`, in order of increasing `|eta|`.
+fn requirements(image: &Image, n: usize, h_des: f64, psi_des: f64) -> Vec<Requirement> {
     let base = wrap_angle(psi_des);
-    let limit = eta_limit(method);
+    let limit = image.eta_bound();
     let reach = (limit * n as f64 / TAU).ceil() as i64 + 1;
     let mut out: Vec<Requirement> = (-reach..=reach)
         .map(|k| (base + TAU * k as f64) / n as f64)
-        .filter(|eta| eta.abs() < limit)
+        .filter(|eta| eta.abs() <= limit)
         .filter_map(|eta| {
             // (18) is h_des / |gain|; its limit at psi_des = 0 is h_des / n. n eta = 2 pi m with
             // m != 0 makes it singular: n equal steps then close a polygon.
@@ -138,6 +178,38 @@ fn requirements(method: Method, n: usize, h_des: f64, psi_des: f64) -> Vec<Requi
     out
 }
 
+/// The reachable set of `n` steps, branch by branch: for `psi_des` and a branch `k` of (12),
+/// `eta = (psi_des + 2 pi k) / n`, and (18) turns the image's `[h_lo(eta), h_hi(eta)]` into the
+/// range of `h_des / R`, `|sin(n eta/2) / sin(eta/2)| [h_lo, h_hi]`. Returns the branches `k`
+/// and, per branch, the range at each `psi` (NaN where the branch's `eta` is beyond the image).
+pub fn reachable_bounds(image: &Image, n: usize, psis: &[f64]) -> (Vec<i64>, Vec<Vec<[f64; 2]>>) {
+    let reach = (image.eta_bound() * n as f64 / TAU).ceil() as i64 + 1;
+    let branches: Vec<i64> = (-reach..=reach).collect();
+    let bounds = branches
+        .iter()
+        .map(|&k| {
+            psis.iter()
+                .map(|&psi| {
+                    let eta = (wrap_angle(psi) + TAU * k as f64) / n as f64;
+                    let gain = composition(n, eta).0.abs();
+                    image.range(eta).map_or([f64::NAN; 2], |(lo, hi)| [gain * lo, gain * hi])
+                })
+                .collect()
+        })
+        .collect();
+    (branches, bounds)
+}
+
+/// Whether `n` steps reach `(h_des / R, psi_des)` by the image (on its boundary: yes).
+pub fn reachable(image: &Image, n: usize, h_des: f64, psi_des: f64) -> bool {
+    if h_des == 0.0 {
+        return wrap_angle(psi_des) == 0.0;
+    }
+    requirements(image, n, h_des, psi_des)
+        .into_iter()
+        .any(|req| image.range(req.eta).is_some_and(|(lo, hi)| (lo..=hi).contains(&req.h)))
+}
+
 /// A step shape meeting a requirement: `(a, b)` and the step's displacement at `theta = 0`.
 struct Shape {
     a: f64,
@@ -146,15 +218,16 @@ struct Shape {
     eta: f64,
 }
 
-fn solve_requirement(method: Method, radius: f64, req: Requirement, grid: &PhiGrid) -> Option<Shape> {
-    match method {
+fn solve_requirement(request: &Request, req: Requirement, grid: &PhiGrid) -> Option<Shape> {
+    let (radius, limit) = (request.radius, request.max_polar_angle);
+    match request.method {
         Method::Circles => {
-            let (a, b) = solve_radii(req.h / radius, req.eta, 1.0)?;
+            let (a, b) = solve_radii(req.h / radius, req.eta, 1.0, limit)?;
             let step = circles::circle_step(a, b, 1.0)?;
             Some(Shape { a: a * radius, b: b * radius, chord: step.chord * radius, eta: step.eta })
         }
         Method::Viviani => {
-            let sol = solve_shape(req.h / radius, req.eta, grid)?;
+            let sol = solve_shape(req.h / radius, req.eta, grid, limit)?;
             Some(Shape {
                 a: sol.shape[0] * radius,
                 b: sol.shape[1] * radius,
@@ -170,7 +243,7 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
     if !(request.radius.is_finite() && request.radius > 0.0) {
         return invalid("radius", "must be a finite number > 0");
     }
-    if request.n < 1 {
+    if request.n == Steps::Given(0) {
         return invalid("n", "must be an integer >= 1");
     }
     if !request.target.iter().all(|v| v.is_finite()) {
@@ -179,47 +252,121 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
     if !request.psi.is_finite() {
         return invalid("psi", "must be a finite number");
     }
+    if !(request.max_polar_angle > 0.0 && request.max_polar_angle <= FRAC_PI_2) {
+        return invalid("max_polar_angle", "must be a number in (0, pi/2]");
+    }
     Ok(())
 }
 
 /// Plans `request`: solves (12) and (18) on the branches of (12), sets `theta` from the direction
 /// of the n-step displacement, and returns the first plan whose re-simulation closes within
-/// [`MAX_RESIDUAL`].
+/// [`MAX_RESIDUAL`]. A branch is solved only where the image of the admissible region
+/// ([`Image`]) says a step may meet it; an infeasible request is told from the image alone (a
+/// solve runs only within the image's error of its boundary), with the smallest `n` that works.
+/// The target at the origin with `psi_des = 0 mod 2 pi` gives the empty plan.
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
     let h_des = Vector2::from(request.target).norm();
     if h_des == 0.0 {
         // (18) asks h(a, b) = 0 on every regular branch, and the singular ones (n eta = 2 pi m)
         // need psi_des = 0 mod 2 pi, where there is nothing to do.
-        let detail = "a turn on the spot needs h(a, b) = 0, which no movement step has".to_string();
-        return Err(PlanError::Infeasible { n: request.n, smallest_n: None, detail });
+        return if wrap_angle(request.psi) == 0.0 {
+            Ok(Plan::empty(request))
+        } else {
+            Err(PlanError::TurnOnTheSpot { psi: wrap_angle(request.psi) })
+        };
     }
+    let image = Image::new(request.method, request.max_polar_angle);
     let grid = solve_grid();
-    attempt(request, grid).ok_or_else(|| {
-        let smallest_n = (request.n + 1..=MAX_SEARCHED_N)
-            .into_par_iter()
-            .find_first(|&n| attempt(&Request { n, ..*request }, grid).is_some());
-        let detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / request.radius, wrap_angle(request.psi));
+    let found = match request.n {
+        Steps::Given(n) => attempt(request, n, &image, grid),
+        Steps::Auto => fewest_steps(request, h_des, &image).find_map(|n| attempt(request, n, &image, grid)),
+    };
+    found.ok_or_else(|| {
+        let given = match request.n {
+            Steps::Given(n) => Some(n),
+            Steps::Auto => None,
+        };
+        let smallest_n = fewest_steps(request, h_des, &image)
+            .filter(|&m| Some(m) != given)
+            .find(|&m| reaches(request, m, &image, grid));
+        let r = request.radius;
+        let mut detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / r, wrap_angle(request.psi));
+        if request.max_polar_angle < FRAC_PI_2 {
+            detail += &format!(", max_polar_angle = {:.6}", request.max_polar_angle);
+        }
+        if smallest_n.is_none() {
+            detail += &format!("; one step moves at most h / R = {:.6}", image.h_max());
+        }
         PlanError::Infeasible { n: request.n, smallest_n, detail }
     })
 }
 
-fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
+/// The `n` worth trying, in increasing order: `n` steps move the contact point by at most
+/// `n h_max`.
+fn fewest_steps(request: &Request, h_des: f64, image: &Image) -> impl Iterator<Item = usize> {
+    let reach = image.h_max() * request.radius * (1.0 + 1e-6);
+    let first = if reach > 0.0 { ((h_des / reach).floor() as usize).max(1) } else { MAX_SEARCHED_N + 1 };
+    first..=MAX_SEARCHED_N
+}
+
+/// Whether `n` steps reach the target, by the image alone where it is sure, else by a solve
+/// (without the re-simulation).
+fn reaches(request: &Request, n: usize, image: &Image, grid: &PhiGrid) -> bool {
+    let h_des = Vector2::from(request.target).norm();
+    requirements(image, n, h_des, request.psi).into_iter().any(|req| match image.verdict(req.h / request.radius, req.eta) {
+        Verdict::Inside => true,
+        Verdict::Edge => solve_requirement(request, req, grid).is_some(),
+        Verdict::Outside => false,
+    })
+}
+
+fn attempt(request: &Request, n: usize, image: &Image, grid: &PhiGrid) -> Option<Plan> {
     let target = Vector2::from(request.target);
     let h_des = target.norm();
-    requirements(request.method, request.n, h_des, request.psi)
+    requirements(image, n, h_des, request.psi)
         .into_iter()
-        .filter_map(|req| solve_requirement(request.method, request.radius, req, grid))
+        .filter(|req| image.verdict(req.h / request.radius, req.eta) != Verdict::Outside)
+        .filter_map(|req| solve_requirement(request, req, grid))
         .find_map(|shape| {
-            let (gain, turn) = composition(request.n, shape.eta);
+            let (gain, turn) = composition(n, shape.eta);
             let total = turn * shape.chord * gain; // d^(0), (16)
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let residual = closure_residual(&verified_end(&step, request.n)?.end, request);
+            let residual = closure_residual(&verified_end(&step, n)?.end, request);
             let h_step = shape.chord.norm();
-            (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
+            (residual <= MAX_RESIDUAL).then_some(Plan {
+                request: *request,
+                n,
+                step,
+                max_polar_angle_reached: step.max_polar_angle(),
+                h_step,
+                eta_step: shape.eta,
+                residual,
+            })
         })
+}
+
+impl Plan {
+    /// No motion: the request's target is the origin and its `psi_des` is 0 mod 2 pi.
+    fn empty(request: &Request) -> Plan {
+        let step = MovementStep { method: request.method, a: f64::NAN, b: f64::NAN, radius: request.radius, theta: f64::NAN };
+        Plan {
+            request: *request,
+            n: 0,
+            step,
+            max_polar_angle_reached: 0.0,
+            h_step: f64::NAN,
+            eta_step: f64::NAN,
+            residual: 0.0,
+        }
+    }
+}
+
+/// Plans every request, in parallel over the requests; each row's outcome is its own.
+pub fn plan_many(requests: &[Request]) -> Vec<Result<Plan, PlanError>> {
+    requests.par_iter().map(plan).collect()
 }
 
 /// `max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)`.
@@ -359,7 +506,7 @@ mod tests {
     use super::*;
 
     fn paper_example(method: Method) -> Request {
-        Request { method, radius: 0.2, n: 4, target: [0.2, 0.3], psi: PI / 6.0 }
+        Request::new(method, 0.2, 4, [0.2, 0.3], PI / 6.0)
     }
 
     #[test]
@@ -388,23 +535,63 @@ mod tests {
 
     #[test]
     fn a_turn_on_the_spot_is_infeasible_for_every_n() {
-        let request = Request { target: [0.0, 0.0], psi: 1.0, ..paper_example(Method::Circles) };
-        match plan(&request) {
-            Err(PlanError::Infeasible { smallest_n: None, .. }) => {}
-            other => panic!("{other:?}"),
+        for n in [Steps::Given(3), Steps::Auto] {
+            let request = Request { target: [0.0, 0.0], psi: 1.0, n, ..paper_example(Method::Circles) };
+            assert!(matches!(plan(&request), Err(PlanError::TurnOnTheSpot { .. })));
+        }
+    }
+
+    #[test]
+    fn no_motion_is_the_empty_plan() {
+        for psi in [0.0, TAU, -2.0 * TAU] {
+            let request = Request { target: [0.0, 0.0], psi, n: Steps::Auto, ..paper_example(Method::Viviani) };
+            let p = plan(&request).unwrap();
+            assert_eq!((p.n, p.residual), (0, 0.0));
+            assert!(p.step.a.is_nan() && p.h_step.is_nan());
         }
     }
 
     #[test]
     fn a_target_too_far_for_n_names_a_larger_n() {
-        let request = Request { n: 1, ..paper_example(Method::Viviani) };
-        match plan(&request) {
-            Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => {
-                assert!(m > 1);
-                assert!(plan(&Request { n: m, ..request }).is_ok());
-                assert!(plan(&Request { n: m - 1, ..request }).is_err());
+        for method in [Method::Circles, Method::Viviani] {
+            // h_des / R = 5.6: beyond one step of either method (at most 3.2 R and 2.1 R).
+            let request = Request { n: Steps::Given(1), target: [1.0, 0.5], ..paper_example(method) };
+            match plan(&request) {
+                Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => {
+                    assert!(m > 1);
+                    assert_eq!(plan(&Request { n: Steps::Auto, ..request }).unwrap().n, m);
+                    assert!(plan(&Request { n: Steps::Given(m), ..request }).is_ok());
+                    assert!(plan(&Request { n: Steps::Given(m - 1), ..request }).is_err());
+                }
+                other => panic!("{other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn beyond_every_n_the_error_says_so() {
+        // 750 R is more than 256 steps of at most ~2.03 R each.
+        let request = Request { target: [150.0, 0.0], n: Steps::Auto, ..paper_example(Method::Viviani) };
+        match plan(&request) {
+            Err(e @ PlanError::Infeasible { smallest_n: None, .. }) => assert!(e.to_string().contains("at most")),
             other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_polar_limit_holds_for_every_step() {
+        for method in [Method::Circles, Method::Viviani] {
+            let free = plan(&paper_example(method)).unwrap();
+            let limit = 0.8 * free.max_polar_angle_reached;
+            let request = Request { max_polar_angle: limit, n: Steps::Auto, ..paper_example(method) };
+            let p = plan(&request).unwrap();
+            assert!(p.max_polar_angle_reached <= limit && p.n > 4, "{p:?}");
+            // The curve's largest polar angle, from the body points.
+            let farthest = (0..=4000)
+                .map(|i| (-p.step.point(4.0 * PI * i as f64 / 4000.0)[2] / p.step.radius).clamp(-1.0, 1.0).acos())
+                .fold(0.0, f64::max);
+            assert!(farthest <= p.max_polar_angle_reached + 1e-12 && farthest > p.max_polar_angle_reached - 1e-6);
+            assert!(plan(&Request { n: Steps::Given(p.n - 1), ..request }).is_err());
         }
     }
 
@@ -414,7 +601,9 @@ mod tests {
         for (request, name) in [
             (Request { radius: -1.0, ..base }, "radius"),
             (Request { radius: f64::NAN, ..base }, "radius"),
-            (Request { n: 0, ..base }, "n"),
+            (Request { n: Steps::Given(0), ..base }, "n"),
+            (Request { max_polar_angle: 0.0, ..base }, "max_polar_angle"),
+            (Request { max_polar_angle: 2.0, ..base }, "max_polar_angle"),
             (Request { target: [f64::INFINITY, 0.0], ..base }, "target"),
             (Request { psi: f64::NAN, ..base }, "psi"),
         ] {

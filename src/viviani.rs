@@ -5,7 +5,7 @@
 //! Everything is computed on the unit sphere in the normalized parameters `(a/R, b/R)`: `h/R` and
 //! `eta` do not depend on `R`.
 
-use crate::curves::{viviani_admissible, Heading, Piece, Viviani};
+use crate::curves::{viviani_admissible, viviani_admissible_within, viviani_max_polar_angle, Heading, Piece, Viviani};
 use crate::integration::{on_best_lanes, roll_levels_table, roll_to_end, romberg, LaneWork, PhiGrid, Scheme, StepTable};
 use crate::kinematics::PlaneState;
 use crate::numbers::{Dual2, Lanes, Real};
@@ -93,7 +93,8 @@ pub(crate) fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> 
 /// A coarse table of the map `(alpha, beta) -> (h/R, eta)` over the admissible region, from which
 /// Newton takes its starting point. Built once, on first use.
 struct StartTable {
-    nodes: Vec<(Vector2<f64>, Vector2<f64>)>,
+    /// `(alpha, beta)`, `(h/R, eta)` and the largest polar angle of the step's body points.
+    nodes: Vec<(Vector2<f64>, Vector2<f64>, f64)>,
     /// Spread of `h/R` and of `eta` over the table: the scales of the distance between goals.
     scale: Vector2<f64>,
 }
@@ -112,12 +113,13 @@ fn start_table() -> &'static StartTable {
                 let beta = -0.25 + 0.5 * j as f64 / TABLE_SIDE as f64;
                 if viviani_admissible(alpha, beta, 1.0) {
                     let step = integrate_step(alpha, beta, &grid, Scheme::Extrapolated);
-                    nodes.push((Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta)));
+                    let polar = viviani_max_polar_angle(alpha, beta, 1.0);
+                    nodes.push((Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta), polar));
                 }
             }
         }
         let spread = |k: usize| {
-            let values = nodes.iter().map(|(_, v)| v[k]);
+            let values = nodes.iter().map(|(_, v, _)| v[k]);
             values.clone().fold(f64::MIN, f64::max) - values.fold(f64::MAX, f64::min)
         };
         let scale = Vector2::new(spread(0), spread(1));
@@ -126,26 +128,20 @@ fn start_table() -> &'static StartTable {
 }
 
 impl StartTable {
-    /// The admissible table node whose step is nearest the goal, and that scaled distance.
-    fn nearest(&self, goal: Vector2<f64>) -> (Vector2<f64>, f64) {
+    /// The table node within `max_polar_angle` whose step is nearest the goal; `None` if no node
+    /// is that close to the pole.
+    fn nearest(&self, goal: Vector2<f64>, max_polar_angle: f64) -> Option<Vector2<f64>> {
         let inv = Vector2::new(1.0 / self.scale[0], 1.0 / self.scale[1]);
         let (g0, g1) = (goal[0] * inv[0], goal[1] * inv[1]);
-        let mut best = (f64::INFINITY, 0);
-        for (k, (_, v)) in self.nodes.iter().enumerate() {
+        let mut best = (f64::INFINITY, None);
+        for (x, v, polar) in &self.nodes {
             let (d0, d1) = (v[0] * inv[0] - g0, v[1] * inv[1] - g1);
             let d = d0 * d0 + d1 * d1;
-            if d < best.0 {
-                best = (d, k);
+            if d < best.0 && *polar <= max_polar_angle {
+                best = (d, Some(*x));
             }
         }
-        assert!(best.0.is_finite(), "the admissible region holds table nodes");
-        (self.nodes[best.1].0, best.0.sqrt())
-    }
-
-    /// Whether a goal lies so far outside the sampled image that no admissible step can reach it.
-    /// Generous: four table spacings in the scaled distance.
-    fn clearly_outside(&self, goal: Vector2<f64>) -> bool {
-        self.nearest(goal).1 > 4.0 / TABLE_SIDE as f64
+        best.1
     }
 }
 
@@ -215,7 +211,7 @@ pub(crate) fn probe(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> Line
 type Linearize = fn(Vector2<f64>, Vector2<f64>, &PhiGrid) -> Linearization;
 
 /// Damped Newton on `grid` from `x` until both residuals are at most `tolerance`, keeping every
-/// iterate admissible, linearizing by `linearize`. Returns the iterate, its linearization and the
+/// iterate admissible within `max_polar_angle`, linearizing by `linearize`. Returns the iterate, its linearization and the
 /// number of Newton steps.
 fn newton(
     mut x: Vector2<f64>,
@@ -223,6 +219,7 @@ fn newton(
     grid: &PhiGrid,
     tolerance: f64,
     linearize: Linearize,
+    max_polar_angle: f64,
 ) -> Option<(Vector2<f64>, Linearization, usize)> {
     let mut lin = linearize(x, goal, grid);
     for iteration in 0..MAX_ITERATIONS {
@@ -234,7 +231,7 @@ fn newton(
         let mut damping = 1.0;
         loop {
             let trial = x + step * damping;
-            if viviani_admissible(trial[0], trial[1], 1.0) {
+            if viviani_admissible_within(trial[0], trial[1], 1.0, max_polar_angle) {
                 let next = linearize(trial, goal, grid);
                 if next.residual.norm() < (1.0 - 1e-4 * damping) * lin.residual.norm() {
                     (x, lin) = (trial, next);
@@ -252,20 +249,17 @@ fn newton(
 
 /// Solves (12) and (18), `h(a, b)/R = length` and `eta(a, b) = eta`, for the step on `grid`
 /// ([`integrate_step`] by [`Scheme::Romberg`]: a multiple of 4 RK4 steps) to [`TOLERANCE`], keeping every iterate
-/// inside the admissible region.
-/// `None` where the goal is outside the image of the admissible region.
+/// inside the admissible region and within `max_polar_angle` of the south pole (`pi / 2`: no
+/// further limit). `None` where Newton finds no solution; whether the goal lies in the image of
+/// the region at all is decided beforehand by [`crate::feasibility`].
 ///
 /// Damped Newton starts from the nearest node of the start table and first converges on the
 /// coarse [`APPROACH_STEPS`] model; from there one Newton step on `grid` lands within the
 /// tolerance, which a plain `f64` integration (no Jacobian) confirms. Where it does not, damped
 /// Newton goes on on `grid`.
-pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolution> {
+pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid, max_polar_angle: f64) -> Option<VivianiSolution> {
     let goal = Vector2::new(length, eta);
-    let table = start_table();
-    if table.clearly_outside(goal) {
-        return None;
-    }
-    let start = table.nearest(goal).0;
+    let start = start_table().nearest(goal, max_polar_angle)?;
     let solution = |shape: Vector2<f64>, residual: Vector2<f64>, chord, iterations| VivianiSolution {
         shape,
         chord,
@@ -275,7 +269,7 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
     let mut iterations = 0;
     let mut x = start;
     if grid.steps() > APPROACH_STEPS {
-        if let Some((near, _, approach)) = newton(start, goal, approach_grid(), APPROACH_TOLERANCE, probe) {
+        if let Some((near, _, approach)) = newton(start, goal, approach_grid(), APPROACH_TOLERANCE, probe, max_polar_angle) {
             iterations = approach;
             x = near;
             // Simplified Newton on the full model with the approach model's Jacobian from dual
@@ -290,7 +284,7 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
                 }
                 let Some(step) = lu.solve(&(-residual)) else { break };
                 let trial = x + step;
-                if !viviani_admissible(trial[0], trial[1], 1.0) {
+                if !viviani_admissible_within(trial[0], trial[1], 1.0, max_polar_angle) {
                     break;
                 }
                 (x, iterations) = (trial, iterations + 1);
@@ -301,13 +295,14 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid) -> Option<VivianiSolut
             }
         }
     }
-    let (x, lin, more) = newton(x, goal, grid, TOLERANCE, linearize)?;
+    let (x, lin, more) = newton(x, goal, grid, TOLERANCE, linearize, max_polar_angle)?;
     Some(solution(x, lin.residual, lin.chord, iterations + more))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     /// The three steps of CONVENTIONS.md, `R = 0.2`: `(a, b, h/R, eta)`.
     const STEPS: [(f64, f64, f64, f64); 3] = [
@@ -373,10 +368,16 @@ mod tests {
         for (alpha, beta) in [(0.6, 0.05), (0.75, -0.1), (0.92, 0.03), (0.7475, 0.0358)] {
             // The solve's model: RK4 on `grid`, half and a quarter of it, extrapolated.
             let s = integrate_step(alpha, beta, &grid, Scheme::Romberg);
-            let sol = solve_shape(s.length(), s.eta, &grid).expect("reachable by construction");
+            let sol = solve_shape(s.length(), s.eta, &grid, FRAC_PI_2).expect("reachable by construction");
             assert!((sol.shape - Vector2::new(alpha, beta)).amax() < 1e-9, "{:?}", sol.shape);
         }
-        assert!(solve_shape(5.0, 0.0, &grid).is_none(), "far beyond the map");
+        assert!(solve_shape(5.0, 0.0, &grid, FRAC_PI_2).is_none(), "far beyond the map");
+        // Within a polar limit every iterate, and so the solution, keeps to it.
+        let s = integrate_step(0.8, 0.05, &grid, Scheme::Romberg);
+        let limit = viviani_max_polar_angle(0.8, 0.05, 1.0);
+        let sol = solve_shape(s.length(), s.eta, &grid, limit + 0.01).expect("within the limit");
+        assert!(viviani_max_polar_angle(sol.shape[0], sol.shape[1], 1.0) <= limit + 0.01);
+        assert!(solve_shape(s.length(), s.eta, &grid, limit - 0.05).is_none(), "beyond the limit");
     }
 
     const SOLVE_STEPS_FOR_TESTS: usize = 256;

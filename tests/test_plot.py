@@ -246,6 +246,7 @@ FIGURES = [
     "fig8_admissible.png",
     "fig9_step_maps.png",
     "fig10_viviani_plan.png",
+    "reachable_sets.png",
 ]
 
 

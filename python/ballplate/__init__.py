@@ -7,7 +7,8 @@ the contact point is steered on the body along two circles or a generalized Vivi
 
 from ._core import InfeasibleTarget
 from .animate import animate
-from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
+from .planning import SOLVE_STEPS, Plan, PlanBatch, Simulation, plan, plan_many, simulate
+from .reach import ReachableSet, reachable, reachable_mask
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
 from .trajectory import TIMINGS, ContactState, Continuity, Samples, Trajectory
 
@@ -18,6 +19,8 @@ __all__ = [
     "Continuity",
     "InfeasibleTarget",
     "Plan",
+    "PlanBatch",
+    "ReachableSet",
     "SOLVE_STEPS",
     "Simulation",
     "Samples",
@@ -27,6 +30,9 @@ __all__ = [
     "animate",
     "circle_step",
     "plan",
+    "plan_many",
+    "reachable",
+    "reachable_mask",
     "simulate",
     "step_map",
     "viviani_admissible",

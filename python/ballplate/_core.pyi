@@ -1,15 +1,36 @@
 """Type stubs of the Rust extension ``ballplate._core``."""
 
+from typing import Any, Callable
+
 import numpy as np
 import numpy.typing as npt
 
 SOLVE_STEPS: int
 MAX_RESIDUAL: float
+MAX_SEARCHED_N: int
 
 class InfeasibleTarget(ValueError):
     """No admissible movement step reaches the target with the requested number of steps."""
 
-def plan(method_name: str, target: tuple[float, float], psi: float, n: int, radius: float) -> dict[str, float]: ...
+def plan(
+    method_name: str, target: tuple[float, float], psi: float, n: int | None, radius: float, max_polar_angle: float
+) -> dict[str, float]: ...
+def plan_many(
+    method_name: str,
+    targets: npt.NDArray[np.float64],
+    psis: npt.NDArray[np.float64],
+    n: npt.NDArray[np.int64],
+    radius: float,
+    max_polar_angle: float,
+    chunk: int,
+    progress: Callable[[int], object] | None = None,
+) -> dict[str, Any]: ...
+def reachable(
+    method_name: str, n: int, max_polar_angle: float, psi: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def reachable_mask(
+    method_name: str, n: int, max_polar_angle: float, h: npt.NDArray[np.float64], psi: npt.NDArray[np.float64]
+) -> npt.NDArray[np.bool_]: ...
 def simulate(
     method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
 ) -> dict[str, npt.NDArray[np.float64]]: ...

@@ -7,7 +7,7 @@ import json
 import sys
 
 from .paper import EXAMPLE, example_plans, table
-from .planning import plan
+from .planning import plan, plan_many
 from .steps import step_map
 from .trajectory import TIMINGS
 
@@ -17,16 +17,33 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _plan_arguments(parser: argparse.ArgumentParser) -> None:
+def _steps(text: str):
+    """``--n``: an integer or "auto"."""
+    if text == "auto":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer or 'auto', not {text!r}") from None
+
+
+def _shared_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    parser.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    parser.add_argument(
+        "--max-polar-angle", type=float, default=None, help="keep every body point within this angle of the south pole [rad]"
+    )
+
+
+def _plan_arguments(parser: argparse.ArgumentParser) -> None:
+    _shared_arguments(parser)
     parser.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=EXAMPLE["target"])
     parser.add_argument("--psi", type=float, default=EXAMPLE["psi"], help="desired relative angle [rad]")
-    parser.add_argument("--n", type=int, default=EXAMPLE["n"], help="number of movement steps")
-    parser.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    parser.add_argument("--n", type=_steps, default=EXAMPLE["n"], help="number of movement steps, or auto")
 
 
 def _plan_from(args: argparse.Namespace):
-    return plan(args.target, args.psi, args.n, method=args.method, radius=args.radius)
+    return plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=args.max_polar_angle)
 
 
 def _cmd_plan(args: argparse.Namespace) -> None:
@@ -65,6 +82,100 @@ def _cmd_animate(args: argparse.Namespace) -> None:
     print(f"wrote {animate(p, args.out, fps=args.fps, frames_per_step=args.frames_per_step)}")
 
 
+#: The plan columns that ``plan-many`` adds to every input row.
+PLAN_COLUMNS = ("a", "b", "theta", "n_steps", "h_step", "eta_step", "residual", "max_polar_angle_reached", "ok", "reason")
+
+
+def _read_targets(path: str):
+    """The rows of a CSV file with columns x, y, psi and optionally n, and its column names."""
+    import csv
+
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            rows = list(reader)
+            columns = list(reader.fieldnames or [])
+    except OSError as error:
+        raise OSError(f"targets: cannot read {path!r}: {error.strerror or error}") from None
+    missing = [c for c in ("x", "y", "psi") if c not in columns]
+    if missing:
+        raise ValueError(f"targets: {path} has no column {', '.join(missing)} (needs x, y, psi and optionally n)")
+    return rows, columns
+
+
+def _numbers(rows, column: str, kind, path: str):
+    import numpy as np
+
+    try:
+        return np.array([kind(row[column]) for row in rows], dtype=kind)
+    except (TypeError, ValueError):
+        bad = next(i for i, row in enumerate(rows) if not _parses(kind, row[column]))
+        raise ValueError(f"targets: {path} row {bad + 1}, column {column}: {rows[bad][column]!r} is not a number") from None
+
+
+def _parses(kind, text) -> bool:
+    try:
+        kind(text)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def _progress_bar(rows: int):
+    """A tqdm bar on stderr when tqdm is installed, else None; returns (callback, close)."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(total=rows, unit="plan", file=sys.stderr)
+
+    def update(done: int, _total: int) -> None:
+        bar.update(done - bar.n)
+
+    return update, bar.close
+
+
+def _cmd_plan_many(args: argparse.Namespace) -> None:
+    import csv
+
+    import numpy as np
+
+    rows, columns = _read_targets(args.targets)
+    targets = np.stack([_numbers(rows, "x", float, args.targets), _numbers(rows, "y", float, args.targets)], axis=1)
+    psis = _numbers(rows, "psi", float, args.targets)
+    if args.n is not None:
+        n = args.n
+    elif "n" in columns:
+        n = _numbers(rows, "n", int, args.targets)
+    else:
+        raise ValueError(f"--n: needed, as {args.targets} has no column n")
+    progress, close = _progress_bar(len(rows))
+    try:
+        batch = plan_many(
+            targets.reshape(-1, 2), psis, n, method=args.method, radius=args.radius,
+            max_polar_angle=args.max_polar_angle, progress=progress,
+        )
+    finally:
+        close()
+    values = {
+        "a": batch.a, "b": batch.b, "theta": batch.theta, "n_steps": batch.n, "h_step": batch.h_step,
+        "eta_step": batch.eta_step, "residual": batch.residual,
+        "max_polar_angle_reached": batch.max_polar_angle_reached, "ok": batch.ok, "reason": batch.reason,
+    }
+    out_columns = columns + [c for c in PLAN_COLUMNS if c not in columns]
+    try:
+        with open(args.out, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=out_columns)
+            writer.writeheader()
+            for i, row in enumerate(rows):
+                plan_row = {c: (repr(float(v[i])) if isinstance(v, np.ndarray) and v.dtype.kind == "f" else v[i]) for c, v in values.items()}
+                plan_row["ok"] = str(bool(batch.ok[i])).lower()
+                writer.writerow({**row, **plan_row})
+    except OSError as error:
+        raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
+    print(f"{args.method} plans, R = {args.radius:g}: {int(batch.ok.sum())} of {len(batch)} rows planned -> {args.out}")
+
+
 def _cmd_map(args: argparse.Namespace) -> None:
     import numpy as np
 
@@ -86,6 +197,13 @@ def parser() -> argparse.ArgumentParser:
     _plan_arguments(p)
     p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan)
+
+    p = commands.add_parser("plan-many", help="plan every row of a CSV file (columns x, y, psi, optionally n)")
+    p.add_argument("targets", help="CSV file with columns x, y, psi and optionally n")
+    _shared_arguments(p)
+    p.add_argument("--n", type=_steps, default=None, help="steps of every row, or auto (default: the n column)")
+    p.add_argument("--out", required=True, help="CSV file to write: every input row with its plan")
+    p.set_defaults(run=_cmd_plan_many)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")

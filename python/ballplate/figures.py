@@ -16,6 +16,9 @@ FIG6_TIMINGS = ("cubic", "quintic")
 #: The shapes (a/R, b/R) of Fig. 7: the symmetric curve (33) and an asymmetric one (34).
 FIG7_SHAPES = ((0.75, 0.0), (0.75, 0.15))
 
+#: The numbers of steps whose reachable sets are drawn.
+REACHABLE_NS = (1, 2, 4, 8)
+
 _DPI = 100
 
 
@@ -80,6 +83,14 @@ def step_maps_figure(radius: float):
     return fig
 
 
+def reachable_figure(radius: float):
+    """Beyond the paper: the reachable sets of 1, 2, 4 and 8 steps of each method."""
+    fig = _figure(10.0, 4.0)
+    for column, method in enumerate(("circles", "viviani"), start=1):
+        plot.reachable(method, radius, ns=REACHABLE_NS, ax=fig.add_subplot(1, 2, column))
+    return fig
+
+
 def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Path]:
     """Write the paper's figures and ``summary.json`` of ``plans`` into directory ``out``.
 
@@ -109,6 +120,7 @@ def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Pat
         "fig8_admissible.png": lambda: admissible_figure(radius),
         "fig9_step_maps.png": lambda: step_maps_figure(radius),
         "fig10_viviani_plan.png": lambda: plan_figure(viviani),
+        "reachable_sets.png": lambda: reachable_figure(radius),
     }
     written = []
     for name, make in makers.items():

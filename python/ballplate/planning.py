@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
@@ -29,7 +30,7 @@ class Plan:
     radius : float
         Radius ``R`` of the hemisphere.
     n : int
-        Number of movement steps.
+        Number of movement steps (0 for the empty plan: target at the origin, ``psi`` 0 mod 2 pi).
     target : tuple of float
         Desired contact point ``(x, y)`` on the plane; the maneuver starts at the origin.
     psi : float
@@ -44,6 +45,13 @@ class Plan:
         ``max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)`` from re-simulating the
         whole maneuver with twice the RK4 steps of the solve (Richardson-extrapolated, as the
         solve is).
+    max_polar_angle : float or None
+        The limit the plan was asked to keep: every body point within this angle [rad] of the
+        south pole (None: the lower hemisphere).
+    max_polar_angle_reached : float
+        The largest polar angle of the step's body points, from the curve (0 for the empty plan).
+
+    The empty plan has NaN ``a, b, theta, h_step, eta_step``: it has no step.
     """
 
     method: str
@@ -57,6 +65,8 @@ class Plan:
     h_step: float
     eta_step: float
     residual: float
+    max_polar_angle: float | None = None
+    max_polar_angle_reached: float = 0.0
 
     def to_dict(self) -> dict:
         """The plan as a JSON-ready dictionary."""
@@ -120,7 +130,26 @@ class Simulation:
     psi: np.ndarray
 
 
-def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0) -> Plan:
+def _polar_limit(value) -> float:
+    """``max_polar_angle`` checked; None is the lower hemisphere, pi / 2."""
+    if value is None:
+        return math.pi / 2
+    limit = _checks.real(value, "max_polar_angle")
+    if not 0.0 < limit <= math.pi / 2:
+        raise ValueError(f"max_polar_angle: must be in (0, pi/2], not {limit}")
+    return limit
+
+
+def _steps(n) -> int | None:
+    """``n`` checked: an integer >= 1, or None for "auto"."""
+    if isinstance(n, str):
+        if n != "auto":
+            raise ValueError(f"n: must be an integer >= 1 or 'auto', not {n!r}")
+        return None
+    return _checks.count(n, "n")
+
+
+def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None) -> Plan:
     """Plan ``n`` equal movement steps carrying the contact point from the origin (``psi = 0``)
     to ``target`` with relative angle ``psi``.
 
@@ -130,33 +159,41 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0) -> Pla
         Desired contact point on the plane.
     psi : float
         Desired relative angle, taken mod 2 pi.
-    n : int
-        Number of movement steps, ``n >= 1``.
+    n : int or "auto"
+        Number of movement steps, ``n >= 1``; "auto" takes the smallest ``n`` in 1..256 for which
+        an admissible step reaches the target.
     method : {"viviani", "circles"}
         Draw each step as a generalized Viviani curve (33)-(34) or as two circles (6)-(11).
     radius : float
         Radius of the hemisphere.
+    max_polar_angle : float, optional
+        Keep every body point of every step within this angle [rad] of the south pole, in
+        ``(0, pi/2]`` (a contact area that is a cap). None: the method's whole region.
 
     Returns
     -------
     Plan
-        The plan, with its residual from re-simulation (at most 1e-8).
+        The plan, with its residual from re-simulation (at most 1e-8). The target at the origin
+        with ``psi`` 0 mod 2 pi gives the empty plan (``n = 0``).
 
     Raises
     ------
     InfeasibleTarget
-        No admissible step reaches the target with this ``n``; the message names the smallest ``n``
-        that would, where one exists.
+        No admissible step reaches the target with this ``n`` (or, with "auto", with any ``n`` up
+        to 256); the message says why and names the smallest ``n`` that would, where one exists.
+        A turn on the spot (target at the origin, ``psi`` not 0 mod 2 pi) is infeasible for every
+        ``n``.
     ValueError, TypeError
         Invalid arguments; the message names the argument.
     """
     method = _checks.method(method)
     target = _checks.point(target, "target")
     psi = _checks.real(psi, "psi")
-    n = _checks.count(n, "n")
+    steps = _steps(n)
     radius = _checks.positive(radius, "radius")
-    found = _core.plan(method, target, psi, n, radius)
-    return Plan(method=method, radius=radius, n=n, target=target, psi=psi, **found)
+    limit = _polar_limit(max_polar_angle)
+    found = _core.plan(method, target, psi, steps, radius, limit)
+    return Plan(method=method, radius=radius, target=target, psi=psi, max_polar_angle=None if max_polar_angle is None else limit, **found)
 
 
 def simulate(plan: Plan, samples_per_step: int = 512) -> Simulation:
@@ -174,3 +211,135 @@ def simulate(plan: Plan, samples_per_step: int = 512) -> Simulation:
     samples = _checks.count(samples_per_step, "samples_per_step", minimum=2)
     out = _core.simulate(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, samples)
     return Simulation(**out)
+
+
+@dataclass(frozen=True)
+class PlanBatch:
+    """Plans of many targets at once, row by row (:func:`plan_many`).
+
+    Attributes
+    ----------
+    method, radius, max_polar_angle
+        As for :func:`plan`, shared by every row.
+    targets : ndarray, shape (N, 2)
+    psis : ndarray, shape (N,)
+    a, b, theta, h_step, eta_step, residual, max_polar_angle_reached : ndarray, shape (N,)
+        As the fields of :class:`Plan`; NaN in rows without a plan.
+    n : ndarray of int64, shape (N,)
+        Steps of each plan; -1 in rows without a plan.
+    ok : ndarray of bool, shape (N,)
+        Whether the row has a plan.
+    reason : tuple of str
+        Why a row has no plan, in a few words ("needs n = 7", "no n up to 256", "turn on the
+        spot", ...); "" in rows with a plan.
+
+    ``len(batch)`` is N; ``batch[i]`` is the :class:`Plan` of row ``i`` (it raises
+    :class:`InfeasibleTarget` with the row's reason if the row has none).
+    """
+
+    method: str
+    radius: float
+    max_polar_angle: float | None
+    targets: np.ndarray
+    psis: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    theta: np.ndarray
+    n: np.ndarray
+    h_step: np.ndarray
+    eta_step: np.ndarray
+    residual: np.ndarray
+    max_polar_angle_reached: np.ndarray
+    ok: np.ndarray
+    reason: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.ok)
+
+    def __getitem__(self, i) -> Plan:
+        i = operator.index(i)
+        if not -len(self) <= i < len(self):
+            raise IndexError(f"i: row {i} of a batch of {len(self)}")
+        if not self.ok[i]:
+            raise _core.InfeasibleTarget(f"row {i}: {self.reason[i]}")
+        fields = ("a", "b", "theta", "h_step", "eta_step", "residual", "max_polar_angle_reached")
+        return Plan(
+            method=self.method,
+            radius=self.radius,
+            n=int(self.n[i]),
+            target=(float(self.targets[i, 0]), float(self.targets[i, 1])),
+            psi=float(self.psis[i]),
+            max_polar_angle=self.max_polar_angle,
+            **{name: float(getattr(self, name)[i]) for name in fields},
+        )
+
+
+#: Rows per call of the core in :func:`plan_many`: progress is reported, and Ctrl-C honoured,
+#: between chunks.
+CHUNK_ROWS = 2048
+
+
+def plan_many(
+    targets, psis, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None, progress=None
+) -> PlanBatch:
+    """Plan every row of ``targets`` and ``psis``, in parallel in the core.
+
+    Parameters
+    ----------
+    targets : array_like, shape (N, 2)
+        Desired contact points.
+    psis : array_like, shape (N,)
+        Desired relative angles.
+    n : int, array_like of int of shape (N,), or "auto"
+        Steps of every row, of each row, or the smallest that works for each row.
+    method, radius, max_polar_angle
+        As for :func:`plan`.
+    progress : callable, optional
+        Called as ``progress(rows_done, rows)`` after each chunk of :data:`CHUNK_ROWS` rows.
+
+    Returns
+    -------
+    PlanBatch
+        Row ``i`` holds what ``plan(targets[i], psis[i], n[i], ...)`` returns; rows that it would
+        raise :class:`InfeasibleTarget` for are marked (``ok`` False, NaN, a ``reason``), not raised.
+        A row with a non-finite target or psi is marked as invalid.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Arrays of the wrong shape, an invalid ``n``, method, radius or limit (naming the argument).
+    """
+    method = _checks.method(method)
+    radius = _checks.positive(radius, "radius")
+    limit = _polar_limit(max_polar_angle)
+    points = np.ascontiguousarray(_checks.float_array(targets, "targets"))
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"targets: must have shape (N, 2), got {points.shape}")
+    angles = np.ascontiguousarray(_checks.float_array(psis, "psis"))
+    if angles.shape != (len(points),):
+        raise ValueError(f"psis: must have shape ({len(points)},), got {angles.shape}")
+    if isinstance(n, str):
+        _steps(n)
+        steps = np.zeros(len(points), dtype=np.int64)
+    else:
+        given = np.asarray(n)
+        if given.dtype == bool or not np.issubdtype(given.dtype, np.integer):
+            raise TypeError(f"n: must be an integer, an integer array or 'auto', not {given.dtype}")
+        if given.shape not in ((), (len(points),)):
+            raise ValueError(f"n: must be an integer or have shape ({len(points)},), got {given.shape}")
+        steps = np.ascontiguousarray(np.broadcast_to(given, (len(points),)), dtype=np.int64)
+        if steps.size and (steps < 1).any():
+            raise ValueError(f"n: must be integers >= 1, got {int(steps.min())}")
+    rows = len(points)
+    callback = None if progress is None else (lambda done: progress(done, rows))
+    out = _core.plan_many(method, points, angles, steps, radius, limit, CHUNK_ROWS, callback)
+    reason = tuple(out.pop("reason"))
+    return PlanBatch(
+        method=method,
+        radius=radius,
+        max_polar_angle=None if max_polar_angle is None else limit,
+        targets=points,
+        psis=angles,
+        reason=reason,
+        **out,
+    )

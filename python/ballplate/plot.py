@@ -411,3 +411,44 @@ def circle_plane(a: float, radius: float = 1.0, ax=None):
     ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
     ax.grid(True, linewidth=0.3)
     return ax
+
+
+def reachable(method: str, radius: float = 1.0, ns=(1, 2, 4, 8), max_polar_angle=None, ax=None):
+    """The reachable sets of ``n`` steps for each ``n`` of ``ns`` in the ``(psi_des, h_des/R)``
+    plane (:func:`ballplate.reachable`).
+
+    Parameters
+    ----------
+    method : {"viviani", "circles"}
+    radius : float
+        Radius of the hemisphere (the sets in ``h_des / R`` do not depend on it).
+    ns : sequence of int
+        The numbers of steps, one filled set each (the larger drawn first).
+    max_polar_angle : float, optional
+        As for :func:`ballplate.plan`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        Each set filled, branch by branch of (12), and outlined.
+    """
+    from .reach import reachable as reachable_set
+
+    counts = [_checks.count(n, "ns") for n in np.atleast_1d(ns).tolist()]
+    if not counts:
+        raise ValueError("ns: must hold at least one number of steps")
+    ax = _axes(ax)
+    colours = _pyplot().get_cmap("viridis")(np.linspace(0.15, 0.85, len(counts)))
+    for n, colour in sorted(zip(counts, colours), key=lambda pair: -pair[0]):
+        reach = reachable_set(method, radius, n, max_polar_angle)
+        for k, (lower, upper) in enumerate(zip(reach.lower, reach.upper)):
+            label = f"n = {n}" if k == 0 else None
+            ax.fill_between(reach.psi, lower, upper, color=colour, alpha=0.55, linewidth=0, label=label)
+            ax.plot(reach.psi, upper, color=colour, linewidth=0.8)
+            ax.plot(reach.psi, lower, color=colour, linewidth=0.8)
+    limit = "" if max_polar_angle is None else f", polar angle $\\leq$ {max_polar_angle:.3g} rad"
+    ax.set(xlim=(-math.pi, math.pi), xlabel=r"$\psi_{des}$ [rad]", ylabel=r"$h_{des}/R$", title=f"{method}{limit}")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(loc="upper right", fontsize=8)
+    return ax
