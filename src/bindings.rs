@@ -2,7 +2,9 @@
 //! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
 
 use crate::curves::{Method, MovementStep};
+use crate::geodesic::{ContactState, Geodesic, Way};
 use crate::integration::Scheme;
+use crate::kinematics::PlaneState;
 use crate::{curves, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
@@ -55,10 +57,18 @@ fn plan<'py>(
     radius: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let request = planner::Request { method: method(method_name)?, radius, n, target: [target.0, target.1], psi };
-    let plan = guarded(py, || planner::plan(&request))?.map_err(|e| match e {
+    let plan = guarded(py, || planner::plan(&request))?.map_err(plan_error)?;
+    plan_dict(py, &plan)
+}
+
+fn plan_error(e: planner::PlanError) -> PyErr {
+    match e {
         planner::PlanError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
         planner::PlanError::Infeasible { .. } => InfeasibleTarget::new_err(e.to_string()),
-    })?;
+    }
+}
+
+fn plan_dict<'py>(py: Python<'py>, plan: &planner::Plan) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("a", plan.step.a)?;
     out.set_item("b", plan.step.b)?;
@@ -66,6 +76,107 @@ fn plan<'py>(
     out.set_item("h_step", plan.h_step)?;
     out.set_item("eta_step", plan.eta_step)?;
     out.set_item("residual", plan.residual)?;
+    Ok(out)
+}
+
+/// A contact state `(u_o, v_o, u_a, v_a, psi)`.
+type State = (f64, f64, f64, f64, f64);
+
+fn contact_state(s: State) -> ContactState {
+    ContactState { u_o: s.0, v_o: s.1, u_a: s.2, v_a: s.3, psi: s.4 }
+}
+
+fn state_tuple(s: &ContactState) -> State {
+    (s.u_o, s.v_o, s.u_a, s.v_a, s.psi)
+}
+
+/// Plans from the contact state `start` to `goal`: the stages (`None` where of zero length), the
+/// planned state at every junction, and the end-to-end residual.
+#[pyfunction]
+#[pyo3(signature = (method_name, start, goal, n, radius, max_polar_angle=None))]
+fn plan_between<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    start: State,
+    goal: State,
+    n: usize,
+    radius: f64,
+    max_polar_angle: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let request = planner::BetweenRequest {
+        method: method(method_name)?,
+        radius,
+        n,
+        start: contact_state(start),
+        goal: contact_state(goal),
+        max_polar_angle,
+    };
+    let composite = guarded(py, || planner::plan_between(&request))?.map_err(plan_error)?;
+    let out = PyDict::new(py);
+    out.set_item("first", composite.first.is_some())?;
+    out.set_item("last", composite.last.is_some())?;
+    match &composite.parking {
+        Some(p) => {
+            let parking = plan_dict(py, p)?;
+            parking.set_item("target", (p.request.target[0], p.request.target[1]))?;
+            parking.set_item("psi", p.request.psi)?;
+            out.set_item("parking", parking)?
+        }
+        None => out.set_item("parking", py.None())?,
+    }
+    let junctions: Vec<State> = composite.junctions().iter().map(state_tuple).collect();
+    out.set_item("junctions", junctions)?;
+    out.set_item("residual", composite.residual)?;
+    Ok(out)
+}
+
+/// Integrates the stages of a composite plan from `start`: the geodesic from `first` to the pole,
+/// `parking = (method, a, b, theta, n)`, the geodesic from the pole to `last` (each optional).
+#[pyfunction]
+#[pyo3(signature = (radius, start, first, parking, last, samples_per_step))]
+fn simulate_between<'py>(
+    py: Python<'py>,
+    radius: f64,
+    start: State,
+    first: Option<(f64, f64)>,
+    parking: Option<(String, f64, f64, f64, usize)>,
+    last: Option<(f64, f64)>,
+    samples_per_step: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let geodesic = |point: Option<(f64, f64)>, way| point.and_then(|(u, v)| Geodesic::new(u, v, way, radius)).map(planner::Motion::Geodesic);
+    let steps = match parking {
+        Some((name, a, b, theta, n)) => Some(planner::Motion::Steps(movement_step(&name, a, b, theta, radius)?, n)),
+        None => None,
+    };
+    let motions: Vec<planner::Motion> = [geodesic(first, Way::ToPole), steps, geodesic(last, Way::FromPole)].into_iter().flatten().collect();
+    let start = contact_state(start);
+    let sim = guarded(py, || planner::simulate_motions(&start, &motions, samples_per_step))?;
+    simulation_dict(py, sim)
+}
+
+/// The closed-form contact states at the `phi` of a geodesic stage between `(u_o, v_o)` and the
+/// pole (`to_pole` its way) that starts at the plane state `start = (u_a, v_a, psi)`.
+#[pyfunction]
+fn geodesic_states<'py>(
+    py: Python<'py>,
+    u_o: f64,
+    v_o: f64,
+    to_pole: bool,
+    radius: f64,
+    start: (f64, f64, f64),
+    phi: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let way = if to_pole { Way::ToPole } else { Way::FromPole };
+    let g = Geodesic::new(u_o, v_o, way, radius).ok_or_else(|| PyValueError::new_err("(u_o, v_o): a geodesic stage needs a point other than the pole"))?;
+    let start = PlaneState { u_a: start.0, v_a: start.1, psi: start.2 };
+    let states: Vec<ContactState> = slice(&phi, "phi")?.iter().map(|&p| g.state_at(start, p)).collect();
+    let out = PyDict::new(py);
+    let column = |f: fn(&ContactState) -> f64| states.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
+    for (key, f) in [("u_o", (|s| s.u_o) as fn(&ContactState) -> f64), ("v_o", |s| s.v_o), ("u_a", |s| s.u_a), ("v_a", |s| s.v_a), ("psi", |s| s.psi)] {
+        out.set_item(key, column(f))?;
+    }
+    let body: Vec<f64> = states.iter().flat_map(|s| s.body(radius)).collect();
+    out.set_item("body", PyArray1::from_vec(py, body).reshape([states.len(), 3])?)?;
     Ok(out)
 }
 
@@ -88,6 +199,10 @@ fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let step = movement_step(method_name, a, b, theta, radius)?;
     let sim = guarded(py, || planner::simulate(&step, n, samples_per_step))?;
+    simulation_dict(py, sim)
+}
+
+fn simulation_dict(py: Python<'_>, sim: planner::Simulation) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     let rows = sim.body.len();
     let body: Vec<f64> = sim.body.into_iter().flatten().collect();
@@ -95,6 +210,8 @@ fn simulate<'py>(
     for (key, values) in [("phi", sim.phi), ("u_o", sim.u_o), ("v_o", sim.v_o), ("u_a", sim.u_a), ("v_a", sim.v_a), ("psi", sim.psi)] {
         out.set_item(key, values.into_pyarray(py))?;
     }
+    let stage: Vec<i64> = sim.stage.iter().map(|&k| k as i64).collect();
+    out.set_item("stage", stage.into_pyarray(py))?;
     Ok(out)
 }
 
@@ -209,6 +326,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_RESIDUAL", planner::MAX_RESIDUAL)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_between, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_between, m)?)?;
+    m.add_function(wrap_pyfunction!(geodesic_states, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
     m.add_function(wrap_pyfunction!(path_points, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;

@@ -12,10 +12,13 @@
 //! 3. [`integration`]: RK4 of (40)-(42) on a `phi` grid, step tables, Richardson/Romberg, `Scheme`,
 //!    and the SIMD dispatch;
 //! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
-//! 5. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
-//! 6. [`planner`]: the n-step composition (12)-(19), branches and verification;
-//! 7. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 8. `bindings`: the Python extension.
+//! 5. [`geodesic`]: contact states anywhere on the body, and the great-circle stages between a
+//!    body point and the south pole with their closed forms;
+//! 6. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
+//! 7. [`planner`]: the n-step composition (12)-(19), branches and verification, and plans between
+//!    two contact states (geodesic, parking, geodesic);
+//! 8. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 9. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
@@ -42,6 +45,8 @@ pub mod kinematics;
 pub mod integration;
 
 pub mod curves;
+
+pub mod geodesic;
 
 pub mod circles;
 pub mod viviani;

@@ -1,16 +1,18 @@
 //! Parallel parking of the rolling body: `n` equal movement steps carry the contact point from
 //! the origin (`psi = 0`) to a target with a desired `psi`. The n-step composition (13)-(17), the
 //! step requirements (12) and (18), the heading `theta` (14), (19), and the re-simulation that
-//! every plan is verified by.
+//! every plan is verified by; and plans between any two contact states, the paper's maneuver
+//! between two geodesic stages (footnote 1).
 
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
-use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, StepTable};
-use crate::kinematics::{chart_coordinates, BodyCurve, PlaneState};
+use crate::geodesic::{ContactState, Geodesic, Way};
+use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, Rk4, StepTable};
+use crate::kinematics::{chart_coordinates, BodyCurve, HalfAngle, PlaneState};
 use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use rayon::prelude::*;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::fmt;
 use std::sync::OnceLock;
 
@@ -216,7 +218,7 @@ fn attempt(request: &Request, grid: &PhiGrid) -> Option<Plan> {
             // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
-            let residual = closure_residual(&verified_end(&step, request.n)?.end, request);
+            let residual = closure_residual(&verified_end(&step, request.n, PlaneState::origin())?.end, request);
             let h_step = shape.chord.norm();
             (residual <= MAX_RESIDUAL).then_some(Plan { request: *request, step, h_step, eta_step: shape.eta, residual })
         })
@@ -249,8 +251,9 @@ fn solve_grid() -> &'static PhiGrid {
 /// from one evaluation of the body curve's rates on the finer grid (RK4 at `N`, `N / 2` and
 /// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
 /// body curve, so its rates are evaluated once per level and the `n` steps then taken one after
-/// another from the states they start at. `None` if no two levels up to [`MAX_VERIFY_STEPS`] agree.
-pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
+/// another from the states they start at, the first from `start`. `None` if no two levels up to
+/// [`MAX_VERIFY_STEPS`] agree.
+pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Option<VerifiedEnd> {
     let segments = step.segments();
     let mut steps = 2 * SOLVE_STEPS;
     while steps <= MAX_VERIFY_STEPS {
@@ -266,7 +269,7 @@ pub fn verified_end(step: &MovementStep, n: usize) -> Option<VerifiedEnd> {
             .zip(&segments)
             .map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3))
             .collect();
-        let levels = (0..n).fold(StepTable::start(3), |levels, _| {
+        let levels = (0..n).fold(vec![Rk4::new(start); 3], |levels, _| {
             tables.iter().fold(levels, |l, table| roll_levels_table(table, l))
         });
         let [fine, mid, coarse] = [0, 1, 2].map(|k| levels[k].state);
@@ -312,9 +315,12 @@ pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<
         .collect()
 }
 
-/// The whole maneuver sampled at every RK4 node: `phi` counts on across steps (`4 pi` a step).
+/// A maneuver sampled at every RK4 node. `stage` numbers the stages of a composite plan (0 for
+/// a plan's movement steps); `phi` is the stage's own parameter: for movement steps it counts on
+/// across the steps (`4 pi` a step), for a geodesic it is the arc angle from the stage's start.
 #[derive(Clone, Debug, Default)]
 pub struct Simulation {
+    pub stage: Vec<usize>,
     pub phi: Vec<f64>,
     pub body: Vec<[f64; 3]>,
     pub u_o: Vec<f64>,
@@ -324,34 +330,264 @@ pub struct Simulation {
     pub psi: Vec<f64>,
 }
 
-/// Integrates (40)-(42) through `n` repetitions of `step`, `samples_per_step` RK4 steps per
-/// movement step, recording every node.
+impl Simulation {
+    fn record(&mut self, stage: usize, phi: f64, point: [f64; 3], radius: f64, s: &PlaneState<f64>) {
+        let (u_o, v_o) = chart_coordinates(&point, radius);
+        self.stage.push(stage);
+        self.phi.push(phi);
+        self.body.push(point);
+        self.u_o.push(u_o);
+        self.v_o.push(v_o);
+        self.u_a.push(s.u_a);
+        self.v_a.push(s.v_a);
+        self.psi.push(s.psi);
+    }
+}
+
+/// Integrates (40)-(42) through `n` repetitions of `step` from the origin, `samples_per_step` RK4
+/// steps per movement step, recording every node.
 pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
-    let segments = step.segments();
-    let grids = segment_grids(&segments, samples_per_step);
+    simulate_motions(&ContactState::at_pole(PlaneState::origin()), &[Motion::Steps(*step, n)], samples_per_step)
+}
+
+/// Integrates (40)-(42) through `motions` in order from `start`, each starting where the one
+/// before ended: `samples_per_step` RK4 steps per movement step and per geodesic stage. Every
+/// node is recorded; each stage begins with its first node (the last of the stage before).
+pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_step: usize) -> Simulation {
     let mut out = Simulation::default();
-    let mut state = PlaneState::origin();
-    for k in 0..n {
-        for (seg, grid) in segments.iter().zip(&grids) {
-            let offset = 4.0 * PI * k as f64 + seg.start;
-            let first = out.phi.is_empty();
-            state = roll(&seg.piece, grid, step.radius, state, |i, s| {
-                if i == 0 && !first {
-                    return; // the segment's first node is the previous segment's last
+    let mut state = start.plane();
+    for (stage, motion) in motions.iter().enumerate() {
+        match motion {
+            Motion::Steps(step, n) => {
+                let segments = step.segments();
+                let grids = segment_grids(&segments, samples_per_step);
+                for k in 0..*n {
+                    for (j, (seg, grid)) in segments.iter().zip(&grids).enumerate() {
+                        let offset = 4.0 * PI * k as f64 + seg.start;
+                        let first = k == 0 && j == 0;
+                        state = roll(&seg.piece, grid, step.radius, state, |i, s| {
+                            if i == 0 && !first {
+                                return; // the segment's first node is the previous segment's last
+                            }
+                            let point = seg.piece.at(&grid.node_angle(i)).point;
+                            out.record(stage, offset + grid.node(i), point, step.radius, s);
+                        });
+                    }
                 }
-                let point = seg.piece.at(&grid.node_angle(i)).point;
-                let (u_o, v_o) = chart_coordinates(&point, step.radius);
-                out.phi.push(offset + grid.node(i));
-                out.body.push(point);
-                out.u_o.push(u_o);
-                out.v_o.push(v_o);
-                out.u_a.push(s.u_a);
-                out.v_a.push(s.v_a);
-                out.psi.push(s.psi);
-            });
+            }
+            Motion::Geodesic(g) => {
+                let (curve, grid) = (g.curve(), PhiGrid::new(0.0, g.polar_angle(), samples_per_step));
+                state = roll(&curve, &grid, g.radius, state, |i, s| {
+                    out.record(stage, grid.node(i), curve.at(&grid.node_angle(i)).point, g.radius, s);
+                });
+            }
         }
     }
     out
+}
+
+/// What the user asks for: a plan from the contact state `start` to the contact state `goal`,
+/// the parking stage in `n` equal steps of `method`.
+#[derive(Clone, Copy, Debug)]
+pub struct BetweenRequest {
+    pub method: Method,
+    pub radius: f64,
+    pub n: usize,
+    pub start: ContactState,
+    pub goal: ContactState,
+    /// Where set, `start` and `goal` must lie within this polar angle of the south pole, and so
+    /// must every body point of the parking stage.
+    pub max_polar_angle: Option<f64>,
+}
+
+/// One stage's motion on the body: a geodesic, or `n` repetitions of a movement step.
+#[derive(Clone, Copy, Debug)]
+pub enum Motion {
+    Geodesic(Geodesic),
+    Steps(MovementStep, usize),
+}
+
+/// A verified plan between two contact states: the geodesic from the start's contact point to the
+/// pole, the paper's parking maneuver, the geodesic from the pole to the goal's contact point. A
+/// stage of zero length is `None`.
+#[derive(Clone, Copy, Debug)]
+pub struct CompositePlan {
+    pub request: BetweenRequest,
+    pub first: Option<Geodesic>,
+    /// The parking stage as the paper's plan from the origin: it starts at the first stage's end
+    /// state `(p, psi_0)`, which turns its path by `R_z(-psi_0)` and moves it by `p`.
+    pub parking: Option<Plan>,
+    pub last: Option<Geodesic>,
+    /// The end-to-end re-simulation against all five goal coordinates:
+    /// `max(|u_ca - goal| / R, |u_o - goal|, |v_o - goal|, |psi - psi_goal| mod 2 pi)`.
+    pub residual: f64,
+}
+
+impl CompositePlan {
+    /// The planned contact state at the start of every stage and at the end (one more than the
+    /// stages), from the closed forms and the parking plan's request.
+    pub fn junctions(&self) -> Vec<ContactState> {
+        let mut states = vec![self.request.start];
+        let mut state = self.request.start;
+        if let Some(g) = self.first {
+            state = g.end(state.plane());
+            states.push(state);
+        }
+        if let Some(p) = self.parking {
+            let moved = PlaneState { u_a: p.request.target[0], v_a: p.request.target[1], psi: p.request.psi };
+            state = ContactState::at_pole(state.plane().after(&moved));
+            states.push(state);
+        }
+        if let Some(g) = self.last {
+            states.push(g.end(state.plane()));
+        }
+        states
+    }
+
+    /// The stages' motions, in order.
+    pub fn motions(&self) -> Vec<Motion> {
+        let parking = self.parking.map(|p| Motion::Steps(p.step, p.request.n));
+        [self.first.map(Motion::Geodesic), parking, self.last.map(Motion::Geodesic)]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+}
+
+/// A parking stage whose target is within this distance of the origin (times `R`) and whose
+/// `psi_des` is within this angle of 0 (mod 2 pi) is left out: four orders below
+/// [`MAX_RESIDUAL`], and measured by the residual all the same.
+pub const ZERO_STAGE: f64 = 1e-12;
+
+fn validate_between(request: &BetweenRequest) -> Result<(), PlanError> {
+    let invalid = |name, reason: String| Err(PlanError::InvalidArgument { name, reason });
+    if let Some(limit) = request.max_polar_angle {
+        if !(limit > 0.0 && limit <= FRAC_PI_2) {
+            return invalid("max_polar_angle", format!("must lie in (0, pi/2], not {limit}"));
+        }
+    }
+    for (name, state) in [("start", &request.start), ("goal", &request.goal)] {
+        let s = state;
+        if ![s.u_o, s.v_o, s.u_a, s.v_a, s.psi].iter().all(|v| v.is_finite()) {
+            return invalid(name, "must be five finite numbers (u_o, v_o, u_a, v_a, psi)".into());
+        }
+        if !s.in_chart() {
+            return invalid(
+                name,
+                format!("the contact point (u_o, v_o) = ({}, {}) must lie in the chart of the lower hemisphere, |u_o|, |v_o| < pi/2 (polar angle arccos(cos u_o cos v_o) < pi/2)", s.u_o, s.v_o),
+            );
+        }
+        if let Some(limit) = request.max_polar_angle {
+            if s.polar_angle() > limit {
+                return invalid(name, format!("the contact point's polar angle {:.6} exceeds max_polar_angle = {limit:.6}", s.polar_angle()));
+            }
+        }
+    }
+    validate(&Request { method: request.method, radius: request.radius, n: request.n, target: [0.0; 2], psi: 0.0 })
+}
+
+/// The largest polar angle that the body curve of `step` reaches, from `samples` points of it.
+fn max_polar_angle_of(step: &MovementStep, samples: usize) -> f64 {
+    (0..=samples)
+        .map(|i| {
+            let [x, y, z] = step.point(4.0 * PI * i as f64 / samples as f64);
+            (x.hypot(y)).atan2(-z)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Plans `request`: the geodesic from the start's contact point to the pole and the one from the
+/// pole to the goal's are closed forms ([`Geodesic::end`]); the parking stage between them is
+/// [`plan`] for the target and `psi_des` that carry the first stage's end state to the state that
+/// the last stage starts from (by the plane symmetry, [`PlaneState::relative_to`]). The whole is
+/// then re-simulated stage after stage for its residual.
+pub fn plan_between(request: &BetweenRequest) -> Result<CompositePlan, PlanError> {
+    validate_between(request)?;
+    let (start, goal, radius) = (request.start, request.goal, request.radius);
+    let first = Geodesic::new(start.u_o, start.v_o, Way::ToPole, radius);
+    let last = Geodesic::new(goal.u_o, goal.v_o, Way::FromPole, radius);
+    let from = first.map_or(start.plane(), |g| g.end(start.plane()).plane());
+    // The last stage run backwards from the goal: the state it must start from at the pole.
+    let to = last.map_or(goal.plane(), |g| g.reversed().end(goal.plane()).plane());
+    let relative = to.relative_to(&from);
+    let target = [relative.u_a, relative.v_a];
+    let trivial = target[0].hypot(target[1]) / radius <= ZERO_STAGE && wrap_angle(relative.psi).abs() <= ZERO_STAGE;
+    let parking = if trivial {
+        None
+    } else {
+        let parking = Request { method: request.method, radius, n: request.n, target, psi: relative.psi };
+        let stage = |detail: String| format!("the parking stage to ({:.6}, {:.6}) with psi_des = {:.6}: {detail}", target[0], target[1], relative.psi);
+        let found = plan(&parking).map_err(|e| match e {
+            PlanError::Infeasible { n, smallest_n, detail } => PlanError::Infeasible { n, smallest_n, detail: stage(detail) },
+            other => other,
+        })?;
+        if let Some(limit) = request.max_polar_angle {
+            let reached = max_polar_angle_of(&found.step, 4096);
+            if reached > limit {
+                let detail = stage(format!("its steps reach the polar angle {reached:.6} > max_polar_angle = {limit:.6}"));
+                return Err(PlanError::Infeasible { n: request.n, smallest_n: None, detail });
+            }
+        }
+        Some(found)
+    };
+    let mut composite = CompositePlan { request: *request, first, parking, last, residual: f64::NAN };
+    let end = verified_motions_end(&start, &composite.motions()).ok_or_else(|| PlanError::Infeasible {
+        n: request.n,
+        smallest_n: None,
+        detail: "the re-simulation of the stages did not settle".into(),
+    })?;
+    composite.residual = between_residual(&end, &goal, radius);
+    if composite.residual > MAX_RESIDUAL {
+        let detail = format!("the re-simulated stages miss the goal by {:.1e}", composite.residual);
+        return Err(PlanError::Infeasible { n: request.n, smallest_n: None, detail });
+    }
+    Ok(composite)
+}
+
+/// `max(|u_ca - goal| / R, |u_o - goal|, |v_o - goal|, |psi - psi_goal| mod 2 pi)`.
+pub fn between_residual(end: &ContactState, goal: &ContactState, radius: f64) -> f64 {
+    let plane = (end.u_a - goal.u_a).hypot(end.v_a - goal.v_a) / radius;
+    plane
+        .max((end.u_o - goal.u_o).abs())
+        .max((end.v_o - goal.v_o).abs())
+        .max(wrap_angle(end.psi - goal.psi).abs())
+}
+
+/// RK4 steps of the first verification level of a geodesic stage.
+const GEODESIC_STEPS: usize = 256;
+
+/// A geodesic stage's end by integration: Romberg-combined RK4 levels, doubled until two agree
+/// within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`), up to [`MAX_VERIFY_STEPS`].
+fn verified_geodesic_end(g: &Geodesic, start: PlaneState<f64>) -> Option<PlaneState<f64>> {
+    let mut previous = g.rolled_end(start, GEODESIC_STEPS);
+    let mut steps = 2 * GEODESIC_STEPS;
+    while steps <= MAX_VERIFY_STEPS {
+        let level = g.rolled_end(start, steps);
+        let moved = (level.u_a - previous.u_a).hypot(level.v_a - previous.v_a) / g.radius;
+        if moved.max((level.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
+            return Some(level);
+        }
+        previous = level;
+        steps *= 2;
+    }
+    None
+}
+
+/// The end of `motions` from `start` by integration, each stage from where the one before ended
+/// (movement steps by [`verified_end`], geodesics by Romberg-combined RK4); the contact point is
+/// the last curve's end point. `None` if a stage's integration does not settle.
+pub fn verified_motions_end(start: &ContactState, motions: &[Motion]) -> Option<ContactState> {
+    motions.iter().try_fold(*start, |state, motion| match motion {
+        Motion::Steps(step, n) => {
+            let end = verified_end(step, *n, state.plane())?.end;
+            Some(ContactState::at_body(&step.point(4.0 * PI), step.radius, end))
+        }
+        Motion::Geodesic(g) => {
+            let end = verified_geodesic_end(g, state.plane())?;
+            let point = g.curve().at(&HalfAngle::new(g.polar_angle())).point;
+            Some(ContactState::at_body(&point, g.radius, end))
+        }
+    })
 }
 
 #[cfg(test)]
@@ -419,6 +655,76 @@ mod tests {
             (Request { psi: f64::NAN, ..base }, "psi"),
         ] {
             match plan(&request) {
+                Err(PlanError::InvalidArgument { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_maneuver_from_any_plane_state_is_the_one_from_the_origin_moved_and_turned() {
+        // The plane symmetry of (3)-(5), checked by integrating from (p, psi_0) itself.
+        let p = plan(&paper_example(Method::Viviani)).unwrap();
+        let local = verified_end(&p.step, 4, PlaneState::origin()).unwrap().end;
+        for start in [PlaneState { u_a: 0.3, v_a: -0.2, psi: 1.1 }, PlaneState { u_a: -2.0, v_a: 5.0, psi: -2.9 }] {
+            let rolled = verified_end(&p.step, 4, start).unwrap().end;
+            let moved = start.after(&local);
+            let miss = (rolled.u_a - moved.u_a).hypot(rolled.v_a - moved.v_a).max((rolled.psi - moved.psi).abs());
+            assert!(miss < 1e-13, "{rolled:?} vs {moved:?}");
+            let back = moved.relative_to(&start);
+            assert!((back.u_a - local.u_a).abs() < 1e-15 && (back.psi - local.psi).abs() < 1e-15);
+        }
+    }
+
+    fn between(method: Method, start: ContactState, goal: ContactState) -> BetweenRequest {
+        BetweenRequest { method, radius: 0.2, n: 4, start, goal, max_polar_angle: None }
+    }
+
+    #[test]
+    fn plans_between_states_reach_the_goal_by_re_simulation() {
+        let start = ContactState { u_o: 0.4, v_o: -0.3, u_a: 0.05, v_a: -0.1, psi: 0.7 };
+        let goal = ContactState { u_o: -0.2, v_o: 0.5, u_a: 0.25, v_a: 0.2, psi: -1.0 };
+        for method in [Method::Circles, Method::Viviani] {
+            let composite = plan_between(&between(method, start, goal)).unwrap();
+            assert!(composite.first.is_some() && composite.parking.is_some() && composite.last.is_some());
+            assert!(composite.residual < 1e-9, "{composite:?}");
+            // The simulation of the stages ends at the goal, and each stage starts where the last ended.
+            let sim = simulate_motions(&start, &composite.motions(), 2048);
+            let last = sim.phi.len() - 1;
+            let end = ContactState { u_o: sim.u_o[last], v_o: sim.v_o[last], u_a: sim.u_a[last], v_a: sim.v_a[last], psi: sim.psi[last] };
+            assert!(between_residual(&end, &goal, 0.2) < 1e-8, "{end:?}");
+            // The planned junctions are where the simulation passes from stage to stage.
+            let junctions = composite.junctions();
+            for k in 1..3 {
+                let j = sim.stage.iter().position(|&s| s == k).unwrap();
+                let at = ContactState { u_o: sim.u_o[j], v_o: sim.v_o[j], u_a: sim.u_a[j], v_a: sim.v_a[j], psi: sim.psi[j] };
+                assert!(between_residual(&at, &junctions[k], 0.2) < 1e-8, "junction {k}: {at:?} vs {:?}", junctions[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn out_and_back_leaves_the_parking_stage_out() {
+        let start = ContactState { u_o: 0.4, v_o: -0.3, u_a: 0.05, v_a: -0.1, psi: 0.7 };
+        let composite = plan_between(&between(Method::Viviani, start, start)).unwrap();
+        assert!(composite.parking.is_none() && composite.first.is_some() && composite.last.is_some());
+        assert!(composite.residual < 1e-12, "{composite:?}");
+        let pole = ContactState { u_o: 0.0, v_o: 0.0, ..start };
+        let still = plan_between(&between(Method::Viviani, pole, pole)).unwrap();
+        assert!(still.motions().is_empty() && still.residual == 0.0);
+    }
+
+    #[test]
+    fn states_outside_the_chart_or_the_limit_name_the_argument() {
+        let inside = ContactState { u_o: 0.4, v_o: -0.3, u_a: 0.0, v_a: 0.0, psi: 0.0 };
+        let outside = ContactState { u_o: 1.6, ..inside };
+        for (request, name) in [
+            (between(Method::Viviani, outside, inside), "start"),
+            (between(Method::Viviani, inside, ContactState { v_o: f64::NAN, ..inside }), "goal"),
+            (BetweenRequest { max_polar_angle: Some(0.3), ..between(Method::Viviani, inside, inside) }, "start"),
+            (BetweenRequest { max_polar_angle: Some(2.0), ..between(Method::Viviani, inside, inside) }, "max_polar_angle"),
+        ] {
+            match plan_between(&request) {
                 Err(PlanError::InvalidArgument { name: got, .. }) => assert_eq!(got, name),
                 other => panic!("{other:?}"),
             }

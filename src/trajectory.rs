@@ -55,7 +55,7 @@ pub struct Maneuver {
 
 impl Maneuver {
     pub fn new(step: &MovementStep, n: usize) -> Self {
-        let resolution = verified_end(step, n).map_or(MAX_VERIFY_STEPS, |v| v.steps);
+        let resolution = verified_end(step, n, PlaneState::origin()).map_or(MAX_VERIFY_STEPS, |v| v.steps);
         let segments = step.segments();
         let grids = segment_grids(&segments, resolution);
         let mut nodes = Vec::with_capacity(n * segments.len());
@@ -212,7 +212,7 @@ mod tests {
     fn the_end_is_the_verified_end() {
         for step in paper_steps() {
             let maneuver = Maneuver::new(&step, 4);
-            let verified = verified_end(&step, 4).unwrap();
+            let verified = verified_end(&step, 4, PlaneState::origin()).unwrap();
             let last = maneuver.pieces() - 1;
             let length = step.segments().last().unwrap().length;
             let end = maneuver.at(last, length).state;

@@ -95,3 +95,52 @@ def closure(plan) -> float:
     miss = np.hypot(u_a - plan.target[0], v_a - plan.target[1]) / plan.radius
     turn = abs((psi - plan.psi + np.pi) % (2 * np.pi) - np.pi)
     return max(miss, turn)
+
+
+def chart_point(u_o: float, v_o: float, radius: float) -> np.ndarray:
+    """(2): the body point of the chart coordinates."""
+    return radius * np.array([-np.sin(u_o) * np.cos(v_o), np.sin(v_o), -np.cos(u_o) * np.cos(v_o)])
+
+
+def great_circle(start: np.ndarray, end: np.ndarray):
+    """The shorter great-circle arc from body point ``start`` to ``end`` (same sphere), by its arc
+    angle: ``c(phi) = cos(phi) start + sin(phi) |start| w``, ``w`` the unit tangent towards
+    ``end``; returns ``(curve, angle)``."""
+    radius = np.linalg.norm(start)
+    p, q = start / radius, end / np.linalg.norm(end)
+    angle = np.arctan2(np.linalg.norm(np.cross(p, q)), p @ q)
+    w = q - (p @ q) * p
+    w = w / np.linalg.norm(w)
+    return (lambda phi: radius * (np.cos(phi) * p + np.sin(phi) * w)), angle
+
+
+def roll_from(state: np.ndarray, curves, radius: float) -> np.ndarray:
+    """The plane state ``(u_a, v_a, psi)`` after rolling along each ``(curve, phi_length)`` in turn,
+    from ``state``: (3)-(5) integrated with DOP853."""
+    state = np.asarray(state, dtype=float)
+    for curve, length in curves:
+        sol = solve_ivp(_rates(curve, radius), (0.0, length), state, method="DOP853", rtol=RTOL, atol=ATOL * radius)
+        state = sol.y[:, -1]
+    return state
+
+
+def between_closure(composite) -> float:
+    """The five-coordinate miss of a composite plan at its goal, integrated independently: each
+    geodesic stage as the great-circle arc between its body point and the pole, the parking stage
+    as ``n`` movement steps of its ``(a, b, theta)``, all from the start state in turn."""
+    radius, start, goal = composite.radius, composite.start, composite.goal
+    pole = np.array([0.0, 0.0, -radius])
+    curves, point = [], chart_point(start.u_o, start.v_o, radius)
+    for stage in composite.stages:
+        if hasattr(stage, "a"):  # the parking stage: closed curves through the pole
+            curves += stage.n * pieces(stage.method, stage.a, stage.b, radius, stage.theta)
+            continue
+        to = pole if stage.toward_pole else chart_point(goal.u_o, goal.v_o, radius)
+        curves.append(great_circle(point, to))
+        point = to
+    u_a, v_a, psi = roll_from([start.u_a, start.v_a, start.psi], curves, radius)
+    x, y, z = point
+    u_o, v_o = np.arctan2(-x, -z), np.arcsin(np.clip(y / radius, -1, 1))
+    miss = np.hypot(u_a - goal.u_a, v_a - goal.v_a) / radius
+    turn = abs((psi - goal.psi + np.pi) % (2 * np.pi) - np.pi)
+    return max(miss, abs(u_o - goal.u_o), abs(v_o - goal.v_o), turn)

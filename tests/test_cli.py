@@ -41,6 +41,7 @@ def test_plan_json_is_the_plan():
         (["plan", "--method", "squares"], "method"),
         (["plan", "--target", "1"], "target"),
         (["nonsense"], "invalid choice"),
+        (["plan-between", "--start", "1.7", "0", "0", "0", "0", "--goal", "0", "0", "0", "0", "0"], "start:"),
     ],
 )
 def test_errors_are_one_line_and_non_zero(args, text):
@@ -48,3 +49,14 @@ def test_errors_are_one_line_and_non_zero(args, text):
     assert out.returncode != 0
     assert len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert text in out.stderr and "Traceback" not in out.stderr
+
+
+def test_plan_between_json_reaches_the_goal():
+    start, goal = ["0.5", "-0.3", "-0.1", "0.05", "0.4"], ["-0.4", "0.6", "0.3", "0.25", "-0.8"]
+    out = run("plan-between", "--start", *start, "--goal", *goal, "--radius", "0.2", "--n", "4", "--json")
+    assert out.returncode == 0, out.stderr
+    plan = json.loads(out.stdout)
+    assert [s["kind"] for s in plan["stages"]] == ["geodesic", "parking", "geodesic"]
+    assert plan["goal"]["u_o"] == -0.4 and plan["residual"] < 1e-8
+    text = run("plan-between", "--start", *start, "--goal", *goal, "--radius", "0.2")
+    assert text.returncode == 0 and "parking: n = 4" in text.stdout, text.stderr

@@ -186,7 +186,7 @@ def test_viviani_states_are_an_independent_integration_at_the_law_phi(timing):
     assert np.abs(state.u_a - expected[:, 0]).max() < 1e-9 * p.radius
     assert np.abs(state.v_a - expected[:, 1]).max() < 1e-9 * p.radius
     assert np.abs(state.psi - expected[:, 2]).max() < 1e-9
-    assert np.abs(state.body - np.array([step[0](f) for f in local])).max() < 1e-12
+    assert np.abs(state.body(p.radius) - np.array([step[0](f) for f in local])).max() < 1e-12
     turn = np.mod(tr.phase(t) - phi, 4 * np.pi)
     assert np.minimum(turn, 4 * np.pi - turn).max() < 1e-9
 
@@ -222,8 +222,8 @@ def test_the_body_point_is_the_step_curve_at_the_phase(method):
         t = np.linspace(0, tr.duration, 777)
         phase, state = tr.phase(t), tr.state(t)
         assert ((phase >= 0) & (phase < 4 * np.pi)).all()
-        assert np.abs(state.body - tr.plan.body_curve(phase)).max() < 1e-12
-        assert np.abs(np.linalg.norm(state.body, axis=1) - tr.plan.radius).max() < 1e-12
+        assert np.abs(state.body(tr.plan.radius) - tr.plan.body_curve(phase)).max() < 1e-12
+        assert np.abs(np.linalg.norm(state.body(tr.plan.radius), axis=1) - tr.plan.radius).max() < 1e-12
 
 
 def test_the_phase_colours_the_arcs_of_a_circle_plan():
@@ -242,7 +242,7 @@ def test_viviani_junctions_are_where_steps_meet():
     assert len(tr.junctions) == EXAMPLE["n"] - 1
     # The body is back at the south pole, and the plane point has travelled k steps.
     state = tr.state(tr.junctions)
-    assert np.abs(state.body - [0, 0, -EXAMPLE["radius"]]).max() < 1e-9
+    assert np.abs(state.body(EXAMPLE["radius"]) - [0, 0, -EXAMPLE["radius"]]).max() < 1e-9
     sim = ballplate.simulate(tr.plan, samples_per_step=1024)
     nodes = np.column_stack([sim.u_a, sim.v_a])[1024 :: 1024][:-1]
     assert np.abs(np.column_stack([state.u_a, state.v_a]) - nodes).max() < 1e-9
@@ -369,7 +369,8 @@ def test_sample_and_csv_are_the_trajectory_at_the_rate(tmp_path):
     for k, (u, v) in enumerate([("u_a", "v_a"), ("du_a", "dv_a"), ("d2u_a", "d2v_a"), ("d3u_a", "d3v_a"), ("d4u_a", "d4v_a")]):
         assert np.array_equal(np.column_stack([column[u], column[v]]), tr.evaluate(t, k))
     state = tr.state(t)
-    assert np.array_equal(column["psi"], state.psi) and np.array_equal(column["z_o"], state.body[:, 2])
+    assert np.array_equal(column["psi"], state.psi)
+    assert np.abs(column["z_o"] - state.body(tr.plan.radius)[:, 2]).max() < 1e-15
     assert np.array_equal(column["phase"], tr.phase(t))
 
 
@@ -384,7 +385,7 @@ def test_times_outside_the_duration_are_nan():
     tr = trajectory("viviani", "quintic")
     out = tr.evaluate([-0.1, 0.5, DURATION + 1e-9, np.nan], 2)
     assert np.isnan(out[[0, 2, 3]]).all() and np.isfinite(out[1]).all()
-    assert np.isnan(tr.state([np.inf]).body).all() and np.isnan(tr.phase([-1.0])).all()
+    assert np.isnan(tr.state([np.inf]).body(1.0)).all() and np.isnan(tr.phase([-1.0])).all()
 
 
 def test_cli_writes_the_trajectory(tmp_path, capsys):

@@ -7,15 +7,19 @@ the contact point is steered on the body along two circles or a generalized Vivi
 
 from ._core import InfeasibleTarget
 from .animate import animate
-from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
+from .between import CompositePlan, Geodesic, plan_between
+from .planning import SOLVE_STEPS, ContactState, Plan, Simulation, plan, simulate
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
-from .trajectory import TIMINGS, ContactState, Continuity, Samples, Trajectory
+from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CompositePlan",
+    "CompositeTrajectory",
     "ContactState",
     "Continuity",
+    "Geodesic",
     "InfeasibleTarget",
     "Plan",
     "SOLVE_STEPS",
@@ -27,6 +31,7 @@ __all__ = [
     "animate",
     "circle_step",
     "plan",
+    "plan_between",
     "simulate",
     "step_map",
     "viviani_admissible",

@@ -10,9 +10,28 @@ class InfeasibleTarget(ValueError):
     """No admissible movement step reaches the target with the requested number of steps."""
 
 def plan(method_name: str, target: tuple[float, float], psi: float, n: int, radius: float) -> dict[str, float]: ...
+def plan_between(
+    method_name: str,
+    start: tuple[float, float, float, float, float],
+    goal: tuple[float, float, float, float, float],
+    n: int,
+    radius: float,
+    max_polar_angle: float | None = None,
+) -> dict[str, object]: ...
+def simulate_between(
+    radius: float,
+    start: tuple[float, float, float, float, float],
+    first: tuple[float, float] | None,
+    parking: tuple[str, float, float, float, int] | None,
+    last: tuple[float, float] | None,
+    samples_per_step: int,
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
+def geodesic_states(
+    u_o: float, v_o: float, to_pole: bool, radius: float, start: tuple[float, float, float], phi: npt.NDArray[np.float64]
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def simulate(
     method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
-) -> dict[str, npt.NDArray[np.float64]]: ...
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...

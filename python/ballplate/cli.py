@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from .between import plan_between
 from .paper import EXAMPLE, example_plans, table
 from .planning import plan
 from .steps import step_map
@@ -37,6 +38,23 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     print(f"{p.method} plan, n = {p.n}, R = {p.radius:g}, target = {p.target}, psi = {p.psi:.6f}")
     for name in ("a", "b", "theta", "h_step", "eta_step", "residual"):
         print(f"  {name:<9}= {getattr(p, name):.12g}")
+
+
+def _cmd_plan_between(args: argparse.Namespace) -> None:
+    c = plan_between(args.start, args.goal, method=args.method, radius=args.radius, n=args.n,
+                     max_polar_angle=args.max_polar_angle)  # fmt: skip
+    if args.json:
+        print(json.dumps(c.to_dict(), indent=2))
+        return
+    print(f"{c.method} plan between states, R = {c.radius:g}, {len(c.stages)} stages, residual {c.residual:.1e}")
+    for stage, start in zip(c.stages, c.starts):
+        if hasattr(stage, "a"):
+            print(f"  parking: n = {stage.n}, target = ({stage.target[0]:.9g}, {stage.target[1]:.9g}), "
+                  f"psi = {stage.psi:.9g}, a = {stage.a:.9g}, b = {stage.b:.9g}, theta = {stage.theta:.9g}")  # fmt: skip
+        else:
+            way = "to the pole" if stage.toward_pole else "to the goal"
+            print(f"  geodesic {way}: length {stage.length:.9g}, from (u_a, v_a, psi) = "
+                  f"({start.u_a:.9g}, {start.v_a:.9g}, {start.psi:.9g})")  # fmt: skip
 
 
 def _cmd_trajectory(args: argparse.Namespace) -> None:
@@ -86,6 +104,17 @@ def parser() -> argparse.ArgumentParser:
     _plan_arguments(p)
     p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan)
+
+    p = commands.add_parser("plan-between", help="plan from one contact state to another")
+    state = ("U_O", "V_O", "U_A", "V_A", "PSI")
+    p.add_argument("--start", nargs=5, type=float, metavar=state, required=True, help="start state")
+    p.add_argument("--goal", nargs=5, type=float, metavar=state, required=True, help="goal state")
+    p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    p.add_argument("--n", type=int, default=EXAMPLE["n"], help="movement steps of the parking stage")
+    p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    p.add_argument("--max-polar-angle", type=float, default=None, help="limit of the contact area [rad]")
+    p.add_argument("--json", action="store_true", help="print CompositePlan.to_dict() as JSON")
+    p.set_defaults(run=_cmd_plan_between)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from . import plot
+from .between import plan_between
 from .paper import EXAMPLE, PAPER_VALUES
 from .planning import Plan
 
@@ -15,6 +16,16 @@ FIG6_DURATION = 8.0
 FIG6_TIMINGS = ("cubic", "quintic")
 #: The shapes (a/R, b/R) of Fig. 7: the symmetric curve (33) and an asymmetric one (34).
 FIG7_SHAPES = ((0.75, 0.0), (0.75, 0.15))
+
+#: The three-stage plan of the README's figure: R = 0.2, viviani parking in n = 4 steps between
+#: two states (u_o, v_o, u_a, v_a, psi) off the pole.
+BETWEEN_EXAMPLE = {
+    "start": (0.5, -0.3, -0.1, 0.05, 0.4),
+    "goal": (-0.4, 0.6, 0.3, 0.25, -0.8),
+    "method": "viviani",
+    "radius": 0.2,
+    "n": 4,
+}
 
 _DPI = 100
 
@@ -38,6 +49,21 @@ def plan_figure(plan: Plan):
     plot.body_path(plan, ax=fig.add_subplot(1, 2, 2, projection="3d"))
     fig.suptitle(
         f"{plan.method}: a = {plan.a:.4f} m, b = {plan.b:.4f} m, $\\theta$ = {plan.theta:.4f} rad", fontsize=10
+    )
+    return fig
+
+
+def between_figure(composite):
+    """A plan between two contact states: geodesic (green), parking (red, blue), geodesic, on the
+    plane (left) and on the sphere (right)."""
+    fig = _figure(9.0, 4.2)
+    plot.plane_path(composite, ax=fig.add_subplot(1, 2, 1))
+    plot.body_path(composite, ax=fig.add_subplot(1, 2, 2, projection="3d"))
+    start, goal = composite.start, composite.goal
+    fig.suptitle(
+        f"{composite.method}, from $(u_o, v_o, \\psi)$ = ({start.u_o:g}, {start.v_o:g}, {start.psi:g}) "
+        f"to ({goal.u_o:g}, {goal.v_o:g}, {goal.psi:g}); residual {composite.residual:.1e}",
+        fontsize=10,
     )
     return fig
 
@@ -109,6 +135,7 @@ def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Pat
         "fig8_admissible.png": lambda: admissible_figure(radius),
         "fig9_step_maps.png": lambda: step_maps_figure(radius),
         "fig10_viviani_plan.png": lambda: plan_figure(viviani),
+        "between_plan.png": lambda: between_figure(plan_between(**BETWEEN_EXAMPLE)),
     }
     written = []
     for name, make in makers.items():

@@ -19,6 +19,41 @@ SOLVE_STEPS: int = _core.SOLVE_STEPS
 
 
 @dataclass(frozen=True)
+class ContactState:
+    """A contact state of (3)-(5): ``u_o, v_o`` the contact point in the chart (2) of the body,
+    ``u_a, v_a`` the contact point on the plane, ``psi`` the relative angle.
+
+    The fields are floats for one state, or arrays of one shape for many (as
+    :meth:`Trajectory.state <ballplate.Trajectory.state>` returns them, NaN where a state is
+    undefined). A tuple ``(u_o, v_o, u_a, v_a, psi)`` unpacks from it: ``tuple(state)``.
+    """
+
+    u_o: float | np.ndarray
+    v_o: float | np.ndarray
+    u_a: float | np.ndarray
+    v_a: float | np.ndarray
+    psi: float | np.ndarray
+
+    def __iter__(self):
+        return iter((self.u_o, self.v_o, self.u_a, self.v_a, self.psi))
+
+    def body(self, radius: float) -> np.ndarray:
+        """The contact point on the body of radius ``radius``, (2): shape ``(3,)`` for one state,
+        ``(..., 3)`` for arrays."""
+        u, v = np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float)
+        return radius * np.stack([-np.sin(u) * np.cos(v), np.sin(v), -np.cos(u) * np.cos(v)], axis=-1)
+
+    @property
+    def polar_angle(self) -> float | np.ndarray:
+        """The contact point's angle from the south pole, ``arccos(cos u_o cos v_o)``."""
+        return np.arccos(np.clip(np.cos(self.u_o) * np.cos(self.v_o), -1.0, 1.0))
+
+    def to_dict(self) -> dict:
+        """The state as a JSON-ready dictionary (one state of floats)."""
+        return {key: float(value) for key, value in asdict(self).items()}
+
+
+@dataclass(frozen=True)
 class Plan:
     """A verified plan: ``n`` repetitions of one movement step.
 
@@ -106,11 +141,15 @@ class Plan:
 class Simulation:
     """A maneuver integrated through the kinematics (40)-(42), sampled at every RK4 node.
 
-    ``phi`` runs on over the steps (``4 pi`` per step); ``body`` is the contact point on the body
-    ``(N, 3)``, ``u_o, v_o`` its chart coordinates (2); ``u_a, v_a`` the contact point on the plane;
-    ``psi`` the relative angle.
+    ``stage`` numbers the stages of a :class:`~ballplate.CompositePlan` (0 throughout for a
+    :class:`Plan`); ``phi`` is the stage's own parameter: over movement steps it runs on (``4 pi``
+    per step), along a geodesic it is the arc angle from the stage's start. Each stage begins with
+    the node that ended the stage before. ``body`` is the contact point on the body ``(N, 3)``,
+    ``u_o, v_o`` its chart coordinates (2); ``u_a, v_a`` the contact point on the plane; ``psi`` the
+    relative angle.
     """
 
+    stage: np.ndarray
     phi: np.ndarray
     body: np.ndarray
     u_o: np.ndarray
@@ -159,18 +198,24 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0) -> Pla
     return Plan(method=method, radius=radius, n=n, target=target, psi=psi, **found)
 
 
-def simulate(plan: Plan, samples_per_step: int = 512) -> Simulation:
-    """Integrate the whole maneuver of ``plan`` through the kinematics.
+def simulate(plan, samples_per_step: int = 512) -> Simulation:
+    """Integrate the whole maneuver of ``plan`` through the kinematics (40)-(42).
 
     Parameters
     ----------
-    plan : Plan
+    plan : Plan or CompositePlan
+        A composite plan is integrated through every stage in order, each from where the one
+        before ended.
     samples_per_step : int
-        RK4 steps per movement step (shared between the two circles of a circle step); every
-        node is returned, ``n * samples_per_step + 1`` samples in all.
+        RK4 steps per movement step (shared between the two circles of a circle step) and per
+        geodesic stage; every node is returned, ``n * samples_per_step + 1`` samples for a plan.
     """
-    if not isinstance(plan, Plan):
-        raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")
+    from .between import CompositePlan
+
     samples = _checks.count(samples_per_step, "samples_per_step", minimum=2)
+    if isinstance(plan, CompositePlan):
+        return Simulation(**plan._simulate(samples))
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(plan).__name__}")
     out = _core.simulate(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, samples)
     return Simulation(**out)

@@ -18,6 +18,9 @@ from .steps import step_map, viviani_admissible
 #: Colours of the first and second half-step of a movement step (Figs. 5, 6, 10).
 HALF_STEP_COLOURS = ("red", "blue")
 
+#: Colour of a geodesic stage of a composite plan.
+GEODESIC_COLOUR = "green"
+
 _TWO_PI = 2.0 * math.pi
 _STEP_SAMPLES = 512
 
@@ -42,10 +45,25 @@ def _axes(ax, three_d: bool = False):
     return ax
 
 
-def _plan(value) -> Plan:
-    if not isinstance(value, Plan):
-        raise TypeError(f"plan: must be a Plan, not {type(value).__name__}")
+def _plan(value):
+    from .between import CompositePlan
+
+    if not isinstance(value, (Plan, CompositePlan)):
+        raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(value).__name__}")
     return value
+
+
+def _pieces(plan, sim):
+    """Runs of samples drawn in one colour, as ``(slice, colour)``: the half-steps of movement
+    steps (red, blue) and the geodesic stages of a composite plan (green)."""
+    stages = plan.stages if hasattr(plan, "stages") else (plan,)
+    for k, stage in enumerate(stages):
+        rows = np.flatnonzero(sim.stage == k)
+        if not isinstance(stage, Plan):
+            yield slice(rows[0], rows[-1] + 1), GEODESIC_COLOUR
+            continue
+        for piece, colour in _half_steps(_first_half(sim.phi[rows])):
+            yield slice(rows[0] + piece.start, rows[0] + piece.stop), colour
 
 
 def _half_steps(first_half: np.ndarray):
@@ -94,21 +112,24 @@ def plane_path(plan: Plan, ax=None):
 
     Parameters
     ----------
-    plan : Plan
+    plan : Plan or CompositePlan
     ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
     matplotlib.axes.Axes
-        With one line per half-step (first red, second blue), the start and the target marked.
+        With one line per half-step (first red, second blue) and per geodesic stage (green), the
+        start and the target marked.
     """
     plan = _plan(plan)
     ax = _axes(ax)
     sim = simulate(plan, _STEP_SAMPLES)
-    for piece, colour in _half_steps(_first_half(sim.phi)):
+    for piece, colour in _pieces(plan, sim):
         ax.plot(sim.u_a[piece], sim.v_a[piece], color=colour, linewidth=1.2)
-    ax.plot(0.0, 0.0, "ko", markersize=4, label="start")
-    ax.plot(*plan.target, "k*", markersize=9, label="target")
+    start, target = ((0.0, 0.0), plan.target) if isinstance(plan, Plan) else (
+        (plan.start.u_a, plan.start.v_a), (plan.goal.u_a, plan.goal.v_a))  # fmt: skip
+    ax.plot(*start, "ko", markersize=4, label="start")
+    ax.plot(*target, "k*", markersize=9, label="target")
     ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
     ax.grid(True, linewidth=0.3)
     return ax
@@ -119,20 +140,21 @@ def body_path(plan: Plan, ax=None):
 
     Parameters
     ----------
-    plan : Plan
+    plan : Plan or CompositePlan
     ax : mpl_toolkits.mplot3d.Axes3D, optional
         A 3-D axes.
 
     Returns
     -------
     Axes3D
-        The hemisphere and one line per half-step (first red, second blue).
+        The hemisphere and one line per half-step (first red, second blue) and per geodesic
+        stage (green).
     """
     plan = _plan(plan)
     ax = _axes(ax, three_d=True)
     sim = simulate(plan, _STEP_SAMPLES)
     _hemisphere(ax, plan.radius)
-    for piece, colour in _half_steps(_first_half(sim.phi)):
+    for piece, colour in _pieces(plan, sim):
         ax.plot(*sim.body[piece].T, color=colour, linewidth=1.2)
     ax.view_init(elev=-50, azim=-60)
     return ax

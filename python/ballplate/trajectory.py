@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _checks, _core
-from .planning import Plan
+from .planning import ContactState, Plan
 
 #: The timings of each method.
 TIMINGS: dict[str, tuple[str, ...]] = {
@@ -176,21 +176,6 @@ def _time_law(timing: str, lengths: np.ndarray, duration: float) -> _TimeLaw:
     return _polynomials(knots, values, 5, zero_inside=(1, 2), zero_ends=(1, 2))
 
 
-@dataclass(frozen=True)
-class ContactState:
-    """The contact state at times ``t``: ``u_o, v_o`` the contact point's chart coordinates (2) on
-    the body, ``body`` the point itself ``(N, 3)``, ``u_a, v_a`` the contact point on the plane,
-    ``psi`` the relative angle. NaN at times outside ``[0, duration]``."""
-
-    t: np.ndarray
-    u_o: np.ndarray
-    v_o: np.ndarray
-    u_a: np.ndarray
-    v_a: np.ndarray
-    psi: np.ndarray
-    body: np.ndarray
-
-
 #: The columns of :meth:`Trajectory.to_csv`, in order.
 CSV_COLUMNS = (
     "t", "phase", "u_a", "v_a", "du_a", "dv_a", "d2u_a", "d2v_a", "d3u_a", "d3v_a", "d4u_a", "d4v_a",
@@ -204,7 +189,8 @@ class Samples:
 
     ``derivatives[:, k]`` is ``d^k u_ca / d t^k`` ``(N, 2)`` for ``k = 0..4`` (position, velocity,
     acceleration, jerk, snap); ``phase`` is the movement step's ``phi`` (:meth:`Trajectory.phase`);
-    the rest is the contact state (:class:`ContactState`).
+    ``state`` is the contact state (:class:`~ballplate.ContactState` of arrays) and ``body`` its
+    contact point on the body ``(N, 3)``.
     """
 
     rate: float
@@ -212,12 +198,13 @@ class Samples:
     phase: np.ndarray
     derivatives: np.ndarray
     state: ContactState
+    body: np.ndarray
 
     def table(self) -> np.ndarray:
         """The samples as one array ``(N, len(CSV_COLUMNS))``, columns as in ``CSV_COLUMNS``."""
         s = self.state
         return np.column_stack(
-            [self.t, self.phase, self.derivatives.reshape(len(self.t), -1), s.psi, s.u_o, s.v_o, s.body]
+            [self.t, self.phase, self.derivatives.reshape(len(self.t), -1), s.psi, s.u_o, s.v_o, self.body]
         )
 
 
@@ -470,10 +457,11 @@ class Trajectory:
         Returns
         -------
         ContactState
-            ``u_o, v_o, u_a, v_a, psi`` and the body point; NaN at times outside ``[0, duration]``.
+            Of arrays ``u_o, v_o, u_a, v_a, psi``, ``len(t)`` each; NaN at times outside
+            ``[0, duration]``. ``state.body(plan.radius)`` is the contact point on the body.
         """
-        keys = ("u_o", "v_o", "u_a", "v_a", "psi", "body")
-        return ContactState(t=self._times(t)[0], **dict(zip(keys, self._defined(t, *keys))))
+        keys = ("u_o", "v_o", "u_a", "v_a", "psi")
+        return ContactState(*self._defined(t, *keys))
 
     def sample(self, rate: float) -> Samples:
         """The trajectory at a control rate.
@@ -497,8 +485,8 @@ class Trajectory:
         rate = _checks.positive(rate, "rate")
         count = math.floor(self.duration * rate * (1 + 1e-12)) + 1
         t = np.minimum(np.arange(count) / rate, self.duration)
-        phase, derivatives = self._defined(t, "phase", "derivatives")
-        return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t))
+        phase, derivatives, body = self._defined(t, "phase", "derivatives", "body")
+        return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t), body=body)
 
     def to_csv(self, path, rate: float) -> int:
         """Write :meth:`sample` ``(rate)`` to a CSV file.
@@ -542,3 +530,131 @@ class Trajectory:
         scale = np.linalg.norm(everywhere, axis=2).max(axis=0)
         speed = np.linalg.norm(left["derivatives"][:, 1], axis=1)
         return Continuity(junctions=t, jumps=jumps, scale=scale, speed=speed, tolerance=CONTINUITY_TOLERANCE)
+
+
+def _turned(psi: float, v: np.ndarray) -> np.ndarray:
+    """``R_z(-psi) v`` for vectors ``v`` along the last axis: how a stage that starts at relative
+    angle ``psi`` sees the paper's maneuver from ``psi = 0``."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.stack([c * v[..., 0] + s * v[..., 1], c * v[..., 1] - s * v[..., 0]], axis=-1)
+
+
+@dataclass(frozen=True)
+class CompositeTrajectory:
+    """A :class:`~ballplate.CompositePlan` in time: its stages one after another, at rest at every
+    junction between them.
+
+    Build it with :meth:`CompositePlan.trajectory <ballplate.CompositePlan.trajectory>`.
+
+    Parameters
+    ----------
+    plan : CompositePlan
+    duration : float
+        ``> 0``; each stage gets a share in proportion to the length of its path
+        (:attr:`CompositePlan.lengths`).
+    timing : str
+        One of ``TIMINGS[plan.method]``. The parking stage is :class:`Trajectory` with this timing
+        over its share; a geodesic stage runs its arc angle by the same law over its one piece
+        (for ``"rest"`` the minimum-jerk quintic), a straight segment on the plane.
+
+    Attributes
+    ----------
+    junctions : ndarray
+        The times where two stages meet; the contact point rests there.
+    """
+
+    plan: object
+    duration: float
+    timing: str = "quintic"
+    junctions: np.ndarray = field(init=False, repr=False, compare=False)
+    _knots: np.ndarray = field(init=False, repr=False, compare=False)
+    _pieces: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        from .between import CompositePlan, Geodesic
+
+        if not isinstance(self.plan, CompositePlan):
+            raise TypeError(f"plan: must be a CompositePlan, not {type(self.plan).__name__}")
+        if not self.plan.stages:
+            raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
+        duration = _checks.positive(self.duration, "duration")
+        timing = _checks.choice(self.timing, "timing", TIMINGS["circles"])
+        if timing not in TIMINGS[self.plan.method]:
+            raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
+        lengths = self.plan.lengths
+        knots = np.concatenate([[0.0], np.cumsum(lengths)]) * (duration / lengths.sum())
+        knots[-1] = duration
+        pieces = []
+        for stage, span in zip(self.plan.stages, np.diff(knots)):
+            if isinstance(stage, Geodesic):
+                pieces.append(_time_law(timing, np.array([stage.polar_angle]), span))
+            else:
+                pieces.append(Trajectory(stage, span, timing))
+        junctions = knots[1:-1].copy()
+        junctions.flags.writeable = False
+        for name, value in [("duration", duration), ("timing", timing), ("junctions", junctions),
+                            ("_knots", knots), ("_pieces", tuple(pieces))]:  # fmt: skip
+            object.__setattr__(self, name, value)
+
+    def _each(self, t, visit) -> None:
+        """Calls ``visit(k, local_times, rows)`` for the times of each stage ``k`` (a junction
+        begins a stage; the last stage holds the end); times outside ``[0, duration]`` are skipped."""
+        t = np.atleast_1d(_checks.float_array(t, "t")).ravel()
+        valid = np.isfinite(t) & (t >= 0) & (t <= self.duration)
+        stage = np.clip(np.searchsorted(self._knots, t, side="right") - 1, 0, len(self._pieces) - 1)
+        for k in range(len(self._pieces)):
+            rows = np.flatnonzero(valid & (stage == k))
+            if rows.size:
+                visit(k, t[rows] - self._knots[k], rows)
+
+    def evaluate(self, t, order: int = 0) -> np.ndarray:
+        """The contact point on the plane (``order = 0``) or its time derivative of order 1-4.
+
+        Parameters
+        ----------
+        t : array_like
+        order : int
+
+        Returns
+        -------
+        ndarray, shape (len(t), 2)
+            NaN at times outside ``[0, duration]``.
+        """
+        order = _checks.count(order, "order", minimum=0)
+        if order >= ORDERS:
+            raise ValueError(f"order: must be an integer from 0 to {ORDERS - 1}, not {order}")
+        result = np.full((np.size(t), 2), np.nan)
+
+        def visit(k, local, rows):
+            piece, start = self._pieces[k], self.plan.starts[k]
+            if isinstance(piece, Trajectory):
+                value = _turned(start.psi, piece.evaluate(local, order))
+            else:
+                stage = self.plan.stages[k]
+                end = stage.end
+                direction = np.array([end.u_a - start.u_a, end.v_a - start.v_a]) / stage.length
+                x = piece.derivatives(local, piece.piece(local))[order]
+                value = self.plan.radius * x[:, None] * direction
+            result[rows] = value + [start.u_a, start.v_a] if order == 0 else value
+
+        self._each(t, visit)
+        return result
+
+    def state(self, t) -> ContactState:
+        """The contact state at times ``t``: a :class:`~ballplate.ContactState` of arrays, NaN at
+        times outside ``[0, duration]``."""
+        result = np.full((5, np.size(t)), np.nan)
+
+        def visit(k, local, rows):
+            piece, start = self._pieces[k], self.plan.starts[k]
+            if isinstance(piece, Trajectory):
+                s = piece.state(local)
+                plane = _turned(start.psi, np.column_stack([s.u_a, s.v_a])) + [start.u_a, start.v_a]
+                got = (s.u_o, s.v_o, plane[:, 0], plane[:, 1], s.psi + start.psi)
+            else:
+                phi = np.clip(piece.derivatives(local, piece.piece(local))[0], 0.0, self.plan.stages[k].polar_angle)
+                got = tuple(self.plan.stages[k].states(phi))
+            result[:, rows] = got
+
+        self._each(t, visit)
+        return ContactState(*result)

@@ -1,0 +1,252 @@
+"""Plans between any two contact states: a geodesic to the south pole, the paper's parallel
+parking, a geodesic to the goal (the three-stage strategy of the paper's footnote 1)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks, _core
+from .planning import ContactState, Plan
+
+#: The stage names of a composite plan, in order.
+STAGES = ("to the pole", "parking", "to the goal")
+
+
+def contact_state(value: object, name: str) -> ContactState:
+    """``value`` as a :class:`ContactState` of five finite floats; errors name ``name``."""
+    if isinstance(value, ContactState):
+        value = tuple(value)
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: must be a ContactState or five real numbers (u_o, v_o, u_a, v_a, psi)") from None
+    if array.shape != (5,):
+        raise ValueError(f"{name}: must be five numbers (u_o, v_o, u_a, v_a, psi), got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name}: must be finite, got {array.tolist()}")
+    return ContactState(*(float(x) for x in array))
+
+
+@dataclass(frozen=True)
+class Geodesic:
+    """A geodesic stage: the contact point rolls along the great-circle arc between a body point
+    and the south pole, which the plane sees as a straight segment of the same length.
+
+    Attributes
+    ----------
+    radius : float
+        Radius ``R`` of the hemisphere.
+    start, end : ContactState
+        The planned states at the stage's ends (closed form); one of them has its contact point at
+        the pole.
+    """
+
+    radius: float
+    start: ContactState
+    end: ContactState
+
+    @property
+    def toward_pole(self) -> bool:
+        """Whether the stage runs from its body point to the pole."""
+        return self.end.polar_angle < self.start.polar_angle
+
+    @property
+    def point(self) -> tuple[float, float]:
+        """``(u_o, v_o)`` of the stage's end away from the pole."""
+        off = self.start if self.toward_pole else self.end
+        return off.u_o, off.v_o
+
+    @property
+    def polar_angle(self) -> float:
+        """The arc angle of the stage: the polar angle of its body point."""
+        return float(max(self.start.polar_angle, self.end.polar_angle))
+
+    @property
+    def length(self) -> float:
+        """The stage's length on the body and on the plane, ``R`` times its arc angle."""
+        return self.radius * self.polar_angle
+
+    def states(self, phi) -> ContactState:
+        """The contact states at the stage's arc angles ``phi`` (in ``[0, polar_angle]``), closed form.
+
+        Returns
+        -------
+        ContactState
+            Of arrays of ``len(phi)``.
+        """
+        phi = np.ascontiguousarray(np.atleast_1d(_checks.float_array(phi, "phi")).ravel())
+        if not np.isfinite(phi).all() or (phi < 0).any() or (phi > self.polar_angle).any():
+            raise ValueError("phi: must be finite and within [0, polar_angle]")
+        s = self.start
+        out = _core.geodesic_states(*self.point, self.toward_pole, self.radius, (s.u_a, s.v_a, s.psi), phi)
+        return ContactState(out["u_o"], out["v_o"], out["u_a"], out["v_a"], out["psi"])
+
+    def to_dict(self) -> dict:
+        """The stage as a JSON-ready dictionary."""
+        return {"kind": "geodesic", "radius": self.radius, "start": self.start.to_dict(), "end": self.end.to_dict(),
+                "length": self.length}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class CompositePlan:
+    """A verified plan from one contact state to another, in up to three stages: the
+    :class:`Geodesic` from the start's contact point to the south pole, the paper's parking
+    maneuver (a :class:`Plan` from the origin, carried to where the first stage ends), and the
+    geodesic from the pole to the goal's contact point. A stage of zero length is left out.
+
+    Attributes
+    ----------
+    method : {"circles", "viviani"}
+    radius : float
+    start, goal : ContactState
+    stages : tuple of Geodesic or Plan
+        In order. The parking :class:`Plan` is the paper's maneuver from the origin to its
+        ``target`` with ``psi``; it starts at the state ``(p, psi_0)`` where the stage before ends,
+        which moves its plane path by ``p`` and turns it by ``R_z(-psi_0)`` (the plane symmetry
+        of (3)-(5)).
+    starts : tuple of ContactState
+        The planned state at the start of each stage.
+    residual : float
+        The end-to-end re-simulation through every stage against all five goal coordinates:
+        ``max(|u_ca - goal| / R, |u_o - goal|, |v_o - goal|, |psi - psi_goal| mod 2 pi)``, at most
+        1e-8.
+    max_polar_angle : float or None
+        The limit the plan was made under, if any.
+    """
+
+    method: str
+    radius: float
+    start: ContactState
+    goal: ContactState
+    stages: tuple[Geodesic | Plan, ...]
+    starts: tuple[ContactState, ...]
+    residual: float
+    max_polar_angle: float | None = None
+
+    @property
+    def parking(self) -> Plan | None:
+        """The parking stage, or None where it is left out."""
+        return next((s for s in self.stages if isinstance(s, Plan)), None)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """The length of the contact point's path in every stage (the same on the body and on the
+        plane): a geodesic's ``R`` times its arc angle, a parking stage's from 4096 points a step."""
+        return np.array([_length(stage) for stage in self.stages])
+
+    def to_dict(self) -> dict:
+        """The plan as a JSON-ready dictionary."""
+        stages = [s.to_dict() if isinstance(s, Geodesic) else {"kind": "parking", **s.to_dict()} for s in self.stages]
+        return {
+            "method": self.method,
+            "radius": self.radius,
+            "start": self.start.to_dict(),
+            "goal": self.goal.to_dict(),
+            "stages": stages,
+            "residual": self.residual,
+            "max_polar_angle": self.max_polar_angle,
+        }
+
+    def trajectory(self, duration: float, timing: str = "quintic"):
+        """The plan in time: at rest at every stage junction, the duration shared between the
+        stages in proportion to their path lengths.
+
+        Parameters
+        ----------
+        duration : float
+            ``> 0``.
+        timing : str
+            The time law of every stage, one of the parking method's (``TIMINGS``): the parking
+            stage's trajectory is :meth:`Plan.trajectory`, and a geodesic stage runs its arc by
+            the same law over its one piece.
+
+        Returns
+        -------
+        CompositeTrajectory
+        """
+        from .trajectory import CompositeTrajectory
+
+        return CompositeTrajectory(self, duration, timing)
+
+    def _simulate(self, samples_per_step: int) -> dict:
+        first = last = parking = None
+        for stage in self.stages:
+            if isinstance(stage, Plan):
+                parking = (stage.method, stage.a, stage.b, stage.theta, stage.n)
+            elif stage.toward_pole:
+                first = stage.point
+            else:
+                last = stage.point
+        return _core.simulate_between(self.radius, tuple(self.start), first, parking, last, samples_per_step)
+
+
+def _length(stage: Geodesic | Plan) -> float:
+    if isinstance(stage, Geodesic):
+        return stage.length
+    phi = np.linspace(0.0, 4 * math.pi, 4097)
+    points = stage.body_curve(phi)
+    return stage.n * float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n=4, max_polar_angle=None) -> CompositePlan:
+    """Plan from the contact state ``start`` to ``goal``.
+
+    Three stages: roll along the geodesic (great-circle arc) from the start's contact point to the
+    south pole; the paper's parallel parking, its target and ``psi_des`` corrected for what the
+    geodesics do to the plane state; roll along the geodesic from the pole to the goal's contact
+    point. Each geodesic's plane segment and ``psi`` change are closed forms of (3)-(5)
+    (``src/geodesic.rs``); the whole is re-simulated stage after stage for its residual.
+
+    Parameters
+    ----------
+    start, goal : ContactState or array_like, shape (5,)
+        ``(u_o, v_o, u_a, v_a, psi)``, the contact point in the chart (2) of the lower
+        hemisphere (``|u_o|, |v_o| < pi/2``, polar angle ``arccos(cos u_o cos v_o) < pi/2``).
+    method : {"viviani", "circles"}
+        The parking stage's movement steps.
+    radius : float
+        Radius of the hemisphere.
+    n : int
+        The parking stage's number of movement steps, ``n >= 1``.
+    max_polar_angle : float, optional
+        In ``(0, pi/2]``: ``start`` and ``goal`` must lie within this angle of the pole, and so
+        must every body point of the parking stage (the geodesics stay within it by themselves).
+
+    Returns
+    -------
+    CompositePlan
+        With its residual from re-simulation (at most 1e-8).
+
+    Raises
+    ------
+    InfeasibleTarget
+        No admissible parking stage with this ``n`` (under ``max_polar_angle``) exists; the message
+        says why and names the smallest ``n`` that would do, where one exists.
+    ValueError, TypeError
+        Invalid arguments, among them a start or goal outside the chart or beyond
+        ``max_polar_angle``; the message names the argument.
+    """
+    method = _checks.method(method)
+    start, goal = contact_state(start, "start"), contact_state(goal, "goal")
+    radius = _checks.positive(radius, "radius")
+    n = _checks.count(n, "n")
+    if max_polar_angle is not None:
+        max_polar_angle = _checks.real(max_polar_angle, "max_polar_angle")
+    found = _core.plan_between(method, tuple(start), tuple(goal), n, radius, max_polar_angle)
+    junctions = [ContactState(*state) for state in found["junctions"]]
+    stages: list[Geodesic | Plan] = []
+    if found["first"]:
+        stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
+    if found["parking"] is not None:
+        parking = dict(found["parking"])
+        target, psi = tuple(parking.pop("target")), parking.pop("psi")
+        stages.append(Plan(method=method, radius=radius, n=n, target=target, psi=psi, **parking))
+    if found["last"]:
+        stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
+    return CompositePlan(
+        method=method, radius=radius, start=start, goal=goal, stages=tuple(stages),
+        starts=tuple(junctions[: len(stages)]), residual=found["residual"], max_polar_angle=max_polar_angle,
+    )  # fmt: skip
