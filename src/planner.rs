@@ -425,7 +425,8 @@ pub struct CompositePlan {
 
 impl CompositePlan {
     /// The planned contact state at the start of every stage and at the end (one more than the
-    /// stages), from the closed forms and the parking plan's request.
+    /// stages), from the closed forms and the parking plan's request; `psi` runs on continuously,
+    /// so the end's may differ from the goal's by a multiple of 2 pi.
     pub fn junctions(&self) -> Vec<ContactState> {
         let mut states = vec![self.request.start];
         let mut state = self.request.start;
@@ -434,7 +435,10 @@ impl CompositePlan {
             states.push(state);
         }
         if let Some(p) = self.parking {
-            let moved = PlaneState { u_a: p.request.target[0], v_a: p.request.target[1], psi: p.request.psi };
+            // psi_des on the branch of (12) that the steps take: n eta = psi_des + 2 pi k.
+            let turns = ((p.request.n as f64 * p.eta_step - p.request.psi) / TAU).round();
+            let psi = p.request.psi + TAU * turns;
+            let moved = PlaneState { u_a: p.request.target[0], v_a: p.request.target[1], psi };
             state = ContactState::at_pole(state.plane().after(&moved));
             states.push(state);
         }

@@ -53,6 +53,11 @@ def requests(draw):
     return method, radius, limit, draw(states(radius, bound)), draw(states(radius, bound))
 
 
+def _turn(angle) -> np.ndarray:
+    """An angle difference mod 2 pi, in [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
 def _reaches(composite, goal) -> None:
     assert composite.residual < 1e-8
     assert independent.between_closure(composite) < 1e-8
@@ -189,9 +194,10 @@ def test_simulation_runs_through_every_stage(three_stages):
         i = np.flatnonzero(sim.stage == k)[0]
         assert math.hypot(sim.u_a[i] - start.u_a, sim.v_a[i] - start.v_a) / c.radius < 1e-8
         assert abs(sim.psi[i] - start.psi) < 1e-8 and abs(sim.u_o[i] - start.u_o) < 1e-12
+    # psi runs on continuously: the goal's psi is met mod 2 pi.
     end = ContactState(sim.u_o[-1], sim.v_o[-1], sim.u_a[-1], sim.v_a[-1], sim.psi[-1])
     assert math.hypot(end.u_a - c.goal.u_a, end.v_a - c.goal.v_a) / c.radius < 1e-8
-    assert abs(end.psi - c.goal.psi) < 1e-8 and abs(end.u_o - c.goal.u_o) < 1e-12
+    assert abs(_turn(end.psi - c.goal.psi)) < 1e-8 and abs(end.u_o - c.goal.u_o) < 1e-12
     assert np.abs(np.linalg.norm(sim.body, axis=1) - c.radius).max() < 1e-14
 
 
@@ -206,8 +212,9 @@ def test_trajectory_rests_at_every_junction_and_ends_at_the_goal(three_stages):
         for side in (t - 1e-9, t):
             assert np.linalg.norm(tr.evaluate([side], 1)) < 1e-6
     both = tr.state([0.0, tr.duration])
-    for got, want in zip(both, zip(c.start, c.goal)):
-        assert np.abs(got - np.array(want)).max() < 1e-8
+    for k, (got, want) in enumerate(zip(both, zip(c.start, c.goal))):
+        miss = got - np.array(want)
+        assert np.abs(_turn(miss) if k == 4 else miss).max() < 1e-8
     # Positions are continuous across the junctions, and velocities are their derivatives.
     t = np.linspace(0.0, tr.duration, 2001)
     position = tr.evaluate(t)

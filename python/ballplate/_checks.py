@@ -53,16 +53,22 @@ def count(value: object, name: str, minimum: int = 1) -> int:
     return number
 
 
-def point(value: object, name: str) -> tuple[float, float]:
+def numbers(value: object, name: str, fields: tuple[str, ...]) -> tuple[float, ...]:
+    """``value`` as ``len(fields)`` finite floats; the errors name the argument and its fields."""
+    what = f"{len(fields)} numbers ({', '.join(fields)})"
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name}: must be two real numbers (x, y)") from None
-    if array.shape != (2,):
-        raise ValueError(f"{name}: must be two numbers (x, y), got shape {array.shape}")
+        raise TypeError(f"{name}: must be {what}") from None
+    if array.shape != (len(fields),):
+        raise ValueError(f"{name}: must be {what}, got shape {array.shape}")
     if not np.isfinite(array).all():
         raise ValueError(f"{name}: must be finite, got {array.tolist()}")
-    return float(array[0]), float(array[1])
+    return tuple(float(x) for x in array)
+
+
+def point(value: object, name: str) -> tuple[float, float]:
+    return numbers(value, name, ("x", "y"))
 
 
 def float_array(value: object, name: str) -> np.ndarray:

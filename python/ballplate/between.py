@@ -11,23 +11,11 @@ import numpy as np
 from . import _checks, _core
 from .planning import ContactState, Plan
 
-#: The stage names of a composite plan, in order.
-STAGES = ("to the pole", "parking", "to the goal")
-
-
 def contact_state(value: object, name: str) -> ContactState:
     """``value`` as a :class:`ContactState` of five finite floats; errors name ``name``."""
     if isinstance(value, ContactState):
         value = tuple(value)
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: must be a ContactState or five real numbers (u_o, v_o, u_a, v_a, psi)") from None
-    if array.shape != (5,):
-        raise ValueError(f"{name}: must be five numbers (u_o, v_o, u_a, v_a, psi), got shape {array.shape}")
-    if not np.isfinite(array).all():
-        raise ValueError(f"{name}: must be finite, got {array.tolist()}")
-    return ContactState(*(float(x) for x in array))
+    return ContactState(*_checks.numbers(value, name, ("u_o", "v_o", "u_a", "v_a", "psi")))
 
 
 @dataclass(frozen=True)
