@@ -12,13 +12,16 @@
 //! 3. [`integration`]: RK4 of (40)-(42) on a `phi` grid, step tables, Richardson/Romberg, `Scheme`,
 //!    and the SIMD dispatch;
 //! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
-//! 5. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
-//! 6. [`feasibility`]: the image of the admissible region, which decides (12) and (18) before
+//! 5. [`geodesic`]: contact states anywhere on the body, and the great-circle stages between a
+//!    body point and the south pole with their closed forms;
+//! 6. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
+//! 7. [`feasibility`]: the image of the admissible region, which decides (12) and (18) before
 //!    any solve;
-//! 7. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
-//!    `n`, reachable sets and many plans at once;
-//! 8. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 9. `bindings`: the Python extension.
+//! 8. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
+//!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
+//!    parking, geodesic);
+//! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 10. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
@@ -39,6 +42,8 @@ pub mod kinematics;
 pub mod integration;
 
 pub mod curves;
+
+pub mod geodesic;
 
 pub mod circles;
 pub mod viviani;

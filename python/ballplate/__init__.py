@@ -7,16 +7,20 @@ the contact point is steered on the body along two circles or a generalized Vivi
 
 from ._core import InfeasibleTarget
 from .animate import animate
-from .planning import SOLVE_STEPS, Plan, PlanBatch, Simulation, plan, plan_many, simulate
+from .between import CompositePlan, Geodesic, plan_between
+from .planning import SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
 from .reach import ReachableSet, reachable, reachable_mask
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
-from .trajectory import TIMINGS, ContactState, Continuity, Samples, Trajectory
+from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CompositePlan",
+    "CompositeTrajectory",
     "ContactState",
     "Continuity",
+    "Geodesic",
     "InfeasibleTarget",
     "Plan",
     "PlanBatch",
@@ -30,6 +34,7 @@ __all__ = [
     "animate",
     "circle_step",
     "plan",
+    "plan_between",
     "plan_many",
     "reachable",
     "reachable_mask",

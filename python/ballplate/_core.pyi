@@ -31,9 +31,28 @@ def reachable(
 def reachable_mask(
     method_name: str, n: int, max_polar_angle: float, h: npt.NDArray[np.float64], psi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.bool_]: ...
+def plan_between(
+    method_name: str,
+    start: tuple[float, float, float, float, float],
+    goal: tuple[float, float, float, float, float],
+    n: int | None,
+    radius: float,
+    max_polar_angle: float,
+) -> dict[str, object]: ...
+def simulate_between(
+    radius: float,
+    start: tuple[float, float, float, float, float],
+    first: tuple[float, float] | None,
+    parking: tuple[str, float, float, float, int] | None,
+    last: tuple[float, float] | None,
+    samples_per_step: int,
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
+def geodesic_states(
+    u_o: float, v_o: float, to_pole: bool, radius: float, start: tuple[float, float, float], phi: npt.NDArray[np.float64]
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def simulate(
     method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
-) -> dict[str, npt.NDArray[np.float64]]: ...
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
