@@ -41,10 +41,10 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("map");
     g.sample_size(10);
     g.bench_function("viviani_256x256_extrapolated_128", |bench| {
-        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 128, Scheme::Extrapolated))
+        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 128, Scheme::Extrapolated).unwrap())
     });
     g.bench_function("viviani_256x256_rk4_400", |bench| {
-        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 400, Scheme::Rk4))
+        bench.iter(|| viviani_steps(black_box(&a), black_box(&b), R, 400, Scheme::Rk4).unwrap())
     });
     g.finish();
 

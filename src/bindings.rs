@@ -1,15 +1,19 @@
 //! The `ballplate._core` extension: converts arguments, arrays and errors, and nothing else.
-//! Heavy work runs with the interpreter detached; a panic in the core becomes a `RuntimeError`.
+//! Heavy work runs with the interpreter detached, in the extension's thread pool; a panic in the
+//! core becomes a `RuntimeError`. Long work runs in chunks, with a check for signals (Ctrl-C)
+//! between them.
 
+use crate::budget::{self, TooLarge};
 use crate::curves::{Method, MovementStep};
-use crate::integration::Scheme;
+use crate::integration::{self, Scheme};
 use crate::{curves, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::{Arc, RwLock};
 
 create_exception!(
     _core,
@@ -18,17 +22,66 @@ create_exception!(
     "No admissible movement step reaches the target with the requested number of steps."
 );
 
-/// Runs core work without the interpreter, turning a panic into a Python exception.
+/// The pool that `set_num_threads` made, or `None` for rayon's global pool (`RAYON_NUM_THREADS`).
+static POOL: RwLock<Option<Arc<rayon::ThreadPool>>> = RwLock::new(None);
+
+/// Runs core work without the interpreter, in the extension's pool, turning a panic into a
+/// Python exception.
 fn guarded<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
-    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
-        .map_err(|panic| {
-            let text = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            PyRuntimeError::new_err(format!("internal error in ballplate's core: {text}"))
-        })
+    let pool = POOL.read().unwrap_or_else(|e| e.into_inner()).clone();
+    let work = || catch_unwind(AssertUnwindSafe(work));
+    py.detach(|| match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    })
+    .map_err(|panic| {
+        let text = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        PyRuntimeError::new_err(format!("internal error in ballplate's core: {text}"))
+    })
+}
+
+/// Cells or points per chunk of long array work: a chunk takes well under 0.1 s, so that Ctrl-C
+/// is answered within it.
+const CHUNK: usize = 1 << 14;
+
+fn too_large(e: TooLarge) -> PyErr {
+    PyMemoryError::new_err(e.to_string())
+}
+
+/// The threads of the pool that the extension's parallel work runs on from now on.
+#[pyfunction]
+fn set_num_threads(threads: usize) -> PyResult<()> {
+    if threads < 1 {
+        return Err(PyValueError::new_err(format!("threads: must be an integer >= 1, not {threads}")));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("threads: cannot start {threads} threads: {e}")))?;
+    *POOL.write().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(pool));
+    Ok(())
+}
+
+/// The threads of the pool that the extension's parallel work runs on.
+#[pyfunction]
+fn get_num_threads(py: Python<'_>) -> PyResult<usize> {
+    guarded(py, rayon::current_num_threads)
+}
+
+/// Raises `MemoryError` naming `name` and the size if `bytes` would not fit in memory.
+#[pyfunction]
+fn check_memory(name: &str, bytes: u64) -> PyResult<()> {
+    budget::check(name, bytes as u128, 1).map_err(too_large)
+}
+
+/// The lanes the kernels run on: "avx2", or "baseline" (SSE2; forced by `BALLPLATE_SIMD=baseline`).
+#[pyfunction]
+fn simd() -> &'static str {
+    integration::lane_path()
 }
 
 fn method(name: &str) -> PyResult<Method> {
@@ -41,6 +94,14 @@ fn slice<'a>(array: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [
     array
         .as_slice()
         .map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
+}
+
+fn check_lengths(a: &[f64], b: &[f64]) -> PyResult<()> {
+    if a.len() == b.len() {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!("b: must have the length of a, {}, not {}", a.len(), b.len())))
+    }
 }
 
 /// Plans `n` equal movement steps from the origin to `target` with relative angle `psi`.
@@ -87,7 +148,7 @@ fn simulate<'py>(
     samples_per_step: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let step = movement_step(method_name, a, b, theta, radius)?;
-    let sim = guarded(py, || planner::simulate(&step, n, samples_per_step))?;
+    let sim = guarded(py, || planner::simulate(&step, n, samples_per_step))?.map_err(too_large)?;
     let out = PyDict::new(py);
     let rows = sim.body.len();
     let body: Vec<f64> = sim.body.into_iter().flatten().collect();
@@ -144,7 +205,12 @@ fn path_points<'py>(
     if piece.len() != phi.len() {
         return Err(PyValueError::new_err("phi: must have the length of piece"));
     }
-    let points = guarded(py, || trajectory::Maneuver::new(&step, n).at_many(&piece, phi))?;
+    let maneuver = guarded(py, || trajectory::Maneuver::new(&step, n))?.map_err(too_large)?;
+    let mut points = Vec::with_capacity(phi.len());
+    for (piece, phi) in piece.chunks(CHUNK).zip(phi.chunks(CHUNK)) {
+        points.extend(guarded(py, || maneuver.at_many(piece, phi))?);
+        py.check_signals()?;
+    }
     let rows = points.len();
     let out = PyDict::new(py);
     let column = |f: fn(&trajectory::PathPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
@@ -181,11 +247,19 @@ fn movement_steps<'py>(
             "steps: must be an integer >= 1, and even when extrapolating, not {steps}"
         )));
     }
+    check_lengths(a, b)?;
     let scheme = if extrapolate { Scheme::Extrapolated } else { Scheme::Rk4 };
-    let (h, eta) = guarded(py, || match method {
-        Method::Circles => maps::circle_steps(a, b, radius),
-        Method::Viviani => maps::viviani_steps(a, b, radius, steps, scheme),
-    })?;
+    let (mut h, mut eta) = (Vec::with_capacity(a.len()), Vec::with_capacity(a.len()));
+    for (a, b) in a.chunks(CHUNK).zip(b.chunks(CHUNK)) {
+        let (h_chunk, eta_chunk) = guarded(py, || match method {
+            Method::Circles => Ok(maps::circle_steps(a, b, radius)),
+            Method::Viviani => maps::viviani_steps(a, b, radius, steps, scheme),
+        })?
+        .map_err(too_large)?;
+        h.extend(h_chunk);
+        eta.extend(eta_chunk);
+        py.check_signals()?;
+    }
     Ok((h.into_pyarray(py), eta.into_pyarray(py)))
 }
 
@@ -198,6 +272,7 @@ fn viviani_admissible<'py>(
     radius: f64,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
+    check_lengths(a, b)?;
     let mask: Vec<bool> = a.iter().zip(b).map(|(&a, &b)| curves::viviani_admissible(a, b, radius)).collect();
     Ok(mask.into_pyarray(py))
 }
@@ -207,6 +282,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasibleTarget", m.py().get_type::<InfeasibleTarget>())?;
     m.add("SOLVE_STEPS", planner::SOLVE_STEPS)?;
     m.add("MAX_RESIDUAL", planner::MAX_RESIDUAL)?;
+    m.add("MAX_N", planner::MAX_N)?;
+    m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(check_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(simd, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;

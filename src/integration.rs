@@ -5,6 +5,7 @@
 
 use crate::kinematics::{contact_rates, BodyCurve, ContactRates, HalfAngle, PlaneState, Turn};
 use crate::numbers::{each_lane, Lanes, Real};
+use std::sync::OnceLock;
 
 /// The RK4 nodes of one smooth piece of a body curve: `steps` equal steps over
 /// `phi` in `[start, start + length]`, with the sine and cosine of `phi / 2` at every node and
@@ -413,19 +414,38 @@ pub trait LaneWork {
     fn run(self) -> Self::Output;
 }
 
-/// Runs `work` compiled for AVX2 where the processor has it (found at run time), else for the SSE2
-/// baseline. Every lane is computed as plain `f64` would be (no FMA contraction), so both paths give
-/// the same bits.
+/// Whether [`on_best_lanes`] takes AVX2 (with FMA): where the processor has it, unless the
+/// environment variable `BALLPLATE_SIMD=baseline` forces the SSE2 baseline, so that a test can
+/// compare the two paths. Read once.
+pub fn avx2() -> bool {
+    static AVX2: OnceLock<bool> = OnceLock::new();
+    *AVX2.get_or_init(|| {
+        let forced = std::env::var("BALLPLATE_SIMD").is_ok_and(|v| v == "baseline");
+        #[cfg(target_arch = "x86_64")]
+        let has = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        has && !forced
+    })
+}
+
+/// The lanes [`on_best_lanes`] runs on: "avx2" or "baseline".
+pub fn lane_path() -> &'static str {
+    if avx2() { "avx2" } else { "baseline" }
+}
+
+/// Runs `work` compiled for AVX2 where [`avx2`] says so, else for the SSE2 baseline. Every lane is
+/// computed as plain `f64` would be (no FMA contraction), so both paths give the same bits.
 pub fn on_best_lanes<W: LaneWork>(work: W) -> W::Output {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,fma")]
-        fn avx2<W: LaneWork>(work: W) -> W::Output {
+        fn avx2_lanes<W: LaneWork>(work: W) -> W::Output {
             work.run()
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the processor has AVX2 and FMA.
-            return unsafe { avx2(work) };
+        if avx2() {
+            // SAFETY: the processor has AVX2 and FMA (avx2() checks).
+            return unsafe { avx2_lanes(work) };
         }
     }
     work.run()

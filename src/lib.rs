@@ -7,6 +7,7 @@
 //!
 //! The modules are layers, each importing only from the ones above it:
 //!
+//! 0. [`budget`]: memory budgets, checked before large outputs are allocated (no science);
 //! 1. [`numbers`]: the number types the kernel runs on (`Real`, `Lanes`, `Dual2`);
 //! 2. [`kinematics`]: the science, (2)-(5) written along a body curve as (40)-(42);
 //! 3. [`integration`]: RK4 of (40)-(42) on a `phi` grid, step tables, Richardson/Romberg, `Scheme`,
@@ -35,6 +36,7 @@
 //! assert!(plan.residual < 1e-9);
 //! ```
 
+pub mod budget;
 pub mod numbers;
 
 pub mod kinematics;
@@ -54,6 +56,8 @@ pub mod trajectory;
 #[cfg(feature = "python")]
 mod bindings;
 
+#[cfg(test)]
+mod fuzz_tests;
 #[cfg(test)]
 mod perf_tests;
 #[cfg(test)]

@@ -6,6 +6,7 @@
 //! step so that the compiler emits SIMD code ([`on_best_lanes`]). Every lane is computed exactly as
 //! the scalar path computes it (no FMA contraction).
 
+use crate::budget::{self, TooLarge};
 use crate::circles;
 use crate::curves::viviani_admissible;
 use crate::integration::{on_best_lanes, LaneWork, PhiGrid, Scheme, LANES};
@@ -56,9 +57,12 @@ impl LaneWork for MapCells<'_> {
 const TASK_CELLS: usize = 64;
 
 /// `h(a, b)` (a length) and `eta(a, b)` of a Viviani step for every cell, by RK4 of (40)-(42)
-/// with `steps` steps over `phi` in `[0, 4 pi]` (`scheme` says whether Richardson-extrapolated).
-pub fn viviani_steps(a: &[f64], b: &[f64], radius: f64, steps: usize, scheme: Scheme) -> (Vec<f64>, Vec<f64>) {
+/// with `steps` steps over `phi` in `[0, 4 pi]` (`scheme` says whether Richardson-extrapolated);
+/// refused before allocating if the grid of `steps` would not fit in memory.
+pub fn viviani_steps(a: &[f64], b: &[f64], radius: f64, steps: usize, scheme: Scheme) -> Result<(Vec<f64>, Vec<f64>), TooLarge> {
     assert_eq!(a.len(), b.len(), "a and b must have the same length");
+    // Two half angles of 16 bytes a step.
+    budget::check("steps", 2 * steps as u128 + 1, 16)?;
     let grid = step_grid(steps);
     let admissible: Vec<usize> = (0..a.len()).filter(|&i| viviani_admissible(a[i], b[i], radius)).collect();
     let cells: Vec<(f64, f64)> = admissible.iter().map(|&i| (a[i] / radius, b[i] / radius)).collect();
@@ -73,5 +77,5 @@ pub fn viviani_steps(a: &[f64], b: &[f64], radius: f64, steps: usize, scheme: Sc
         h[i] = length * radius;
         eta[i] = turn;
     }
-    (h, eta)
+    Ok((h, eta))
 }

@@ -144,7 +144,7 @@ fn lanes_equal_the_scalar_path() {
         }
     }
     for (scheme, steps) in [(Scheme::Rk4, 50), (Scheme::Extrapolated, 64)] {
-        let (h, eta) = viviani_steps(&a, &b, 0.2, steps, scheme);
+        let (h, eta) = viviani_steps(&a, &b, 0.2, steps, scheme).unwrap();
         let grid = step_grid(steps);
         for i in 0..a.len() {
             if viviani_admissible(a[i], b[i], 0.2) {

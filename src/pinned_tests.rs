@@ -41,7 +41,7 @@ fn map_is_bit_identical() {
     let (a, b) = grid();
     let pinned = [(Scheme::Rk4, 0xdf64f15be582cfbd, 0x898992671e307330), (Scheme::Extrapolated, 0x345216a43985e3b5, 0x51093821ff188a89)];
     for (scheme, h_pin, eta_pin) in pinned {
-        let (h, eta) = viviani_steps(&a, &b, 0.2, 128, scheme);
+        let (h, eta) = viviani_steps(&a, &b, 0.2, 128, scheme).unwrap();
         assert_eq!(h.iter().filter(|v| v.is_finite()).count(), 1610, "admissible cells");
         assert_eq!((fingerprint(&h), fingerprint(&eta)), (h_pin, eta_pin), "{scheme:?} map");
     }

@@ -3,6 +3,7 @@
 //! step requirements (12) and (18), the heading `theta` (14), (19), and the re-simulation that
 //! every plan is verified by.
 
+use crate::budget::{self, TooLarge};
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
 use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, StepTable};
@@ -40,6 +41,8 @@ impl fmt::Display for PlanError {
 
 impl std::error::Error for PlanError {}
 
+/// The largest `n` a request may ask for: verification integrates every one of the `n` steps.
+pub const MAX_N: usize = 10_000;
 /// The largest `n` tried when looking for the smallest `n` that reaches an infeasible target.
 pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
@@ -170,8 +173,8 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
     if !(request.radius.is_finite() && request.radius > 0.0) {
         return invalid("radius", "must be a finite number > 0");
     }
-    if request.n < 1 {
-        return invalid("n", "must be an integer >= 1");
+    if !(1..=MAX_N).contains(&request.n) {
+        return invalid("n", &format!("must be an integer from 1 to {MAX_N}, not {}", request.n));
     }
     if !request.target.iter().all(|v| v.is_finite()) {
         return invalid("target", "must be two finite numbers");
@@ -303,12 +306,15 @@ fn first_verify_grids(method: Method) -> &'static [PhiGrid] {
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
 pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+    let steps = segment_steps(segments, steps_per_step);
+    segments.iter().zip(steps).map(|(s, steps)| PhiGrid::new(0.0, s.length, steps)).collect()
+}
+
+/// The RK4 steps of each segment's grid in [`segment_grids`].
+fn segment_steps(segments: &[Segment], steps_per_step: usize) -> Vec<usize> {
     segments
         .iter()
-        .map(|s| {
-            let steps = ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1);
-            PhiGrid::new(0.0, s.length, steps)
-        })
+        .map(|s| ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1))
         .collect()
 }
 
@@ -324,12 +330,29 @@ pub struct Simulation {
     pub psi: Vec<f64>,
 }
 
+/// Bytes of one recorded node of a [`Simulation`]: `phi`, the body point, `u_o, v_o, u_a, v_a, psi`.
+pub const SIMULATION_NODE_BYTES: u128 = 9 * 8;
+
 /// Integrates (40)-(42) through `n` repetitions of `step`, `samples_per_step` RK4 steps per
-/// movement step, recording every node.
-pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
+/// movement step, recording every node; refused before allocating if the nodes would not fit in
+/// memory.
+pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Result<Simulation, TooLarge> {
     let segments = step.segments();
+    let steps = segment_steps(&segments, samples_per_step);
+    let nodes = steps.iter().map(|&s| s as u128).sum::<u128>() * n as u128 + 1;
+    // The grids hold two half angles a step.
+    budget::check("samples_per_step", nodes, SIMULATION_NODE_BYTES + 32)?;
     let grids = segment_grids(&segments, samples_per_step);
-    let mut out = Simulation::default();
+    let capacity = nodes as usize;
+    let mut out = Simulation {
+        phi: Vec::with_capacity(capacity),
+        body: Vec::with_capacity(capacity),
+        u_o: Vec::with_capacity(capacity),
+        v_o: Vec::with_capacity(capacity),
+        u_a: Vec::with_capacity(capacity),
+        v_a: Vec::with_capacity(capacity),
+        psi: Vec::with_capacity(capacity),
+    };
     let mut state = PlaneState::origin();
     for k in 0..n {
         for (seg, grid) in segments.iter().zip(&grids) {
@@ -351,7 +374,7 @@ pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simul
             });
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -415,6 +438,8 @@ mod tests {
             (Request { radius: -1.0, ..base }, "radius"),
             (Request { radius: f64::NAN, ..base }, "radius"),
             (Request { n: 0, ..base }, "n"),
+            (Request { n: MAX_N + 1, ..base }, "n"),
+            (Request { n: usize::MAX, ..base }, "n"),
             (Request { target: [f64::INFINITY, 0.0], ..base }, "target"),
             (Request { psi: f64::NAN, ..base }, "psi"),
         ] {

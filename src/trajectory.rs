@@ -7,6 +7,7 @@
 //! also evaluated a little beyond its ends: a time law that stops at a junction with non-zero
 //! acceleration carries the contact point past it along the same body curve and back.
 
+use crate::budget::{self, TooLarge};
 use crate::curves::{MovementStep, Segment};
 use crate::integration::{roll, PhiGrid};
 use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, HalfAngle, PlaneState};
@@ -39,35 +40,56 @@ impl PathPoint {
     }
 }
 
+/// Plane states a [`Maneuver`] keeps per movement step, at most (and one more per segment): it
+/// stores every `k`-th RK4 node and re-integrates between them, so that its memory does not grow
+/// with the verification level.
+pub const STORED_NODES: usize = 256;
+
+/// Bytes of one stored plane state.
+const NODE_BYTES: u128 = 24;
+
 /// A maneuver integrated once by plain RK4 at the resolution that the planner's verification
 /// settles on (the finest level if no two levels agree): its end state is within plain RK4's error
-/// there (about 1e-10 R for the paper's plans) of the one the plan's residual was measured on;
-/// every other `phi` is reached by RK4 from the nearest node.
+/// there (about 1e-10 R for the paper's plans) of the one the plan's residual was measured on.
+/// Every `stride`-th node of each piece is kept (and its last); every other `phi` is reached by
+/// RK4 from the nearest kept node, in steps no longer than the grid's.
 pub struct Maneuver {
     radius: f64,
     /// RK4 steps per movement step.
     resolution: usize,
+    /// Nodes `0, stride, 2 stride, ...` and the last of each piece are kept.
+    stride: usize,
     segments: Vec<Segment>,
     grids: Vec<PhiGrid>,
-    /// `nodes[p][i]`: the plane state at node `i` of piece `p`.
+    /// `nodes[p][j]`: the plane state at node `min(j stride, steps)` of piece `p`.
     nodes: Vec<Vec<PlaneState<f64>>>,
 }
 
 impl Maneuver {
-    pub fn new(step: &MovementStep, n: usize) -> Self {
-        let resolution = verified_end(step, n).map_or(MAX_VERIFY_STEPS, |v| v.steps);
+    /// Integrates `n` repetitions of `step`; refused before allocating if the kept nodes would
+    /// not fit in memory.
+    pub fn new(step: &MovementStep, n: usize) -> Result<Self, TooLarge> {
         let segments = step.segments();
+        let kept = (STORED_NODES + segments.len()) as u128;
+        budget::check("n", n as u128 * kept, NODE_BYTES)?;
+        let resolution = verified_end(step, n).map_or(MAX_VERIFY_STEPS, |v| v.steps);
+        let stride = resolution.div_ceil(STORED_NODES);
         let grids = segment_grids(&segments, resolution);
         let mut nodes = Vec::with_capacity(n * segments.len());
         let mut state = PlaneState::origin();
         for _ in 0..n {
             for (seg, grid) in segments.iter().zip(&grids) {
-                let mut piece = Vec::with_capacity(grid.steps() + 1);
-                state = roll(&seg.piece, grid, step.radius, state, |_, s| piece.push(*s));
+                let last = grid.steps();
+                let mut piece = Vec::with_capacity(last / stride + 2);
+                state = roll(&seg.piece, grid, step.radius, state, |i, s| {
+                    if i % stride == 0 || i == last {
+                        piece.push(*s);
+                    }
+                });
                 nodes.push(piece);
             }
         }
-        Self { radius: step.radius, resolution, segments, grids, nodes }
+        Ok(Self { radius: step.radius, resolution, stride, segments, grids, nodes })
     }
 
     /// RK4 steps per movement step between the nodes.
@@ -80,24 +102,32 @@ impl Maneuver {
         self.nodes.len()
     }
 
-    /// Piece `piece` at its own parameter `phi` (`[0, length]` inside the piece; beyond it, the
-    /// piece's body curve continued). NaN where `phi` is not finite.
+    /// The plane states kept, over all pieces.
+    pub fn stored_nodes(&self) -> usize {
+        self.nodes.iter().map(Vec::len).sum()
+    }
+
+    /// Piece `piece` (below [`Maneuver::pieces`]) at its own parameter `phi` (`[0, length]` inside
+    /// the piece; up to one length beyond either end, the piece's body curve continued). NaN where
+    /// `phi` is not finite or farther out.
     pub fn at(&self, piece: usize, phi: f64) -> PathPoint {
-        if !phi.is_finite() {
-            return PathPoint::undefined();
-        }
         let m = self.segments.len();
         let (seg, grid) = (&self.segments[piece % m], &self.grids[piece % m]);
+        if !(phi >= -seg.length && phi <= 2.0 * seg.length) {
+            return PathPoint::undefined();
+        }
         let h = grid.step();
-        let i = (phi / h).round().clamp(0.0, grid.steps() as f64) as usize;
-        let node = self.nodes[piece][i];
+        let kept = &self.nodes[piece];
+        let j = (phi / (h * self.stride as f64)).round().clamp(0.0, (kept.len() - 1) as f64) as usize;
+        let i = (j * self.stride).min(grid.steps());
         let gap = phi - grid.node(i);
         let state = if gap == 0.0 {
-            node
+            kept[j]
         } else {
-            // RK4 of (40)-(42) from the nearest node, in steps no longer than the grid's.
-            let steps = (gap.abs() / h).ceil().max(1.0) as usize;
-            roll(&seg.piece, &PhiGrid::new(grid.node(i), gap, steps), self.radius, node, |_, _| {})
+            // RK4 of (40)-(42) from the nearest kept node, in steps no longer than the grid's (a
+            // gap of whole grid steps takes exactly those steps).
+            let steps = (gap.abs() / h - 1e-9).ceil().max(1.0) as usize;
+            roll(&seg.piece, &PhiGrid::new(grid.node(i), gap, steps), self.radius, kept[j], |_, _| {})
         };
         // The curve on a jet in phi: (40)-(42) then give the jets of d u_ca/d phi at psi = 0 and
         // of d psi/d phi; with psi's own jet (psi, psi', psi'', psi'''), plane_velocity is the jet
@@ -145,8 +175,8 @@ mod tests {
     #[test]
     fn nodes_are_the_simulated_maneuver() {
         for step in paper_steps() {
-            let maneuver = Maneuver::new(&step, 4);
-            let sim = simulate(&step, 4, maneuver.resolution());
+            let maneuver = Maneuver::new(&step, 4).unwrap();
+            let sim = simulate(&step, 4, maneuver.resolution()).unwrap();
             let m = step.segments().len();
             for (j, &phi) in sim.phi.iter().enumerate().step_by(37) {
                 // The node's step, segment and local phi, from the maneuver's phi.
@@ -165,7 +195,7 @@ mod tests {
     fn derivatives_agree_with_central_differences() {
         let delta = 1e-4;
         for step in paper_steps() {
-            let maneuver = Maneuver::new(&step, 4);
+            let maneuver = Maneuver::new(&step, 4).unwrap();
             for (piece, phi) in [(0, 0.3), (1, 2.9), (3, 5.1), (6, 1.234), (7, 0.01)] {
                 let piece = piece % maneuver.pieces();
                 let here = maneuver.at(piece, phi);
@@ -192,7 +222,7 @@ mod tests {
         // On the plane, body circle a (sigma = +1) is a circle of radius r(a) (6), turning left
         // from the heading theta at the origin; its centre is r(a) to the left of the start.
         let step = paper_steps()[0];
-        let maneuver = Maneuver::new(&step, 1);
+        let maneuver = Maneuver::new(&step, 1).unwrap();
         let r = step.a / (1.0 - (step.a / step.radius).powi(2)).sqrt();
         let centre = [-r * step.theta.sin(), r * step.theta.cos()];
         for i in 0..=40 {
@@ -211,7 +241,7 @@ mod tests {
     #[test]
     fn the_end_is_the_verified_end() {
         for step in paper_steps() {
-            let maneuver = Maneuver::new(&step, 4);
+            let maneuver = Maneuver::new(&step, 4).unwrap();
             let verified = verified_end(&step, 4).unwrap();
             let last = maneuver.pieces() - 1;
             let length = step.segments().last().unwrap().length;
@@ -224,8 +254,11 @@ mod tests {
 
     #[test]
     fn undefined_phi_gives_nan() {
-        let maneuver = Maneuver::new(&paper_steps()[1], 2);
+        let maneuver = Maneuver::new(&paper_steps()[1], 2).unwrap();
         let p = maneuver.at(1, f64::NAN);
         assert!(p.state.u_a.is_nan() && p.derivatives[3][1].is_nan() && p.body[2].is_nan());
+        // Far beyond the piece (re-integrating there would take ~1e300 steps).
+        assert!(maneuver.at(0, 1e300).state.psi.is_nan() && maneuver.at(0, -4.0 * PI - 0.1).body[0].is_nan());
+        assert!(maneuver.at(0, 8.0 * PI).state.psi.is_finite());
     }
 }

@@ -126,7 +126,8 @@ fn start_table() -> &'static StartTable {
 }
 
 impl StartTable {
-    /// The admissible table node whose step is nearest the goal, and that scaled distance.
+    /// The admissible table node whose step is nearest the goal, and that scaled distance: infinite
+    /// (with the first node) for a goal too large to measure or not finite.
     fn nearest(&self, goal: Vector2<f64>) -> (Vector2<f64>, f64) {
         let inv = Vector2::new(1.0 / self.scale[0], 1.0 / self.scale[1]);
         let (g0, g1) = (goal[0] * inv[0], goal[1] * inv[1]);
@@ -138,7 +139,6 @@ impl StartTable {
                 best = (d, k);
             }
         }
-        assert!(best.0.is_finite(), "the admissible region holds table nodes");
         (self.nodes[best.1].0, best.0.sqrt())
     }
 
@@ -377,6 +377,11 @@ mod tests {
             assert!((sol.shape - Vector2::new(alpha, beta)).amax() < 1e-9, "{:?}", sol.shape);
         }
         assert!(solve_shape(5.0, 0.0, &grid).is_none(), "far beyond the map");
+        // A goal too large to measure a distance to, or not a number (a radius of 1e-320 makes
+        // h/R infinite): no shape, no panic.
+        for (length, eta) in [(f64::INFINITY, 0.1), (1e200, 0.1), (0.4, f64::NAN), (f64::NAN, 1e300)] {
+            assert!(solve_shape(length, eta, &grid).is_none(), "{length} {eta}");
+        }
     }
 
     const SOLVE_STEPS_FOR_TESTS: usize = 256;

@@ -96,10 +96,10 @@ def test_a_turn_on_the_spot_is_infeasible(method):
         ballplate.plan((0.0, 0.0), 1.0, 3, method=method, radius=0.2)
 
 
-def test_a_panic_in_the_core_is_a_runtime_error():
+def test_the_extension_refuses_arrays_of_different_lengths():
     from ballplate import _core
 
-    with pytest.raises(RuntimeError, match="internal error"):
+    with pytest.raises(ValueError, match="^b: must have the length of a, 3, not 4"):
         _core.movement_steps("viviani", np.zeros(3), np.zeros(4), 1.0, 16)
 
 

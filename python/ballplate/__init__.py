@@ -7,7 +7,8 @@ the contact point is steered on the body along two circles or a generalized Vivi
 
 from ._core import InfeasibleTarget
 from .animate import animate
-from .planning import SOLVE_STEPS, Plan, Simulation, plan, simulate
+from .parallel import get_num_threads, set_num_threads
+from .planning import MAX_N, SOLVE_STEPS, Plan, Simulation, plan, simulate
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
 from .trajectory import TIMINGS, ContactState, Continuity, Samples, Trajectory
 
@@ -17,6 +18,7 @@ __all__ = [
     "ContactState",
     "Continuity",
     "InfeasibleTarget",
+    "MAX_N",
     "Plan",
     "SOLVE_STEPS",
     "Simulation",
@@ -26,7 +28,9 @@ __all__ = [
     "Trajectory",
     "animate",
     "circle_step",
+    "get_num_threads",
     "plan",
+    "set_num_threads",
     "simulate",
     "step_map",
     "viviani_admissible",

@@ -8,14 +8,27 @@ import operator
 
 import numpy as np
 
+from . import _core
+
 METHODS = ("circles", "viviani")
+
+#: The largest count any argument takes: the core counts in 64-bit integers.
+MAX_COUNT = 2**63 - 1
+
+
+def _show(value: object) -> str:
+    """``repr(value)``, shortened: a huge integer or a long string would swamp the message."""
+    if isinstance(value, numbers.Integral) and abs(int(value)) >= 10**30:
+        return f"an integer of about {int(int(value).bit_length() * math.log10(2))} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def choice(value: object, name: str, choices: tuple[str, ...]) -> str:
     if not isinstance(value, str):
         raise TypeError(f"{name}: must be a string, one of {choices}, not {type(value).__name__}")
     if value not in choices:
-        raise ValueError(f"{name}: must be one of {choices}, not {value!r}")
+        raise ValueError(f"{name}: must be one of {choices}, not {_show(value)}")
     return value
 
 
@@ -23,10 +36,22 @@ def method(value: object) -> str:
     return choice(value, "method", METHODS)
 
 
+def _scalar(value: object) -> object:
+    """A 0-d array as the scalar it holds, as NumPy's own functions take it."""
+    return value[()] if isinstance(value, np.ndarray) and value.ndim == 0 else value
+
+
 def real(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name}: must be a real number, not {type(value).__name__}")
-    number = float(value)
+    if type(value) is float:  # the common case, without the ABC checks
+        number = value
+    else:
+        value = _scalar(value)
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+            raise TypeError(f"{name}: must be a real number, not {type(value).__name__}")
+        try:
+            number = float(value)
+        except OverflowError:
+            raise ValueError(f"{name}: must be finite, not {_show(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name}: must be finite, not {number}")
     return number
@@ -39,25 +64,45 @@ def positive(value: object, name: str) -> float:
     return number
 
 
-def count(value: object, name: str, minimum: int = 1) -> int:
-    if isinstance(value, bool):
-        raise ValueError(f"{name}: must be an integer >= {minimum}, not {value!r}")
+def count(value: object, name: str, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
+    value = _scalar(value)
+    expected = f"{name}: must be an integer from {minimum} to {maximum}"
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{expected}, not {value!r}")
     try:
         number = operator.index(value)
     except TypeError:
         if isinstance(value, numbers.Number):
-            raise ValueError(f"{name}: must be an integer >= {minimum}, not {value!r}") from None
+            raise ValueError(f"{expected}, not {_show(value)}") from None
         raise TypeError(f"{name}: must be an integer, not {type(value).__name__}") from None
-    if number < minimum:
-        raise ValueError(f"{name}: must be an integer >= {minimum}, not {number}")
+    if not minimum <= number <= maximum:
+        raise ValueError(f"{expected}, not {_show(number)}")
     return number
 
 
-def point(value: object, name: str) -> tuple[float, float]:
+def float_array(value: object, name: str) -> np.ndarray:
+    """``value`` as an aligned, C-contiguous, native-endian float64 array, as the core reads it: any
+    array or nested sequence that NumPy converts to float64 (unaligned, byte-swapped, strided,
+    read-only, 0-d); a copy only where one is needed. Complex values are refused, not truncated."""
     try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: must be two real numbers (x, y)") from None
+        array = np.asarray(value)
+        complex_ = (complex, np.complexfloating)
+        if array.dtype.kind == "c" or (array.dtype == object and any(isinstance(x, complex_) for x in array.flat)):
+            raise TypeError
+        with np.errstate(over="ignore"):  # a longdouble beyond float64's range is inf, as in NumPy
+            return np.require(array.astype(np.float64, copy=False), np.float64, ("C", "A"))
+    except (TypeError, ValueError, OverflowError):
+        raise TypeError(f"{name}: must be real numbers or an array of them") from None
+
+
+def _plain_real(value: object) -> bool:
+    return isinstance(value, (float, int)) and not isinstance(value, bool)
+
+
+def point(value: object, name: str) -> tuple[float, float]:
+    if isinstance(value, (tuple, list)) and len(value) == 2 and all(_plain_real(x) for x in value):
+        return real(value[0], name), real(value[1], name)  # the common case, without NumPy
+    array = float_array(value, name)
     if array.shape != (2,):
         raise ValueError(f"{name}: must be two numbers (x, y), got shape {array.shape}")
     if not np.isfinite(array).all():
@@ -65,8 +110,7 @@ def point(value: object, name: str) -> tuple[float, float]:
     return float(array[0]), float(array[1])
 
 
-def float_array(value: object, name: str) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: must be real numbers or an array of them") from None
+def fits(name: str, elements: int, bytes_each: int) -> None:
+    """Raise MemoryError naming ``name`` and the size if ``elements`` values of ``bytes_each`` bytes
+    would not fit in the memory available now (the core's check, before anything is allocated)."""
+    _core.check_memory(name, min(elements * bytes_each, MAX_COUNT))

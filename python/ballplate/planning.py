@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 #: many); a plan is verified with twice as many.
 SOLVE_STEPS: int = _core.SOLVE_STEPS
 
+#: The largest number of movement steps a plan may have.
+MAX_N: int = _core.MAX_N
+
 
 @dataclass(frozen=True)
 class Plan:
@@ -57,6 +60,19 @@ class Plan:
     h_step: float
     eta_step: float
     residual: float
+
+    def __post_init__(self):
+        # A plan made by hand reaches the core only with the types and domains the core takes.
+        checked = {
+            "method": _checks.method(self.method),
+            "radius": _checks.positive(self.radius, "radius"),
+            "n": _checks.count(self.n, "n", maximum=MAX_N),
+            "target": _checks.point(self.target, "target"),
+        }
+        for name in ("psi", "a", "b", "theta", "h_step", "eta_step", "residual"):
+            checked[name] = _checks.real(getattr(self, name), name)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def to_dict(self) -> dict:
         """The plan as a JSON-ready dictionary."""
@@ -131,7 +147,7 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0) -> Pla
     psi : float
         Desired relative angle, taken mod 2 pi.
     n : int
-        Number of movement steps, ``n >= 1``.
+        Number of movement steps, from 1 to ``MAX_N``.
     method : {"viviani", "circles"}
         Draw each step as a generalized Viviani curve (33)-(34) or as two circles (6)-(11).
     radius : float
@@ -153,7 +169,7 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0) -> Pla
     method = _checks.method(method)
     target = _checks.point(target, "target")
     psi = _checks.real(psi, "psi")
-    n = _checks.count(n, "n")
+    n = _checks.count(n, "n", maximum=MAX_N)
     radius = _checks.positive(radius, "radius")
     found = _core.plan(method, target, psi, n, radius)
     return Plan(method=method, radius=radius, n=n, target=target, psi=psi, **found)
@@ -168,6 +184,15 @@ def simulate(plan: Plan, samples_per_step: int = 512) -> Simulation:
     samples_per_step : int
         RK4 steps per movement step (shared between the two circles of a circle step); every
         node is returned, ``n * samples_per_step + 1`` samples in all.
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    MemoryError
+        The samples would not fit in the memory available; the message gives the size they need.
     """
     if not isinstance(plan, Plan):
         raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")

@@ -11,7 +11,11 @@ from .planning import SOLVE_STEPS
 
 
 def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-    a, b = np.broadcast_arrays(_checks.float_array(a, "a"), _checks.float_array(b, "b"))
+    a, b = _checks.float_array(a, "a"), _checks.float_array(b, "b")
+    try:
+        a, b = np.broadcast_arrays(a, b)
+    except ValueError:
+        raise ValueError(f"b: shape {b.shape} does not broadcast with the shape {a.shape} of a") from None
     shape = a.shape
     return np.ascontiguousarray(a.ravel()), np.ascontiguousarray(b.ravel()), shape
 
@@ -60,6 +64,10 @@ def viviani_admissible(a, b, radius: float = 1.0):
     return _scalar_or_array(_core.viviani_admissible(a, b, radius), shape)
 
 
+#: Bytes a step map needs per cell: ``a, b, h, eta`` and the core's work arrays.
+_MAP_CELL_BYTES = 80
+
+
 @dataclass(frozen=True)
 class StepMap:
     """``h(a, b)`` and ``eta(a, b)`` on a grid (Fig. 9); all arrays ``(grid, grid)``, ``a`` along
@@ -79,11 +87,20 @@ def step_map(
     """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
-    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
+    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. Computed in chunks, in
+    parallel without the GIL; Ctrl-C interrupts it between chunks.
+
+    Raises
+    ------
+    MemoryError
+        The map would not fit in the memory available; the message gives the size it needs.
+    ValueError, TypeError
+        Invalid arguments; the message names the argument.
     """
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")
     grid = _checks.count(grid, "grid", minimum=2)
+    _checks.fits("grid", grid * grid, _MAP_CELL_BYTES)
     centres = (np.arange(grid) + 0.5) / grid
     if method == "viviani":
         a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres

@@ -191,6 +191,9 @@ class ContactState:
     body: np.ndarray
 
 
+#: Bytes a sample of :meth:`Trajectory.sample` needs, with the core's path points behind it.
+_SAMPLE_BYTES = 512
+
 #: The columns of :meth:`Trajectory.to_csv`, in order.
 CSV_COLUMNS = (
     "t", "phase", "u_a", "v_a", "du_a", "dv_a", "d2u_a", "d2v_a", "d3u_a", "d3v_a", "d4u_a", "d4v_a",
@@ -493,9 +496,13 @@ class Trajectory:
         ------
         ValueError
             ``rate`` is not a finite number ``> 0``.
+        MemoryError
+            The samples would not fit in the memory available; the message gives the size.
         """
         rate = _checks.positive(rate, "rate")
-        count = math.floor(self.duration * rate * (1 + 1e-12)) + 1
+        samples = self.duration * rate * (1 + 1e-12)
+        _checks.fits("rate", math.floor(min(samples, 2.0**63)) + 1, _SAMPLE_BYTES)
+        count = math.floor(samples) + 1
         t = np.minimum(np.arange(count) / rate, self.duration)
         phase, derivatives = self._defined(t, "phase", "derivatives")
         return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t))

@@ -1,0 +1,129 @@
+//! Property tests over the core's public functions with arbitrary numbers: nothing panics (inside
+//! each function's documented domain of indices and lengths), every plan returned closes within
+//! [`MAX_RESIDUAL`] under a second, independent re-simulation (plain RK4 at a fine fixed
+//! resolution), and outputs too large for memory are refused. Budgets are fixed (`cases`) for CI.
+
+use crate::budget;
+use crate::circles::{circle_step, solve_radii};
+use crate::curves::{Method, MovementStep};
+use crate::integration::{roll, PhiGrid, Scheme};
+use crate::kinematics::PlaneState;
+use crate::maps::{circle_steps, viviani_steps};
+use crate::planner::{closure_residual, composition, plan, simulate, wrap_angle, Request, MAX_RESIDUAL};
+use crate::trajectory::Maneuver;
+use crate::viviani::{solve_shape, step_grid};
+use proptest::prelude::*;
+use std::f64::consts::PI;
+
+/// Any `f64`, with the awkward ones often: zeros, subnormals, huge, infinite, NaN.
+fn number() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => -1.0..1.0f64,
+        2 => proptest::num::f64::ANY,
+        1 => prop::sample::select(vec![0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, f64::MAX, f64::MIN_POSITIVE,
+                                       f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 0.2, PI / 6.0]),
+    ]
+}
+
+/// A count: small ones, and ones far too large.
+fn count() -> impl Strategy<Value = usize> {
+    prop_oneof![4 => 0..9usize, 1 => prop::sample::select(vec![1 << 20, 1 << 40, usize::MAX / 2, usize::MAX])]
+}
+
+fn method() -> impl Strategy<Value = Method> {
+    prop::sample::select(vec![Method::Circles, Method::Viviani])
+}
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+}
+
+/// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's
+/// verification but the kinematics.
+fn rk4_end(step: &MovementStep, n: usize, steps: usize) -> PlaneState<f64> {
+    let segments = step.segments();
+    let mut state = PlaneState::origin();
+    for _ in 0..n {
+        for seg in &segments {
+            let grid = PhiGrid::new(0.0, seg.length, ((steps as f64 * seg.length / (4.0 * PI)).round() as usize).max(1));
+            state = roll(&seg.piece, &grid, step.radius, state, |_, _| {});
+        }
+    }
+    state
+}
+
+proptest! {
+    #![proptest_config(config(160))]
+
+    #[test]
+    fn plans_never_panic_and_close(method in method(), radius in number(), n in count(),
+                                   x in number(), y in number(), psi in number()) {
+        let request = Request { method, radius, n, target: [x, y], psi };
+        if let Ok(p) = plan(&request) {
+            prop_assert!(p.residual <= MAX_RESIDUAL, "{p:?}");
+            // Plain RK4's own error at 8192 steps a step is far below 1e-9 for the plans it
+            // returns with n <= 8; a plan near the chart's pole may need more, hence the margin.
+            let end = rk4_end(&p.step, n, 8192);
+            prop_assert!(closure_residual(&end, &request) <= 1e-7, "{p:?}: {end:?}");
+        }
+    }
+
+    #[test]
+    fn plans_from_the_paper_neighbourhood_close(method in method(), x in 0.05..0.35f64, y in -0.35..0.35f64,
+                                                psi in -3.2..3.2f64, n in 2..7usize) {
+        let request = Request { method, radius: 0.2, n, target: [x, y], psi };
+        if let Ok(p) = plan(&request) {
+            prop_assert!(p.residual <= MAX_RESIDUAL);
+            prop_assert!(closure_residual(&rk4_end(&p.step, n, 8192), &request) <= 1e-7, "{p:?}");
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(400))]
+
+    #[test]
+    fn steps_and_maps_never_panic(a in number(), b in number(), theta in number(), radius in number(),
+                                  n in count(), samples in count(), steps in count()) {
+        let step = MovementStep { method: Method::Viviani, a, b, radius, theta };
+        for method in [Method::Circles, Method::Viviani] {
+            let step = MovementStep { method, ..step };
+            match simulate(&step, n.min(4), samples) {
+                Ok(sim) => prop_assert_eq!(sim.phi.len(), sim.psi.len()),
+                Err(e) => prop_assert!(e.name == "samples_per_step" && e.bytes > e.available as u128),
+            }
+            let _ = step.point(a);
+            let _ = step.admissible();
+        }
+        let _ = circle_step(a, b, radius);
+        let _ = solve_radii(a, b, radius);
+        let _ = solve_shape(a, b, &step_grid(64));
+        let _ = composition(n.clamp(1, 1 << 20), a);
+        prop_assert!(wrap_angle(a).is_nan() || wrap_angle(a).abs() <= PI);
+        let (h, eta) = circle_steps(&[a, b], &[b, a], radius);
+        prop_assert!(h.len() == 2 && eta.len() == 2);
+        match viviani_steps(&[a, 0.15], &[b, 0.01], radius, steps.max(1), Scheme::Extrapolated) {
+            Ok((h, _)) => prop_assert!(h[0].is_nan() || h[0] >= 0.0),
+            Err(e) => prop_assert!(e.name == "steps"),
+        }
+    }
+
+    #[test]
+    fn maneuvers_never_panic(method in method(), a in number(), b in number(), theta in number(),
+                             n in 0..3usize, piece in 0..8usize, phi in number()) {
+        let step = MovementStep { method, a, b, radius: 0.2, theta };
+        let maneuver = Maneuver::new(&step, n).unwrap();
+        if maneuver.pieces() > 0 {
+            let p = maneuver.at(piece % maneuver.pieces(), phi);
+            prop_assert!(phi.abs() <= 8.0 * PI || p.state.u_a.is_nan());
+        }
+        prop_assert!(maneuver.stored_nodes() <= n * (crate::trajectory::STORED_NODES + 2 * step.segments().len()));
+    }
+
+    #[test]
+    fn budgets_never_panic(elements in any::<u128>(), bytes in any::<u128>()) {
+        if let Err(e) = budget::check("x", elements, bytes) {
+            prop_assert!(e.bytes > e.available as u128);
+        }
+    }
+}
