@@ -253,6 +253,24 @@ mod tests {
     }
 
     #[test]
+    fn a_plan_near_the_pole_keeps_a_bounded_number_of_nodes() {
+        // The 64-step circle plan of tests/test_reliability.py (target (15, 14), psi 3): its
+        // circles pass within 0.14 R of the chart's pole, and its verification needs fine levels.
+        let step = MovementStep { method: Method::Circles, a: 0.13188906138527065, b: 0.13016846379805233, radius: 0.2, theta: -0.12276687956543597 };
+        let maneuver = Maneuver::new(&step, 64).unwrap();
+        assert!(maneuver.resolution() >= 1 << 14, "{}", maneuver.resolution());
+        assert!(maneuver.stored_nodes() <= 64 * (STORED_NODES + 2 * 2), "{}", maneuver.stored_nodes());
+        // Re-integration between the kept nodes reproduces every node of the full integration.
+        let sim = simulate(&step, 1, maneuver.resolution()).unwrap();
+        let (last, length) = (sim.u_a.len() - 1, step.segments()[1].length);
+        let end = maneuver.at(1, length).state;
+        assert!((end.u_a - sim.u_a[last]).abs() < 1e-13 && (end.psi - sim.psi[last]).abs() < 1e-13);
+        let j = last / 2 * 37 / 100 + 1; // a node of circle a between two kept nodes
+        let middle = maneuver.at(0, sim.phi[j]).state;
+        assert!((middle.v_a - sim.v_a[j]).abs() < 1e-13 && (middle.psi - sim.psi[j]).abs() < 1e-13);
+    }
+
+    #[test]
     fn undefined_phi_gives_nan() {
         let maneuver = Maneuver::new(&paper_steps()[1], 2).unwrap();
         let p = maneuver.at(1, f64::NAN);

@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -28,7 +28,7 @@ SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 #: Examples per entry point, fixed so that the whole file runs in CI in about 3 minutes on 2
 #: cores: the issue's 2,000 per entry point takes far longer (plans that search for the smallest n,
 #: figures, animations); raise BALLPLATE_FUZZ_SCALE for a longer search by hand.
-EXAMPLES = {"cheap": 300, "plan": 60, "trajectory": 40, "plot": 12, "cli": 150, "animate": 4}
+EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 30, "cli": 300, "animate": 6}
 
 
 def budget(kind: str):
@@ -49,7 +49,8 @@ DTYPES = [np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint64, 
 special_floats = st.sampled_from([0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7976931348623157e308,
                                   math.inf, -math.inf, math.nan, 0.2, -0.2, 1.0, 4.0])  # fmt: skip
 floats = st.floats(allow_nan=True, allow_infinity=True) | special_floats
-huge_ints = st.sampled_from([2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, 10**30, -(2**63), -(10**30), 10**400])
+huge_ints = st.sampled_from([2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, 10**30, -(2**63), -(10**30), 10**400, -(10**400)])
+huge_ints |= st.integers(min_value=2**1024)  # beyond float64
 ints = st.integers(-5, 70) | huge_ints | st.integers()
 
 
@@ -86,7 +87,7 @@ def _scalar(dtype, x):
 numpy_scalars = st.builds(_scalar, st.sampled_from(DTYPES), floats)
 nested = st.recursive(floats | ints, lambda inner: st.lists(inner, max_size=3), max_leaves=6)
 anything = st.one_of(
-    floats, ints, st.booleans(), st.none(), st.text(max_size=4), numpy_scalars, nested, arrays(),
+    floats, ints, huge_ints, special_floats, st.booleans(), st.none(), st.text(max_size=4), numpy_scalars, nested, arrays(),
     st.just(np.array(0.3)), st.complex_numbers(), st.just(object()),
 )  # fmt: skip
 
@@ -115,6 +116,21 @@ def outcome(call, *names: str):
     return REFUSED
 
 
+def test_every_array_numpy_converts_is_accepted():
+    """The same values as unaligned, byte-swapped, strided, read-only, float32, 0-d or list give
+    the same results as a plain float64 array."""
+    a = np.array([0.15, 0.13, 0.17, 0.16])
+    b = np.array([0.01, 0.005, -0.008, 0.0])
+    expected = ballplate.viviani_step(a, b, 0.2)
+    for how in ("strided", "unaligned", "swapped", "readonly"):
+        got = ballplate.viviani_step(_layout(a, how), _layout(b, how), 0.2)
+        assert all(np.array_equal(x, y) for x, y in zip(got, expected)), how
+    assert np.array_equal(ballplate.viviani_step(a.tolist(), b.tolist(), 0.2)[0], expected[0])
+    assert ballplate.viviani_step(np.array(0.15), np.float32(0.01), 0.2)[0] == ballplate.viviani_step(0.15, float(np.float32(0.01)), 0.2)[0]
+    p = ballplate.plan(np.array([0.2, 0.3], dtype=">f8"), np.float32(0.5), np.int64(4), radius=np.array(0.2))
+    assert p.residual <= 1e-8 and p.target == (0.2, 0.3)
+
+
 # -- plans, simulations, steps -----------------------------------------------------------------
 
 methods = st.sampled_from(["viviani", "circles"])
@@ -122,6 +138,11 @@ targets = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
 
 
 @budget("plan")
+@example((0.2, 0.3), math.pi / 6, 10**30, "circles", 0.2)  # the issue's defects, found again
+@example((0.2, 0.3), 0.5, 4, "viviani", 1e-320)
+@example((0.2, 0.3), 0.5, 2**63, "viviani", 0.2)
+@example((0.2, 0.3), 10**400, 4, "viviani", 0.2)
+@example((1e308, 1e308), 0.5, 4, "viviani", 0.2)
 @given(maybe(targets), maybe(st.floats(-7, 7)), maybe(st.integers(1, 8)), maybe(methods, 8), maybe(st.floats(0.2, 2)))
 def test_plan(target, psi, n, method, radius):
     p = outcome(lambda: ballplate.plan(target, psi, n, method=method, radius=radius), "target", "psi", "n", "method", "radius")
@@ -176,7 +197,7 @@ def test_step_map(method, radius, grid, steps):
         assert m.h.shape == m.eta.shape == (grid, grid)
 
 
-@budget("cheap")
+@budget("threads")
 @given(maybe(st.integers(1, 4)))
 def test_set_num_threads(threads):
     before = ballplate.get_num_threads()

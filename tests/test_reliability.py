@@ -165,16 +165,16 @@ def test_ctrl_c_interrupts_a_long_plan_many_within_half_a_second():
 
 # -- memory ------------------------------------------------------------------------------------
 
-#: A 64-step circle plan whose first circle (a/R = 0.68, near the limit 1/sqrt(2)) passes within
-#: 0.17 R of the chart's pole (0, R, 0): its verification needs the finest RK4 level.
-POLE_PLAN = dict(target=(0.35, 1.3), psi=1.1, n=64, method="circles", radius=0.2)
+#: A 64-step circle plan whose circles (a/R = 0.659, b/R = 0.651, near the limit 1/sqrt(2)) pass
+#: within 0.14 R of the chart's pole (0, +-R, 0), where (40)-(42) grow like 1 / cos v_o.
+POLE_PLAN = dict(target=(15.0, 14.0), psi=3.0, n=64, method="circles", radius=0.2)
 
 
 def test_the_pole_plan_passes_near_the_pole():
     p = ballplate.plan(**POLE_PLAN)
     body = p.body_curve(np.linspace(0, 2 * math.pi, 4001))
-    distance = np.linalg.norm(body - [0.0, p.radius, 0.0], axis=1).min() / p.radius
-    assert distance < 0.2, distance
+    distance = min(np.linalg.norm(body - [0.0, y, 0.0], axis=1).min() for y in (p.radius, -p.radius)) / p.radius
+    assert distance < 0.15, distance
 
 
 def test_a_pole_plan_trajectory_stays_under_100_mb():
