@@ -5,6 +5,7 @@
 //! once, and plans between any two contact states, the paper's maneuver between two geodesic
 //! stages (footnote 1).
 
+use crate::budget::{self, TooLarge};
 use crate::circles::{self, solve_radii};
 use crate::curves::{Method, MovementStep, Segment};
 use crate::feasibility::{Image, Verdict};
@@ -68,6 +69,8 @@ impl PlanError {
 
 impl std::error::Error for PlanError {}
 
+/// The largest `n` a request may ask for: verification integrates every one of the `n` steps.
+pub const MAX_N: usize = 10_000;
 /// The largest `n` that `Steps::Auto` tries, and that an infeasible request is searched up to
 /// for the smallest `n` that reaches its target.
 pub const MAX_SEARCHED_N: usize = 256;
@@ -245,8 +248,10 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
     if !(request.radius.is_finite() && request.radius > 0.0) {
         return invalid("radius", "must be a finite number > 0");
     }
-    if request.n == Steps::Given(0) {
-        return invalid("n", "must be an integer >= 1");
+    if let Steps::Given(n) = request.n {
+        if !(1..=MAX_N).contains(&n) {
+            return invalid("n", &format!("must be an integer from 1 to {MAX_N}, not {n}"));
+        }
     }
     if !request.target.iter().all(|v| v.is_finite()) {
         return invalid("target", "must be two finite numbers");
@@ -453,12 +458,15 @@ fn first_verify_grids(method: Method) -> &'static [PhiGrid] {
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
 pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+    let steps = segment_steps(segments, steps_per_step);
+    segments.iter().zip(steps).map(|(s, steps)| PhiGrid::new(0.0, s.length, steps)).collect()
+}
+
+/// The RK4 steps of each segment's grid in [`segment_grids`].
+fn segment_steps(segments: &[Segment], steps_per_step: usize) -> Vec<usize> {
     segments
         .iter()
-        .map(|s| {
-            let steps = ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1);
-            PhiGrid::new(0.0, s.length, steps)
-        })
+        .map(|s| ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1))
         .collect()
 }
 
@@ -491,17 +499,42 @@ impl Simulation {
     }
 }
 
+/// Bytes of one recorded node of a [`Simulation`]: the stage, `phi`, the body point, `u_o, v_o,
+/// u_a, v_a, psi`.
+pub const SIMULATION_NODE_BYTES: u128 = 10 * 8;
+
 /// Integrates (40)-(42) through `n` repetitions of `step` from the origin, `samples_per_step` RK4
-/// steps per movement step, recording every node.
-pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Simulation {
+/// steps per movement step, recording every node; refused before allocating if the nodes would
+/// not fit in memory.
+pub fn simulate(step: &MovementStep, n: usize, samples_per_step: usize) -> Result<Simulation, TooLarge> {
     simulate_motions(&ContactState::at_pole(PlaneState::origin()), &[Motion::Steps(*step, n)], samples_per_step)
 }
 
 /// Integrates (40)-(42) through `motions` in order from `start`, each starting where the one
 /// before ended: `samples_per_step` RK4 steps per movement step and per geodesic stage. Every
 /// node is recorded; each stage begins with its first node (the last of the stage before).
-pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_step: usize) -> Simulation {
-    let mut out = Simulation::default();
+/// Refused before allocating if the nodes would not fit in memory.
+pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_step: usize) -> Result<Simulation, TooLarge> {
+    let nodes = 1 + motions
+        .iter()
+        .map(|motion| match motion {
+            Motion::Steps(step, n) => segment_steps(&step.segments(), samples_per_step).iter().map(|&s| s as u128).sum::<u128>() * *n as u128,
+            Motion::Geodesic(_) => samples_per_step as u128,
+        })
+        .sum::<u128>();
+    // The grids hold two half angles a step.
+    budget::check("samples_per_step", nodes, SIMULATION_NODE_BYTES + 32)?;
+    let capacity = nodes as usize;
+    let mut out = Simulation {
+        stage: Vec::with_capacity(capacity),
+        phi: Vec::with_capacity(capacity),
+        body: Vec::with_capacity(capacity),
+        u_o: Vec::with_capacity(capacity),
+        v_o: Vec::with_capacity(capacity),
+        u_a: Vec::with_capacity(capacity),
+        v_a: Vec::with_capacity(capacity),
+        psi: Vec::with_capacity(capacity),
+    };
     let mut state = start.plane();
     for (stage, motion) in motions.iter().enumerate() {
         match motion {
@@ -530,7 +563,7 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// What the user asks for: a plan from the contact state `start` to the contact state `goal`,
@@ -822,6 +855,8 @@ mod tests {
             (Request { radius: -1.0, ..base }, "radius"),
             (Request { radius: f64::NAN, ..base }, "radius"),
             (Request { n: Steps::Given(0), ..base }, "n"),
+            (Request { n: Steps::Given(MAX_N + 1), ..base }, "n"),
+            (Request { n: Steps::Given(usize::MAX), ..base }, "n"),
             (Request { max_polar_angle: 0.0, ..base }, "max_polar_angle"),
             (Request { max_polar_angle: 2.0, ..base }, "max_polar_angle"),
             (Request { target: [f64::INFINITY, 0.0], ..base }, "target"),
@@ -862,7 +897,7 @@ mod tests {
             assert!(composite.first.is_some() && composite.parking.is_some() && composite.last.is_some());
             assert!(composite.residual < 1e-9, "{composite:?}");
             // The simulation of the stages ends at the goal, and each stage starts where the last ended.
-            let sim = simulate_motions(&start, &composite.motions(), 2048);
+            let sim = simulate_motions(&start, &composite.motions(), 2048).unwrap();
             let last = sim.phi.len() - 1;
             let end = ContactState { u_o: sim.u_o[last], v_o: sim.v_o[last], u_a: sim.u_a[last], v_a: sim.v_a[last], psi: sim.psi[last] };
             assert!(between_residual(&end, &goal, 0.2) < 1e-8, "{end:?}");

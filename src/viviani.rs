@@ -378,6 +378,11 @@ mod tests {
         let sol = solve_shape(s.length(), s.eta, &grid, limit + 0.01).expect("within the limit");
         assert!(viviani_max_polar_angle(sol.shape[0], sol.shape[1], 1.0) <= limit + 0.01);
         assert!(solve_shape(s.length(), s.eta, &grid, limit - 0.05).is_none(), "beyond the limit");
+        // A goal too large to measure a distance to, or not a number (a radius of 1e-320 makes
+        // h/R infinite): no shape, no panic.
+        for (length, eta) in [(f64::INFINITY, 0.1), (1e200, 0.1), (0.4, f64::NAN), (f64::NAN, 1e300)] {
+            assert!(solve_shape(length, eta, &grid, FRAC_PI_2).is_none(), "{length} {eta}");
+        }
     }
 
     const SOLVE_STEPS_FOR_TESTS: usize = 256;

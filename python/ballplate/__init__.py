@@ -8,7 +8,8 @@ the contact point is steered on the body along two circles or a generalized Vivi
 from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between
-from .planning import SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
+from .parallel import get_num_threads, set_num_threads
+from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
 from .reach import ReachableSet, reachable, reachable_mask
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
 from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory
@@ -22,6 +23,7 @@ __all__ = [
     "Continuity",
     "Geodesic",
     "InfeasibleTarget",
+    "MAX_N",
     "Plan",
     "PlanBatch",
     "ReachableSet",
@@ -33,11 +35,13 @@ __all__ = [
     "Trajectory",
     "animate",
     "circle_step",
+    "get_num_threads",
     "plan",
     "plan_between",
     "plan_many",
     "reachable",
     "reachable_mask",
+    "set_num_threads",
     "simulate",
     "step_map",
     "viviani_admissible",

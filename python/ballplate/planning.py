@@ -18,6 +18,9 @@ if TYPE_CHECKING:
 #: many); a plan is verified with twice as many.
 SOLVE_STEPS: int = _core.SOLVE_STEPS
 
+#: The largest number of movement steps a plan may have.
+MAX_N: int = _core.MAX_N
+
 
 @dataclass(frozen=True)
 class ContactState:
@@ -102,6 +105,19 @@ class Plan:
     residual: float
     max_polar_angle: float | None = None
     max_polar_angle_reached: float = 0.0
+
+    def __post_init__(self):
+        # A plan made by hand reaches the core only with the types and domains the core takes.
+        checked = {
+            "method": _checks.method(self.method),
+            "radius": _checks.positive(self.radius, "radius"),
+            "n": _checks.count(self.n, "n", maximum=MAX_N),
+            "target": _checks.point(self.target, "target"),
+        }
+        for name in ("psi", "a", "b", "theta", "h_step", "eta_step", "residual"):
+            checked[name] = _checks.real(getattr(self, name), name)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def to_dict(self) -> dict:
         """The plan as a JSON-ready dictionary.
@@ -205,12 +221,12 @@ def _polar_limit(value) -> float:
 
 
 def _steps(n) -> int | None:
-    """``n`` checked: an integer >= 1, or None for "auto"."""
+    """``n`` checked: an integer from 1 to ``MAX_N``, or None for "auto"."""
     if isinstance(n, str):
         if n != "auto":
-            raise ValueError(f"n: must be an integer >= 1 or 'auto', not {n!r}")
+            raise ValueError(f"n: must be an integer from 1 to {MAX_N} or 'auto', not {n!r}")
         return None
-    return _checks.count(n, "n")
+    return _checks.count(n, "n", maximum=MAX_N)
 
 
 def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None) -> Plan:
@@ -224,8 +240,8 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_po
     psi : float
         Desired relative angle, taken mod 2 pi.
     n : int or "auto"
-        Number of movement steps, ``n >= 1``; "auto" takes the smallest ``n`` in 1..256 for which
-        an admissible step reaches the target.
+        Number of movement steps, from 1 to ``MAX_N``; "auto" takes the smallest ``n`` in 1..256
+        for which an admissible step reaches the target.
     method : {"viviani", "circles"}
         Draw each step as a generalized Viviani curve (33)-(34) or as two circles (6)-(11).
     radius : float
@@ -275,6 +291,11 @@ def simulate(plan, samples_per_step: int = 512) -> Simulation:
     Returns
     -------
     Simulation
+
+    Raises
+    ------
+    MemoryError
+        The samples would not fit in the memory available; the message gives the size they need.
     """
     from .between import CompositePlan
 
