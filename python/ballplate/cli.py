@@ -66,6 +66,10 @@ def _cmd_animate(args: argparse.Namespace) -> None:
 
 
 def _cmd_map(args: argparse.Namespace) -> None:
+    if args.out.endswith(".zarr"):
+        return _map_on_dask(args)
+    if args.scheduler is not None:
+        raise ValueError("--scheduler: runs a map on Dask, which writes a .zarr --out, not a .npz")
     import numpy as np
 
     m = step_map(args.method, args.radius, args.grid)
@@ -78,6 +82,19 @@ def _cmd_map(args: argparse.Namespace) -> None:
     print(f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid, {cells} admissible cells -> {args.out}")
 
 
+def _map_on_dask(args: argparse.Namespace) -> None:
+    from . import dask as bd  # needs the dask extra
+
+    m = bd.step_map(args.method, args.radius, args.grid, args.chunks)
+    with bd.connect(args.scheduler or "local") as client:
+        print(f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid in {m.h.npartitions} chunks "
+              f"on {len(client.scheduler_info()['workers'])} workers ({args.scheduler or 'local'}) -> {args.out}")
+        try:
+            m.to_zarr(args.out, overwrite=True, progress=True)
+        except OSError as error:
+            raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
+
+
 def parser() -> argparse.ArgumentParser:
     top = _Parser(prog="ballplate", description="Motion planning for a hemisphere rolling on a plane.")
     commands = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -87,11 +104,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print Plan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan)
 
-    p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz")
+    p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz or .zarr")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
     p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     p.add_argument("--grid", type=int, default=256, help="cells along each axis")
-    p.add_argument("--out", required=True, help="output file (numpy .npz with a, b, h, eta)")
+    p.add_argument("--out", required=True, help="output: numpy .npz, or a .zarr directory computed on Dask (a, b, h, eta)")
+    p.add_argument("--scheduler", default=None, help="for .zarr: 'local' (default: a LocalCluster of this machine's cores) or tcp://HOST:8786")
+    p.add_argument("--chunks", type=int, default=4096, help="for .zarr: cells per chunk along each axis (one task each)")
     p.set_defaults(run=_cmd_map)
 
     p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")

@@ -16,6 +16,13 @@ def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
     return np.ascontiguousarray(a.ravel()), np.ascontiguousarray(b.ravel()), shape
 
 
+def _rk4_steps(steps, extrapolate) -> int:
+    steps = _checks.count(steps, "steps")
+    if extrapolate and steps % 2:
+        raise ValueError(f"steps: must be even when extrapolating, not {steps}")
+    return steps
+
+
 def _scalar_or_array(values: np.ndarray, shape: tuple[int, ...]):
     values = values.reshape(shape)
     return values[()] if shape == () else values
@@ -45,9 +52,7 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
     region (35)-(37).
     """
     radius = _checks.positive(radius, "radius")
-    steps = _checks.count(steps, "steps")
-    if extrapolate and steps % 2:
-        raise ValueError(f"steps: must be even when extrapolating, not {steps}")
+    steps = _rk4_steps(steps, extrapolate)
     a, b, shape = _pair(a, b)
     h, eta = _core.movement_steps("viviani", a, b, radius, steps, bool(extrapolate))
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
@@ -73,10 +78,9 @@ class StepMap:
     eta: np.ndarray
 
 
-def step_map(
-    method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS, extrapolate: bool = True
-) -> StepMap:
-    """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
+def lattice(method: str, radius: float, grid: int, steps: int, extrapolate: bool) -> tuple[str, float, np.ndarray, np.ndarray]:
+    """The checked ``method`` and ``radius`` of a step map and its axes: the ``grid`` cell centres
+    of ``a`` (axis 0) and of ``b`` (axis 1).
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
     for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
@@ -84,14 +88,32 @@ def step_map(
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")
     grid = _checks.count(grid, "grid", minimum=2)
+    _rk4_steps(steps, extrapolate)
     centres = (np.arange(grid) + 0.5) / grid
     if method == "viviani":
         a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
     else:
         a_axis = b_axis = centres / np.sqrt(2.0)
-    a, b = np.meshgrid(a_axis * radius, b_axis * radius, indexing="ij")
+    return method, radius, a_axis * radius, b_axis * radius
+
+
+def map_cells(method: str, a: np.ndarray, b: np.ndarray, radius: float, steps: int, extrapolate: bool):
+    """``(h, eta)`` of the step map's cells ``a, b``: one core call on all of them."""
     if method == "viviani":
-        h, eta = viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
-    else:
-        h, eta = circle_step(a, b, radius)
+        return viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
+    return circle_step(a, b, radius)
+
+
+def step_map(
+    method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS, extrapolate: bool = True
+) -> StepMap:
+    """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
+
+    For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
+    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. ``ballplate.dask.step_map``
+    computes the same map chunk by chunk on a Dask cluster.
+    """
+    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate)
+    a, b = np.meshgrid(a_axis, b_axis, indexing="ij")
+    h, eta = map_cells(method, a, b, radius, steps, extrapolate)
     return StepMap(method=method, radius=radius, a=a, b=b, h=h, eta=eta)
