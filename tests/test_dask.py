@@ -185,6 +185,16 @@ def test_cli_map_on_a_local_cluster_shows_progress(tmp_path):
     np.testing.assert_array_equal(bits(group["eta"][...]), bits(ballplate.step_map("circles", 0.2, 64).eta))
 
 
+def test_to_zarr_progress_without_a_cluster(tmp_path):
+    """No distributed client: Dask's threads, and dask.diagnostics' progress bar."""
+    out = tmp_path / "map.zarr"
+    code = f"import ballplate.dask as bd; bd.step_map('circles', 0.2, 16, chunks=8).to_zarr({str(out)!r}, progress=True)"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "100% Completed" in run.stdout
+    np.testing.assert_array_equal(bits(zarr.open_group(out, mode="r")["h"][...]), bits(ballplate.step_map("circles", 0.2, 16).h))
+
+
 def test_a_killed_worker_still_gives_the_complete_identical_result(client):
     """Last in the module: a worker dies (os._exit) holding finished chunks; the scheduler
     recomputes them on the survivor and on the nanny's new worker."""

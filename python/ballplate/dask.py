@@ -149,7 +149,7 @@ def step_map(
     rows, cols = _chunk_side(chunks)
     a_axis, b_axis = da.from_array(a_axis, chunks=rows), da.from_array(b_axis, chunks=cols)
     values = da.blockwise(
-        _map_block, "kij", a_axis, "i", b_axis, "j", new_axes={"k": 2}, dtype=float,
+        _map_block, "kij", a_axis, "i", b_axis, "j", new_axes={"k": 2}, dtype=float, align_arrays=False,
         method=method, radius=radius, steps=steps, extrapolate=bool(extrapolate),
     )
     shape, blocks = (grid, grid), (a_axis.chunks[0], b_axis.chunks[0])
