@@ -20,6 +20,13 @@ def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
     return np.ascontiguousarray(a.ravel()), np.ascontiguousarray(b.ravel()), shape
 
 
+def _rk4_steps(steps, extrapolate) -> int:
+    steps = _checks.count(steps, "steps")
+    if extrapolate and steps % 2:
+        raise ValueError(f"steps: must be even when extrapolating, not {steps}")
+    return steps
+
+
 def _scalar_or_array(values: np.ndarray, shape: tuple[int, ...]):
     values = values.reshape(shape)
     return values[()] if shape == () else values
@@ -79,9 +86,7 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
         ``a`` and ``b``.
     """
     radius = _checks.positive(radius, "radius")
-    steps = _checks.count(steps, "steps")
-    if extrapolate and steps % 2:
-        raise ValueError(f"steps: must be even when extrapolating, not {steps}")
+    steps = _rk4_steps(steps, extrapolate)
     a, b, shape = _pair(a, b)
     h, eta = _core.movement_steps("viviani", a, b, radius, steps, bool(extrapolate))
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
@@ -134,6 +139,32 @@ class StepMap:
     eta: np.ndarray
 
 
+def lattice(method: str, radius: float, grid: int, steps: int, extrapolate: bool) -> tuple[str, float, np.ndarray, np.ndarray]:
+    """The checked ``method`` and ``radius`` of a step map and its axes: the ``grid`` cell centres
+    of ``a`` (axis 0) and of ``b`` (axis 1).
+
+    For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
+    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
+    """
+    method = _checks.method(method)
+    radius = _checks.positive(radius, "radius")
+    grid = _checks.count(grid, "grid", minimum=2)
+    _rk4_steps(steps, extrapolate)
+    centres = (np.arange(grid) + 0.5) / grid
+    if method == "viviani":
+        a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
+    else:
+        a_axis = b_axis = centres / np.sqrt(2.0)
+    return method, radius, a_axis * radius, b_axis * radius
+
+
+def map_cells(method: str, a: np.ndarray, b: np.ndarray, radius: float, steps: int, extrapolate: bool):
+    """``(h, eta)`` of the step map's cells ``a, b``: one core call on all of them."""
+    if method == "viviani":
+        return viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
+    return circle_step(a, b, radius)
+
+
 def step_map(
     method: str = "viviani", radius: float = 1.0, grid: int = 256, *, steps: int = SOLVE_STEPS, extrapolate: bool = True
 ) -> StepMap:
@@ -141,7 +172,8 @@ def step_map(
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
     for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. Computed in chunks, in
-    parallel without the GIL; Ctrl-C interrupts it between chunks.
+    parallel without the GIL; Ctrl-C interrupts it between chunks. ``ballplate.dask.step_map``
+    computes the same map chunk by chunk on a Dask cluster, also maps larger than memory.
 
     Parameters
     ----------
@@ -164,18 +196,8 @@ def step_map(
     ValueError, TypeError
         Invalid arguments; the message names the argument.
     """
-    method = _checks.method(method)
-    radius = _checks.positive(radius, "radius")
-    grid = _checks.count(grid, "grid", minimum=2)
-    _checks.fits("grid", grid * grid, _MAP_CELL_BYTES)
-    centres = (np.arange(grid) + 0.5) / grid
-    if method == "viviani":
-        a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
-    else:
-        a_axis = b_axis = centres / np.sqrt(2.0)
-    a, b = np.meshgrid(a_axis * radius, b_axis * radius, indexing="ij")
-    if method == "viviani":
-        h, eta = viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
-    else:
-        h, eta = circle_step(a, b, radius)
+    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate)
+    _checks.fits("grid", len(a_axis) ** 2, _MAP_CELL_BYTES)
+    a, b = np.meshgrid(a_axis, b_axis, indexing="ij")
+    h, eta = map_cells(method, a, b, radius, steps, extrapolate)
     return StepMap(method=method, radius=radius, a=a, b=b, h=h, eta=eta)
