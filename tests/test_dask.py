@@ -49,9 +49,9 @@ def random_rows(count, seed):
 
 
 def planned_row_by_row(targets, psis, ns, method):
-    """The in-process plans, row by row; NaN and n = 0 where the target is infeasible."""
+    """The in-process plans, row by row; NaN and n = -1 where the target is infeasible."""
     out = {name: np.full(len(psis), np.nan) for name in ("a", "b", "theta", "residual")}
-    out["n"], out["ok"] = np.zeros(len(psis), dtype=np.int64), np.zeros(len(psis), dtype=bool)
+    out["n"], out["ok"] = np.full(len(psis), -1, dtype=np.int64), np.zeros(len(psis), dtype=bool)
     for row in range(len(psis)):
         try:
             p = ballplate.plan(targets[row], psis[row], int(ns[row]), method=method, radius=RADIUS)

@@ -20,7 +20,6 @@ import contextlib
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -35,10 +34,9 @@ try:
 except ImportError as error:  # pragma: no cover - depends on the installation
     raise ImportError(f"ballplate.dask needs the dask extra (pip install 'ballplate[dask]'): {error}") from None
 
-from . import _checks
-from .planning import SOLVE_STEPS, plan
+from . import _checks, planning
+from .planning import SOLVE_STEPS
 from .steps import StepMap, lattice, map_cells
-from ._core import InfeasibleTarget
 
 __all__ = ["LazyPlanBatch", "LazyStepMap", "connect", "plan_many", "step_map"]
 
@@ -165,7 +163,7 @@ def step_map(
 @dataclass(frozen=True)
 class LazyPlanBatch:
     """Plans of many rows as lazy dask arrays ``(N,)``, chunked as the input rows: ``a, b, theta``
-    and ``residual`` (NaN where a row has no plan), ``n`` (0 there) and ``ok``."""
+    and ``residual`` (NaN where a row has no plan), ``n`` (-1 there) and ``ok``."""
 
     method: str
     radius: float
@@ -191,27 +189,11 @@ class LazyPlanBatch:
 _COLUMNS = ("a", "b", "theta", "n", "residual", "ok")
 
 
-def _batch(targets: np.ndarray, psis: np.ndarray, n: np.ndarray, *, method: str, radius: float, max_polar_angle):
-    """The core's batch planner on one chunk of rows: ``ballplate.plan`` row by row until
-    ``ballplate.plan_many`` lands (then this is ``return plan_many(...)``)."""
-    if max_polar_angle is not None:
-        raise ValueError("max_polar_angle: needs ballplate.plan_many, which this version does not have yet")
-    out = {name: np.full(len(psis), np.nan) for name in ("a", "b", "theta", "residual")}
-    out["n"], out["ok"] = np.zeros(len(psis), dtype=np.int64), np.zeros(len(psis), dtype=bool)
-    for row, (target, psi, steps) in enumerate(zip(targets, psis, n)):
-        try:
-            found = plan(target, float(psi), int(steps), method=method, radius=radius)
-        except InfeasibleTarget:
-            continue
-        for name in ("a", "b", "theta", "n", "residual"):
-            out[name][row] = getattr(found, name)
-        out["ok"][row] = True
-    return SimpleNamespace(**out)
-
-
-def _plan_block(x: np.ndarray, y: np.ndarray, psis: np.ndarray, n: np.ndarray, *, method: str, radius: float, max_polar_angle):
-    """The batch's columns stacked ``(6, rows)`` as floats (``n`` and ``ok`` exactly) for one chunk."""
-    batch = _batch(np.column_stack((x, y)), psis, n, method=method, radius=radius, max_polar_angle=max_polar_angle)
+def _plan_block(x: np.ndarray, y: np.ndarray, psis: np.ndarray, n: np.ndarray, *, method: str, radius: float, max_polar_angle, auto: bool):
+    """The batch's columns stacked ``(6, rows)`` as floats (``n`` and ``ok`` exactly) for one chunk:
+    one call of the core's batch planner, :func:`ballplate.plan_many`."""
+    batch = planning.plan_many(np.column_stack((x, y)), psis, "auto" if auto else n, method=method, radius=radius,
+                               max_polar_angle=max_polar_angle)  # fmt: skip
     return np.stack([np.asarray(getattr(batch, name), dtype=float) for name in _COLUMNS])
 
 
@@ -230,8 +212,9 @@ def _rows(value, name: str, rows: int, chunks: tuple[int, ...], dtype) -> da.Arr
 def plan_many(
     targets, psis, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None, chunks: int = PLAN_CHUNK
 ) -> LazyPlanBatch:
-    """Plan every row, lazily, one task per chunk of rows: row ``i`` is ``ballplate.plan``'s plan
-    for ``targets[i], psis[i], n[i]``.
+    """Plan every row, lazily, one task per chunk of rows, each one call of the core's batch
+    planner :func:`ballplate.plan_many`: row ``i`` is ``ballplate.plan``'s plan for ``targets[i],
+    psis[i], n[i]``.
 
     Parameters
     ----------
@@ -239,20 +222,20 @@ def plan_many(
         Desired contact points on the plane.
     psis : dask or numpy array, shape (N,)
         Desired relative angles.
-    n : int or array of int, shape (N,)
-        Movement steps, one for all rows or one per row.
+    n : int, array of int of shape (N,), or "auto"
+        Movement steps, one for all rows, one per row, or the smallest that works for each row.
     method, radius
         As for :func:`ballplate.plan`.
     max_polar_angle : float, optional
-        The contact-area limit of the batch planner (not before ``ballplate.plan_many`` lands).
+        The contact-area limit, as for :func:`ballplate.plan`.
     chunks : int
         Rows per chunk when ``targets`` is not a dask array; a dask array keeps its chunks of rows.
 
     Returns
     -------
     LazyPlanBatch
-        A row that no admissible step reaches has ``ok = False``, ``n = 0`` and NaN in its float
-        columns; other errors (a non-finite target) are raised when its chunk is computed.
+        A row that no admissible step reaches, or with a non-finite target, has ``ok = False``,
+        ``n = -1`` and NaN in its float columns.
     """
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")
@@ -263,7 +246,11 @@ def plan_many(
         raise ValueError(f"targets: must have shape (N, 2), not {targets.shape}")
     targets = targets.rechunk((targets.chunks[0], 2))
     rows = targets.chunks[0]
-    if np.ndim(n) == 0 and not isinstance(n, da.Array):
+    auto = isinstance(n, str)
+    if auto:
+        planning._steps(n)
+        n = da.zeros(targets.shape[0], chunks=rows, dtype=np.int64)
+    elif np.ndim(n) == 0 and not isinstance(n, da.Array):
         n = da.full(targets.shape[0], _checks.count(n, "n"), chunks=rows, dtype=np.int64)
     columns = (
         targets[:, 0],
@@ -273,7 +260,7 @@ def plan_many(
     )
     stacked = da.map_blocks(
         _plan_block, *columns, new_axis=0, chunks=((len(_COLUMNS),), rows), dtype=float,
-        method=method, radius=radius, max_polar_angle=max_polar_angle,
+        method=method, radius=radius, max_polar_angle=max_polar_angle, auto=auto,
     )
     out = dict(zip(_COLUMNS, stacked))
     out["n"], out["ok"] = out["n"].astype(np.int64), out["ok"].astype(bool)
