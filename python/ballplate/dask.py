@@ -239,6 +239,7 @@ def plan_many(
     """
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")
+    planning._polar_limit(max_polar_angle)
     chunks = _checks.count(chunks, "chunks")
     if not isinstance(targets, da.Array):
         targets = da.from_array(_checks.float_array(targets, "targets"), chunks=(chunks, 2))
