@@ -70,10 +70,16 @@ def test_a_tighter_limit_needs_more_steps(method):
     assert limited.n > free.n and limited.max_polar_angle_reached <= 0.6 < free.max_polar_angle_reached
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
-@pytest.mark.parametrize("request_", [((20.0, 0.0), 0.3, 1), ((0.2, 0.3), 3.0, 2), ((0.5, -0.4), -2.0, 3)])
-def test_an_infeasible_request_names_the_smallest_n(method, request_):
-    target, psi, n = request_
+@pytest.mark.parametrize(
+    "method, target, psi, n",
+    [
+        # The two requests of issue 8, then a turn too large for one step of either method.
+        (method, *request)
+        for method in ("circles", "viviani")
+        for request in [((20.0, 0.0), 0.3, 1), ((0.2, 0.3), 3.0, 2 if method == "viviani" else 1), ((0.5, -0.4), -2.0, 1)]
+    ],
+)
+def test_an_infeasible_request_names_the_smallest_n(method, target, psi, n):
     with pytest.raises(ballplate.InfeasibleTarget) as info:
         ballplate.plan(target, psi, n, method=method, radius=0.2)
     smallest = int(SMALLEST.search(str(info.value)).group(1))
@@ -86,11 +92,11 @@ def test_an_infeasible_request_names_the_smallest_n(method, request_):
 
 @pytest.mark.parametrize("method", ["circles", "viviani"])
 def test_beyond_every_n_the_error_says_how_far_one_step_goes(method):
-    with pytest.raises(ballplate.InfeasibleTarget, match=r"no n up to 256 .*|at most h / R") as info:
+    with pytest.raises(ballplate.InfeasibleTarget, match="no n up to 256") as info:
         ballplate.plan((200.0, 0.0), 0.3, "auto", method=method, radius=0.2)
     assert "one step moves at most h / R" in str(info.value)
     with pytest.raises(ballplate.InfeasibleTarget, match="max_polar_angle = 0.2"):
-        ballplate.plan((0.3, 0.0), 0.0, "auto", method=method, radius=0.2, max_polar_angle=0.2)
+        ballplate.plan((1.0, 0.0), 0.0, "auto", method=method, radius=0.2, max_polar_angle=0.2)
 
 
 @pytest.mark.parametrize("method", ["circles", "viviani"])

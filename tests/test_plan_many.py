@@ -27,11 +27,13 @@ def _compare(batch, targets, psis, ns, **kwargs):
             with pytest.raises(ballplate.InfeasibleTarget):
                 batch[i]
             continue
-        assert batch.reason[i] == ""
+        assert batch.reason[i] == "" and batch.n[i] == p.n
+        if p.n == 0:  # the empty plan: no step, NaN shape (which compares unequal)
+            assert math.isnan(batch.a[i]) and batch.residual[i] == 0.0
+            continue
         assert abs(batch.a[i] - p.a) <= 1e-12 and abs(batch.b[i] - p.b) <= 1e-12, i
-        assert abs(batch.theta[i] - p.theta) <= 1e-12 and batch.n[i] == p.n, i
-        if p.n:  # the empty plan has NaN fields, which compare unequal
-            assert batch[i] == p
+        assert abs(batch.theta[i] - p.theta) <= 1e-12, i
+        assert batch[i] == p
 
 
 def test_ten_thousand_rows_are_the_plans_of_plan():
@@ -87,7 +89,7 @@ def test_invalid_rows_are_marked_and_bad_arrays_raise():
         (dict(radius=-1.0), ValueError, "radius"),
         (dict(max_polar_angle=3.0), ValueError, "max_polar_angle"),
     ]:
-        args = dict(targets=np.zeros((3, 2)), psis=np.zeros(3), n=2, **kwargs)
+        args = {**dict(targets=np.zeros((3, 2)), psis=np.zeros(3), n=2), **kwargs}
         with pytest.raises(error, match=f"^{name}:"):
             ballplate.plan_many(args.pop("targets"), args.pop("psis"), args.pop("n"), **args)
 
