@@ -310,12 +310,12 @@ pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<
     segments.iter().zip(steps).map(|(s, steps)| PhiGrid::new(0.0, s.length, steps)).collect()
 }
 
-/// The RK4 steps of each segment's grid in [`segment_grids`].
+/// The RK4 steps of each segment's grid in [`segment_grids`]: `steps_per_step` in all (rounded
+/// where the segments end, so that odd counts are not rounded up twice), at least one a segment.
 fn segment_steps(segments: &[Segment], steps_per_step: usize) -> Vec<usize> {
-    segments
-        .iter()
-        .map(|s| ((steps_per_step as f64 * s.length / (4.0 * PI)).round() as usize).max(1))
-        .collect()
+    let end = |s: &Segment| (steps_per_step as f64 * (s.start + s.length) / (4.0 * PI)).round() as usize;
+    let start = |s: &Segment| (steps_per_step as f64 * s.start / (4.0 * PI)).round() as usize;
+    segments.iter().map(|s| (end(s) - start(s)).max(1)).collect()
 }
 
 /// The whole maneuver sampled at every RK4 node: `phi` counts on across steps (`4 pi` a step).
@@ -448,6 +448,17 @@ mod tests {
                 other => panic!("{other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn a_simulation_has_n_times_samples_plus_one_nodes() {
+        // An odd count is split between the two circles, not rounded up on both.
+        for (method, samples) in [(Method::Circles, 3), (Method::Circles, 7), (Method::Viviani, 5)] {
+            let step = MovementStep { method, a: 0.08, b: 0.07, radius: 0.2, theta: 0.3 };
+            assert_eq!(simulate(&step, 4, samples).unwrap().phi.len(), 4 * samples + 1, "{method:?}");
+        }
+        let step = MovementStep { method: Method::Viviani, a: 0.15, b: 0.01, radius: 0.2, theta: 0.0 };
+        assert_eq!(simulate(&step, 4, usize::MAX).unwrap_err().name, "samples_per_step");
     }
 
     #[test]

@@ -171,7 +171,7 @@ shapes = arrays(elements=st.floats(-0.3, 0.3)) | st.floats(-0.3, 0.3)
        st.booleans() | anything)  # fmt: skip
 def test_viviani_step(a, b, radius, steps, extrapolate):
     out = outcome(lambda: ballplate.viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate),
-                  "a", "b", "radius", "steps")  # fmt: skip
+                  "a", "b", "radius", "steps", "extrapolate")  # fmt: skip
     if out is not REFUSED:
         h, eta = out
         assert np.shape(h) == np.broadcast_shapes(np.shape(a), np.shape(b)) == np.shape(eta)

@@ -187,8 +187,14 @@ def test_a_pole_plan_trajectory_stays_under_100_mb():
         samples = trajectory.sample(100.0)
         trajectory.evaluate(np.linspace(0, 60, 20001), 2)
         python_peak = tracemalloc.get_traced_memory()[1]
-        print(json.dumps({{"python": python_peak, "process": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
-                          "rows": len(samples.t)}}))
+        # The process's peak: VmHWM of this process image where Linux has it (getrusage's
+        # ru_maxrss also counts what the forking pytest process had before exec).
+        try:
+            with open("/proc/self/status") as status:
+                peak = next(int(line.split()[1]) for line in status if line.startswith("VmHWM:")) * 1024
+        except OSError:
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        print(json.dumps({{"python": python_peak, "process": peak, "rows": len(samples.t)}}))
     """)
     assert out.returncode == 0, out.stderr
     measured = json.loads(out.stdout)

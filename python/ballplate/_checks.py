@@ -32,6 +32,12 @@ def choice(value: object, name: str, choices: tuple[str, ...]) -> str:
     return value
 
 
+def flag(value: object, name: str) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name}: must be True or False, not {type(value).__name__}")
+    return bool(value)
+
+
 def method(value: object) -> str:
     return choice(value, "method", METHODS)
 

@@ -277,8 +277,7 @@ def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 
     -------
     Axes3D
     """
-    if quantity not in ("h", "eta"):
-        raise ValueError(f"quantity: must be 'h' or 'eta', not {quantity!r}")
+    quantity = _checks.choice(quantity, "quantity", ("h", "eta"))
     maps = step_map("viviani", radius, _checks.count(grid, "grid", minimum=2))
     ax = _axes(ax, three_d=True)
     values, label, colour = (

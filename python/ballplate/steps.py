@@ -50,10 +50,11 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
     """
     radius = _checks.positive(radius, "radius")
     steps = _checks.count(steps, "steps")
+    extrapolate = _checks.flag(extrapolate, "extrapolate")
     if extrapolate and steps % 2:
         raise ValueError(f"steps: must be even when extrapolating, not {steps}")
     a, b, shape = _pair(a, b)
-    h, eta = _core.movement_steps("viviani", a, b, radius, steps, bool(extrapolate))
+    h, eta = _core.movement_steps("viviani", a, b, radius, steps, extrapolate)
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
