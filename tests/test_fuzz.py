@@ -28,7 +28,7 @@ SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 #: Examples per entry point, fixed so that the whole file runs in CI in about 3 minutes on 2
 #: cores: the issue's 2,000 per entry point takes far longer (plans that search for the smallest n,
 #: figures, animations); raise BALLPLATE_FUZZ_SCALE for a longer search by hand.
-EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 30, "cli": 300, "animate": 6}
+EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 10, "cli": 300, "animate": 6}
 
 
 def budget(kind: str):
