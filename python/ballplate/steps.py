@@ -22,7 +22,7 @@ def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
 
 def _rk4_steps(steps, extrapolate) -> int:
     steps = _checks.count(steps, "steps")
-    if extrapolate and steps % 2:
+    if _checks.flag(extrapolate, "extrapolate") and steps % 2:
         raise ValueError(f"steps: must be even when extrapolating, not {steps}")
     return steps
 
@@ -86,9 +86,10 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
         ``a`` and ``b``.
     """
     radius = _checks.positive(radius, "radius")
+    extrapolate = _checks.flag(extrapolate, "extrapolate")
     steps = _rk4_steps(steps, extrapolate)
     a, b, shape = _pair(a, b)
-    h, eta = _core.movement_steps("viviani", a, b, radius, steps, bool(extrapolate))
+    h, eta = _core.movement_steps("viviani", a, b, radius, steps, extrapolate)
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
