@@ -104,7 +104,8 @@ proptest! {
         prop_assert!(wrap_angle(a).is_nan() || wrap_angle(a).abs() <= PI);
         let (h, eta) = circle_steps(&[a, b], &[b, a], radius);
         prop_assert!(h.len() == 2 && eta.len() == 2);
-        match viviani_steps(&[a, 0.15], &[b, 0.01], radius, steps.max(1), Scheme::Extrapolated) {
+        // Extrapolation takes an even count (the bindings check it); a huge one is refused by the budget.
+        match viviani_steps(&[a, 0.15], &[b, 0.01], radius, steps.max(1).saturating_mul(2), Scheme::Extrapolated) {
             Ok((h, _)) => prop_assert!(h[0].is_nan() || h[0] >= 0.0),
             Err(e) => prop_assert!(e.name == "steps"),
         }

@@ -518,6 +518,7 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
     let nodes = 1 + motions
         .iter()
         .map(|motion| match motion {
+            Motion::Steps(_, 0) => 0,
             Motion::Steps(step, n) => segment_steps(&step.segments(), samples_per_step).iter().map(|&s| s as u128).sum::<u128>() * *n as u128,
             Motion::Geodesic(_) => samples_per_step as u128,
         })
@@ -538,6 +539,7 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
     let mut state = start.plane();
     for (stage, motion) in motions.iter().enumerate() {
         match motion {
+            Motion::Steps(_, 0) => {}
             Motion::Steps(step, n) => {
                 let segments = step.segments();
                 let grids = segment_grids(&segments, samples_per_step);
@@ -885,7 +887,7 @@ mod tests {
     }
 
     fn between(method: Method, start: ContactState, goal: ContactState) -> BetweenRequest {
-        BetweenRequest { method, radius: 0.2, n: Steps::Given(4), start, goal, max_polar_angle: FRAC_PI_2 }
+        BetweenRequest { method, radius: 0.2, n: Steps::Auto, start, goal, max_polar_angle: FRAC_PI_2 }
     }
 
     #[test]

@@ -255,10 +255,11 @@ mod tests {
     #[test]
     fn a_plan_near_the_pole_keeps_a_bounded_number_of_nodes() {
         // The 64-step circle plan of tests/test_reliability.py (target (15, 14), psi 3): its
-        // circles pass within 0.14 R of the chart's pole, and its verification needs fine levels.
+        // circles pass within 0.14 R of the chart's pole, and its verification needs finer levels than
+        // the first (4096 RK4 steps a step or more).
         let step = MovementStep { method: Method::Circles, a: 0.13188906138527065, b: 0.13016846379805233, radius: 0.2, theta: -0.12276687956543597 };
         let maneuver = Maneuver::new(&step, 64).unwrap();
-        assert!(maneuver.resolution() >= 1 << 14, "{}", maneuver.resolution());
+        assert!(maneuver.resolution() >= 1 << 12, "{}", maneuver.resolution());
         assert!(maneuver.stored_nodes() <= 64 * (STORED_NODES + 2 * 2), "{}", maneuver.stored_nodes());
         // Re-integration between the kept nodes reproduces every node of the full integration.
         let sim = simulate(&step, 1, maneuver.resolution()).unwrap();

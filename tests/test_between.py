@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 import ballplate
 from ballplate import ContactState, Geodesic, InfeasibleTarget, Plan, plan_between
 
-from . import independent
+import independent
 
 matplotlib.use("Agg")
 

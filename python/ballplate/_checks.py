@@ -105,7 +105,7 @@ def _plain_real(value: object) -> bool:
     return isinstance(value, (float, int)) and not isinstance(value, bool)
 
 
-def numbers(value: object, name: str, fields: tuple[str, ...]) -> tuple[float, ...]:
+def finite_numbers(value: object, name: str, fields: tuple[str, ...]) -> tuple[float, ...]:
     """``value`` as ``len(fields)`` finite floats; the errors name the argument and its fields."""
     if isinstance(value, (tuple, list)) and len(value) == len(fields) and all(_plain_real(x) for x in value):
         return tuple(real(x, name) for x in value)  # the common case, without NumPy
@@ -122,7 +122,7 @@ def numbers(value: object, name: str, fields: tuple[str, ...]) -> tuple[float, .
 
 
 def point(value: object, name: str) -> tuple[float, float]:
-    return numbers(value, name, ("x", "y"))
+    return finite_numbers(value, name, ("x", "y"))
 
 
 def fits(name: str, elements: int, bytes_each: int) -> None:

@@ -15,7 +15,7 @@ def contact_state(value: object, name: str) -> ContactState:
     """``value`` as a :class:`ContactState` of five finite floats; errors name ``name``."""
     if isinstance(value, ContactState):
         value = tuple(value)
-    return ContactState(*_checks.numbers(value, name, ("u_o", "v_o", "u_a", "v_a", "psi")))
+    return ContactState(*_checks.finite_numbers(value, name, ("u_o", "v_o", "u_a", "v_a", "psi")))
 
 
 @dataclass(frozen=True)

@@ -111,7 +111,7 @@ class Plan:
         checked = {
             "method": _checks.method(self.method),
             "radius": _checks.positive(self.radius, "radius"),
-            "n": _checks.count(self.n, "n", maximum=MAX_N),
+            "n": _checks.count(self.n, "n", minimum=0, maximum=MAX_N),  # 0: the empty plan
             "target": _checks.point(self.target, "target"),
         }
         for name in ("psi", "a", "b", "theta", "h_step", "eta_step", "residual"):
