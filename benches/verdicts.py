@@ -84,7 +84,8 @@ def main() -> int:
               f"ratio {med_far / med_feasible:.2f}  {'ok' if good else 'FAIL'}")
         for target, psi, n in ISSUE_REQUESTS:
             times = [timed(lambda: ballplate.plan(target, psi, n, method=method, radius=R)) for _ in range(21)]
-            message = str(times[0][1]).split("; ")[-1]
+            out = times[0][1]
+            message = str(out).split("; ")[-1] if isinstance(out, Exception) else f"feasible: n = {out.n}"
             print(f"  plan({target}, {psi}, {n}, radius={R}): median {statistics.median(t for t, _ in times) * 1e3:.3f} ms"
                   f" ({message})")
     print("ALL CHECKS PASS" if ok else "SOME CHECKS FAIL")
