@@ -98,7 +98,8 @@ impl<T: Real> BodyCurve<T> for Viviani<T> {
 /// "west" (`phi = pi`) and "east" (`phi = 3 pi`) points face the centre.
 pub fn viviani_admissible(a: f64, b: f64, radius: f64) -> bool {
     let (a, b) = (a / radius, b / radius);
-    let eq35 = 0.5 < a && a < 1.0 && b.abs() < 1.0 - a && b.abs() < a - 0.5;
+    // (a sphere of radius > 0: a negative radius would make the region's image negative lengths)
+    let eq35 = radius > 0.0 && 0.5 < a && a < 1.0 && b.abs() < 1.0 - a && b.abs() < a - 0.5;
     let eq36 = 3.0 * b + 2.0 * a - 4.0 * b * b - 6.0 * a * b - 2.0 * a * a > 0.0;
     let eq37 = 3.0 * b - 2.0 * a + 4.0 * b * b - 6.0 * a * b + 2.0 * a * a < 0.0;
     eq35 && eq36 && eq37

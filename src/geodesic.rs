@@ -152,7 +152,8 @@ impl Geodesic {
     pub fn new(u_o: f64, v_o: f64, way: Way, radius: f64) -> Option<Self> {
         let (x, y) = (-u_o.sin() * v_o.cos(), v_o.sin()); // sin g (cos l, sin l)
         let sin = x.hypot(y);
-        (sin > 0.0).then(|| Self {
+        // A stage shorter than this (in radians of arc) is of zero length: left out.
+        (sin > 1e-12).then(|| Self {
             u_o,
             v_o,
             way,

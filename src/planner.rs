@@ -692,6 +692,7 @@ pub fn plan_between(request: &BetweenRequest) -> Result<CompositePlan, PlanError
         let stage = |detail: String| format!("the parking stage to ({:.6}, {:.6}) with psi_des = {:.6}: {detail}", target[0], target[1], relative.psi);
         let found = plan(&parking).map_err(|e| match e {
             PlanError::Infeasible { n, smallest_n, detail } => PlanError::Infeasible { n, smallest_n, detail: stage(detail) },
+            PlanError::TurnOnTheSpot { .. } => PlanError::Infeasible { n: request.n, smallest_n: None, detail: stage(e.to_string()) },
             other => other,
         })?;
         Some(found)
