@@ -34,8 +34,14 @@ impl fmt::Display for TooLarge {
 impl std::error::Error for TooLarge {}
 
 /// The memory the system has available now: `MemAvailable` of `/proc/meminfo` (Linux), else the
-/// address space (no limit beyond overflow).
+/// address space (no limit beyond overflow); at most `BALLPLATE_MAX_BYTES` bytes where that
+/// environment variable is set (a test suite sharing a machine sets it).
 pub fn available_memory() -> u64 {
+    let cap = std::env::var("BALLPLATE_MAX_BYTES").ok().and_then(|v| v.trim().parse::<u64>().ok()).unwrap_or(u64::MAX);
+    system_memory().min(cap)
+}
+
+fn system_memory() -> u64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|info| {

@@ -1,6 +1,11 @@
 import json
+import os
 import pathlib
 import sys
+
+# Outputs above 2 GiB are refused (MemoryError) while the suite runs: its fuzzers ask for sizes that
+# fit in this machine's memory but not beside the other suites and builds sharing it.
+os.environ.setdefault("BALLPLATE_MAX_BYTES", str(2 << 30))
 
 import pytest
 

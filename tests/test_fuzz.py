@@ -51,7 +51,9 @@ special_floats = st.sampled_from([0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.79
 floats = st.floats(allow_nan=True, allow_infinity=True) | special_floats
 huge_ints = st.sampled_from([2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, 10**30, -(2**63), -(10**30), 10**400, -(10**400)])
 huge_ints |= st.integers(min_value=2**1024)  # beyond float64
-ints = st.integers(-5, 70) | huge_ints | st.integers()
+# Arbitrary integers, but not the sizes that fit in memory and take gigabytes of it (a simulation of
+# 10**7 samples a step is a valid request; the suite runs beside others on a 24 GB machine).
+ints = st.integers(-5, 70) | huge_ints | st.integers().filter(lambda k: not 10**4 < k < 10**11)
 
 
 def _layout(array: np.ndarray, how: str) -> np.ndarray:
