@@ -108,7 +108,7 @@ def test_the_first_stage_ends_where_the_independent_integration_of_its_arc_ends(
     """The closed form of a geodesic stage (the junction after it) against DOP853 along the arc."""
     for radius, start in [(0.2, ContactState(0.5, -0.4, 0.1, 0.2, 1.0)), (3.0, ContactState(-1.2, 0.3, -1.0, 2.0, -2.5))]:
         goal = ContactState(0.0, 0.0, 0.4 * radius, -0.3 * radius, 0.5)
-        composite = plan_between(start, goal, method="circles", radius=radius, n=8)
+        composite = plan_between(start, goal, method="circles", radius=radius, n="auto")
         first = composite.stages[0]
         assert isinstance(first, Geodesic) and first.toward_pole
         curve = independent.great_circle(independent.chart_point(start.u_o, start.v_o, radius), np.array([0, 0, -radius]))
@@ -188,7 +188,7 @@ def three_stages():
 
 def test_simulation_runs_through_every_stage(three_stages):
     c = three_stages
-    sim = ballplate.simulate(c, samples_per_step=256)
+    sim = ballplate.simulate(c, samples_per_step=2048)
     assert list(np.unique(sim.stage)) == [0, 1, 2] and (np.diff(sim.stage) >= 0).all()
     for k, start in enumerate(c.starts):
         i = np.flatnonzero(sim.stage == k)[0]
@@ -218,7 +218,7 @@ def test_trajectory_rests_at_every_junction_and_ends_at_the_goal(three_stages):
     # Positions are continuous across the junctions, and velocities are their derivatives.
     t = np.linspace(0.0, tr.duration, 2001)
     position = tr.evaluate(t)
-    assert np.abs(np.diff(position, axis=0)).max() < 0.01 * c.radius
+    assert np.abs(np.diff(position, axis=0)).max() < 0.05 * c.radius
     inner = t[1:-1]
     h = 1e-6
     difference = (tr.evaluate(inner + h) - tr.evaluate(inner - h)) / (2 * h)

@@ -59,4 +59,4 @@ def test_plan_between_json_reaches_the_goal():
     assert [s["kind"] for s in plan["stages"]] == ["geodesic", "parking", "geodesic"]
     assert plan["goal"]["u_o"] == -0.4 and plan["residual"] < 1e-8
     text = run("plan-between", "--start", *start, "--goal", *goal, "--radius", "0.2")
-    assert text.returncode == 0 and "parking: n = 4" in text.stdout, text.stderr
+    assert text.returncode == 0 and "parking: n = " in text.stdout, text.stderr  # n = "auto" by default

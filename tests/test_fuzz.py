@@ -110,7 +110,7 @@ def outcome(call, *names: str):
     try:
         return call()
     except ballplate.InfeasibleTarget as error:
-        assert str(error).startswith("no admissible movement step"), error
+        assert str(error).startswith(("no admissible movement step", "a turn on the spot")), error
     except (ValueError, TypeError, MemoryError) as error:
         message = str(error)
         assert "\n" not in message, message
@@ -150,7 +150,8 @@ def test_plan(target, psi, n, method, radius):
     p = outcome(lambda: ballplate.plan(target, psi, n, method=method, radius=radius), "target", "psi", "n", "method", "radius")
     if p is not REFUSED:
         assert p.residual <= 1e-8
-        assert all(math.isfinite(x) for x in (p.a, p.b, p.theta, p.h_step, p.eta_step))
+        # The empty plan (target at the origin, psi = 0 mod 2 pi) has no step: NaN shape.
+        assert p.n == 0 or all(math.isfinite(x) for x in (p.a, p.b, p.theta, p.h_step, p.eta_step))
 
 
 PLANS = {m: ballplate.plan(method=m, **EXAMPLE) for m in ("circles", "viviani")}

@@ -150,15 +150,16 @@ def _interrupt_latency(call: str, prepare: str = "") -> float:
 def test_ctrl_c_interrupts_a_large_step_map_within_half_a_second():
     # step_map's lattice: two arrays of 4096 x 4096.
     lattice = "np.meshgrid(np.arange(4096.0), np.arange(4096.0), indexing='ij')"
-    latency = _interrupt_latency('ballplate.step_map("viviani", 0.2, grid=4096)', lattice)
+    # 1024 RK4 steps a cell (4x the default), so that the map outlasts the signal on a quiet machine.
+    latency = _interrupt_latency('ballplate.step_map("viviani", 0.2, grid=4096, steps=1024)', lattice)
     assert latency < 0.5, latency
 
 
 @pytest.mark.skipif(not hasattr(ballplate, "plan_many"), reason="plan_many (task P) is not on this branch yet")
 def test_ctrl_c_interrupts_a_long_plan_many_within_half_a_second():
     call = (
-        "import numpy as np; t = np.random.default_rng(1).uniform(0.05, 0.3, (200000, 2)); "
-        "ballplate.plan_many(t, np.full(len(t), 0.5), 4, method='viviani', radius=0.2)"
+        "import numpy as np; t = np.random.default_rng(1).uniform(0.05, 0.3, (400000, 2)); "
+        "ballplate.plan_many(t, np.full(len(t), 0.5), 'auto', method='viviani', radius=0.2)"
     )
     assert _interrupt_latency(call) < 0.5
 

@@ -21,5 +21,12 @@ def set_num_threads(threads: int) -> None:
 
 
 def get_num_threads() -> int:
-    """The threads the core's parallel work runs on."""
+    """The threads the core's parallel work runs on.
+
+    Returns
+    -------
+    int
+        The size of the pool: the last :func:`set_num_threads`, else ``RAYON_NUM_THREADS``, else one
+        per core.
+    """
     return _core.get_num_threads()

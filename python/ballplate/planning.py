@@ -57,6 +57,10 @@ class ContactState:
         return {key: float(value) for key, value in asdict(self).items()}
 
 
+#: The fields of a plan that describe its movement step (NaN in the empty plan).
+_STEP_FIELDS = ("a", "b", "theta", "h_step", "eta_step")
+
+
 @dataclass(frozen=True)
 class Plan:
     """A verified plan: ``n`` repetitions of one movement step.
@@ -115,7 +119,10 @@ class Plan:
             "target": _checks.point(self.target, "target"),
         }
         for name in ("psi", "a", "b", "theta", "h_step", "eta_step", "residual"):
-            checked[name] = _checks.real(getattr(self, name), name)
+            value = getattr(self, name)
+            # The empty plan (n = 0) has no step: its shape is undefined, NaN.
+            undefined = checked["n"] == 0 and name in _STEP_FIELDS and isinstance(value, float) and math.isnan(value)
+            checked[name] = value if undefined else _checks.real(value, name)
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
@@ -224,7 +231,7 @@ def _steps(n) -> int | None:
     """``n`` checked: an integer from 1 to ``MAX_N``, or None for "auto"."""
     if isinstance(n, str):
         if n != "auto":
-            raise ValueError(f"n: must be an integer from 1 to {MAX_N} or 'auto', not {n!r}")
+            raise TypeError(f"n: must be an integer from 1 to {MAX_N} or 'auto', not {n!r}")
         return None
     return _checks.count(n, "n", maximum=MAX_N)
 
@@ -422,7 +429,7 @@ def plan_many(
             raise TypeError(f"n: must be an integer, an integer array or 'auto', not {given.dtype}")
         if given.shape not in ((), (len(points),)):
             raise ValueError(f"n: must be an integer or have shape ({len(points)},), got {given.shape}")
-        steps = np.ascontiguousarray(np.broadcast_to(given, (len(points),)), dtype=np.int64)
+        steps = np.require(np.broadcast_to(given, (len(points),)), np.int64, ("C", "A"))
         if steps.size and (steps < 1).any():
             raise ValueError(f"n: must be integers >= 1, got {int(steps.min())}")
     rows = len(points)
