@@ -60,6 +60,11 @@ class Geodesic:
     def states(self, phi) -> ContactState:
         """The contact states at the stage's arc angles ``phi`` (in ``[0, polar_angle]``), closed form.
 
+        Parameters
+        ----------
+        phi : float or array_like
+            Arc angles from the stage's start, in ``[0, polar_angle]``.
+
         Returns
         -------
         ContactState
@@ -73,7 +78,13 @@ class Geodesic:
         return ContactState(out["u_o"], out["v_o"], out["u_a"], out["v_a"], out["psi"])
 
     def to_dict(self) -> dict:
-        """The stage as a JSON-ready dictionary."""
+        """The stage as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+            ``kind`` ("geodesic"), ``radius``, ``start``, ``end`` and ``length``.
+        """
         return {"kind": "geodesic", "radius": self.radius, "start": self.start.to_dict(), "end": self.end.to_dict(),
                 "length": self.length}  # fmt: skip
 
@@ -126,7 +137,13 @@ class CompositePlan:
         return np.array([_length(stage) for stage in self.stages])
 
     def to_dict(self) -> dict:
-        """The plan as a JSON-ready dictionary."""
+        """The plan as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+            The plan's fields, with each stage as its own dictionary.
+        """
         stages = [s.to_dict() if isinstance(s, Geodesic) else {"kind": "parking", **s.to_dict()} for s in self.stages]
         return {
             "method": self.method,

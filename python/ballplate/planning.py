@@ -42,8 +42,18 @@ class ContactState:
         return iter((self.u_o, self.v_o, self.u_a, self.v_a, self.psi))
 
     def body(self, radius: float) -> np.ndarray:
-        """The contact point on the body of radius ``radius``, (2): shape ``(3,)`` for one state,
-        ``(..., 3)`` for arrays."""
+        """The contact point on the body, (2).
+
+        Parameters
+        ----------
+        radius : float
+            Radius ``R`` of the hemisphere.
+
+        Returns
+        -------
+        ndarray, shape (3,) or (..., 3)
+            One point for one state, or one per state for arrays.
+        """
         u, v = np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float)
         return radius * np.stack([-np.sin(u) * np.cos(v), np.sin(v), -np.cos(u) * np.cos(v)], axis=-1)
 
@@ -53,7 +63,13 @@ class ContactState:
         return np.arccos(np.clip(np.cos(self.u_o) * np.cos(self.v_o), -1.0, 1.0))
 
     def to_dict(self) -> dict:
-        """The state as a JSON-ready dictionary (one state of floats)."""
+        """The state as a JSON-ready dictionary (one state of floats).
+
+        Returns
+        -------
+        dict
+            ``u_o``, ``v_o``, ``u_a``, ``v_a`` and ``psi``.
+        """
         return {key: float(value) for key, value in asdict(self).items()}
 
 

@@ -658,8 +658,18 @@ class CompositeTrajectory:
         return result
 
     def state(self, t) -> ContactState:
-        """The contact state at times ``t``: a :class:`~ballplate.ContactState` of arrays, NaN at
-        times outside ``[0, duration]``."""
+        """The contact state at times ``t``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times.
+
+        Returns
+        -------
+        ContactState
+            Of arrays, NaN at times outside ``[0, duration]``.
+        """
         result = np.full((5, np.size(t)), np.nan)
 
         def visit(k, local, rows):
