@@ -126,7 +126,7 @@ def test_angles_are_taken_mod_two_pi():
         (dict(n=0), ValueError, "n"),
         (dict(n=2.5), ValueError, "n"),
         (dict(n=True), ValueError, "n"),
-        (dict(n="4"), TypeError, "n"),
+        (dict(n="4"), ValueError, "n"),  # a string is "auto" or a bad value
         (dict(method="squares"), ValueError, "method"),
         (dict(method=3), TypeError, "method"),
         (dict(target=(0.1, 0.2, 0.3)), ValueError, "target"),

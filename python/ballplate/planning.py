@@ -247,7 +247,7 @@ def _steps(n) -> int | None:
     """``n`` checked: an integer from 1 to ``MAX_N``, or None for "auto"."""
     if isinstance(n, str):
         if n != "auto":
-            raise TypeError(f"n: must be an integer from 1 to {MAX_N} or 'auto', not {n!r}")
+            raise ValueError(f"n: must be an integer from 1 to {MAX_N} or 'auto', not {n!r}")
         return None
     return _checks.count(n, "n", maximum=MAX_N)
 
