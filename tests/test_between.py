@@ -85,7 +85,7 @@ def test_random_states_reach_the_goal_or_are_infeasible_with_a_reason(request):
     event("reaches the goal")
     _reaches(composite, goal)
     assert composite.start == start and composite.goal == goal
-    if limit is not None:
+    if limit is not None and composite.stages:  # (no stages: start = goal, nothing moves)
         sim = ballplate.simulate(composite, 256)
         polar = np.arccos(np.clip(-sim.body[:, 2] / radius, -1, 1))
         assert polar.max() <= limit + 1e-9
