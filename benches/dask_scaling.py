@@ -73,9 +73,9 @@ def map_direct(method: str, grid: int, chunk: int):
 
 def plans_direct():
     targets, psis, ns = rows(PLANS)
+    block = np.vstack((targets.T, psis, ns))
     return np.concatenate([
-        _plan_block(targets[i:i + PLAN_CHUNK, 0], targets[i:i + PLAN_CHUNK, 1], psis[i:i + PLAN_CHUNK], ns[i:i + PLAN_CHUNK],
-                    method="viviani", radius=R, max_polar_angle=None)
+        _plan_block(block[:, i:i + PLAN_CHUNK], method="viviani", radius=R, max_polar_angle=None, auto=False)
         for i in range(0, PLANS, PLAN_CHUNK)
     ], axis=1)
 

@@ -1,8 +1,10 @@
 """Thread scaling: a fixed batch of independent plans from 1 and from 2 Python threads at once.
 
-The batch is 96 Viviani and circle plans around the paper's example (R = 0.2, n = 4). Each thread
+The batch is 96 Viviani and circle plans around the paper's example (R = 0.2, n = 4), five times
+over (480 plans). Each thread
 count plans the whole batch, split evenly between its threads (a ThreadPoolExecutor, as a user
-would); the timing is the median of repeated runs after a warm-up. The ratio 1-thread time /
+would, started and warmed before the clock runs, so that thread start-up is not timed); the
+timing is the median of repeated runs after a warm-up. The ratio 1-thread time /
 2-thread time is printed with its target, 1.6 (2 cores allow 2). Run from the repository root:
 
     python benches/threads.py [--repeats 9]
@@ -28,29 +30,33 @@ BATCH = [
     ((0.2 + 0.01 * (k % 8), 0.3 - 0.012 * (k // 8)), math.pi / 6 + 0.02 * k, 4, method)
     for k in range(48)
     for method in ("viviani", "circles")
-]
+] * 5
 
 
 def plan_all(jobs) -> float:
     return max(ballplate.plan(target, psi, n, method=method, radius=0.2).residual for target, psi, n, method in jobs)
 
 
-def batch_time(threads: int) -> float:
+def batch_time(pool: concurrent.futures.ThreadPoolExecutor, threads: int) -> float:
     shares = [BATCH[i::threads] for i in range(threads)]
-    with concurrent.futures.ThreadPoolExecutor(threads) as pool:
-        start = time.perf_counter()
-        residual = max(pool.map(plan_all, shares))
-        elapsed = time.perf_counter() - start
+    start = time.perf_counter()
+    residual = max(pool.map(plan_all, shares))
+    elapsed = time.perf_counter() - start
     assert residual <= 1e-8, residual
     return elapsed
+
+
+def median_time(threads: int, repeats: int) -> float:
+    with concurrent.futures.ThreadPoolExecutor(threads) as pool:
+        batch_time(pool, threads)  # warm-up: the threads, the solve's start table, first-level grids
+        return statistics.median(batch_time(pool, threads) for _ in range(repeats))
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=9)
     args = parser.parse_args()
-    batch_time(1)  # warm-up: the solve's start table, first-level grids
-    times = {k: statistics.median(batch_time(k) for _ in range(args.repeats)) for k in (1, 2)}
+    times = {k: median_time(k, args.repeats) for k in (1, 2)}
     ratio = times[1] / times[2]
     print(f"{len(BATCH)} plans, median of {args.repeats}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for k, t in times.items():

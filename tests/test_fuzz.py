@@ -21,7 +21,9 @@ import ballplate
 from ballplate import cli, plot
 from ballplate.paper import EXAMPLE
 
-pytestmark = pytest.mark.filterwarnings("error")
+# Any warning is an error, but Hypothesis's own about the size of its strategies' repr (which it
+# builds for a note when a draw is rejected, as a float16 draw past 65504 is).
+pytestmark = pytest.mark.filterwarnings("error", "ignore::hypothesis.errors.HypothesisWarning")
 
 SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 
@@ -163,7 +165,8 @@ plans = st.sampled_from(list(PLANS.values()))
 def test_simulate(plan, samples):
     sim = outcome(lambda: ballplate.simulate(plan, samples), "plan", "samples_per_step")
     if sim is not REFUSED:
-        assert sim.phi.shape == (plan.n * samples + 1,) and np.isfinite(sim.u_a).all()
+        # int(): a numpy integer of a small dtype would overflow in the product.
+        assert sim.phi.shape == (plan.n * int(samples) + 1,) and np.isfinite(sim.u_a).all()
 
 
 shapes = arrays(elements=st.floats(-0.3, 0.3)) | st.floats(-0.3, 0.3)

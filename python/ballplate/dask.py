@@ -189,24 +189,26 @@ class LazyPlanBatch:
 _COLUMNS = ("a", "b", "theta", "n", "residual", "ok")
 
 
-def _plan_block(x: np.ndarray, y: np.ndarray, psis: np.ndarray, n: np.ndarray, *, method: str, radius: float, max_polar_angle, auto: bool):
-    """The batch's columns stacked ``(6, rows)`` as floats (``n`` and ``ok`` exactly) for one chunk:
-    one call of the core's batch planner, :func:`ballplate.plan_many`."""
-    batch = planning.plan_many(np.column_stack((x, y)), psis, "auto" if auto else n, method=method, radius=radius,
-                               max_polar_angle=max_polar_angle)  # fmt: skip
+def _plan_block(rows: np.ndarray, *, method: str, radius: float, max_polar_angle, auto: bool):
+    """The batch's columns stacked ``(6, m)`` as floats (``n`` and ``ok`` exactly) for one chunk of
+    ``rows`` ``(4, m)``: ``x, y, psi`` and ``n`` (exact in float64 up to 2**53, past any valid
+    ``n``); one call of the core's batch planner, :func:`ballplate.plan_many`."""
+    x, y, psis, n = rows
+    batch = planning.plan_many(np.column_stack((x, y)), psis, "auto" if auto else n.astype(np.int64), method=method,
+                               radius=radius, max_polar_angle=max_polar_angle)  # fmt: skip
     return np.stack([np.asarray(getattr(batch, name), dtype=float) for name in _COLUMNS])
 
 
-def _rows(value, name: str, rows: int, chunks: tuple[int, ...], dtype) -> da.Array:
-    """``value`` (dask, numpy or array_like) as a dask array of ``rows`` rows in ``chunks``."""
+def _column(value, name: str, rows: int, dtype) -> np.ndarray | da.Array:
+    """``value`` (dask, numpy or array_like) as an array of ``rows`` rows."""
     if not isinstance(value, da.Array):
         try:
-            value = da.from_array(np.asarray(value, dtype=dtype), chunks=chunks)
-        except (TypeError, ValueError):
+            value = np.asarray(value, dtype=dtype)
+        except (TypeError, ValueError, OverflowError):
             raise TypeError(f"{name}: must be an array of numbers") from None
     if value.shape != (rows,):
         raise ValueError(f"{name}: must have shape ({rows},) like the targets, not {value.shape}")
-    return value.rechunk(chunks)
+    return value
 
 
 def plan_many(
@@ -242,25 +244,25 @@ def plan_many(
     planning._polar_limit(max_polar_angle)
     chunks = _checks.count(chunks, "chunks")
     if not isinstance(targets, da.Array):
-        targets = da.from_array(_checks.float_array(targets, "targets"), chunks=(chunks, 2))
+        targets = _checks.float_array(targets, "targets")
     if targets.ndim != 2 or targets.shape[1] != 2:
         raise ValueError(f"targets: must have shape (N, 2), not {targets.shape}")
-    targets = targets.rechunk((targets.chunks[0], 2))
-    rows = targets.chunks[0]
+    count = targets.shape[0]
     auto = isinstance(n, str)
     if auto:
         planning._steps(n)
-        n = da.zeros(targets.shape[0], chunks=rows, dtype=np.int64)
+        n = np.zeros(count)
     elif np.ndim(n) == 0 and not isinstance(n, da.Array):
-        n = da.full(targets.shape[0], _checks.count(n, "n"), chunks=rows, dtype=np.int64)
-    columns = (
-        targets[:, 0],
-        targets[:, 1],
-        _rows(psis, "psis", targets.shape[0], rows, float),
-        _rows(n, "n", targets.shape[0], rows, np.int64),
-    )
+        n = np.full(count, _checks.count(n, "n"))
+    columns = [targets.T, _column(psis, "psis", count, float)[None, :], _column(n, "n", count, np.int64)[None, :]]
+    # One block of rows (x, y, psi, n) a chunk: a task costs about a millisecond, so few tasks a chunk.
+    if any(isinstance(c, da.Array) for c in columns):
+        rows = da.concatenate([da.asarray(c).astype(float) for c in columns], axis=0)
+        rows = rows.rechunk((4, targets.chunks[0] if isinstance(targets, da.Array) else chunks))
+    else:
+        rows = da.from_array(np.vstack(columns).astype(float), chunks=(4, chunks))
     stacked = da.map_blocks(
-        _plan_block, *columns, new_axis=0, chunks=((len(_COLUMNS),), rows), dtype=float,
+        _plan_block, rows, chunks=((len(_COLUMNS),), rows.chunks[1]), dtype=float,
         method=method, radius=radius, max_polar_angle=max_polar_angle, auto=auto,
     )
     out = dict(zip(_COLUMNS, stacked))
