@@ -2,7 +2,7 @@
 
 The batch is 96 Viviani and circle plans around the paper's example (R = 0.2, n = 4), five times
 over (480 plans). Each thread
-count plans the whole batch, split evenly between its threads (a ThreadPoolExecutor, as a user
+count plans the whole batch, split into contiguous equal shares, one per thread (a ThreadPoolExecutor, as a user
 would, started and warmed before the clock runs, so that thread start-up is not timed); the
 timing is the median of repeated runs after a warm-up. The ratio 1-thread time /
 2-thread time is printed with its target, 1.6 (2 cores allow 2). Run from the repository root:
@@ -38,7 +38,8 @@ def plan_all(jobs) -> float:
 
 
 def batch_time(pool: concurrent.futures.ThreadPoolExecutor, threads: int) -> float:
-    shares = [BATCH[i::threads] for i in range(threads)]
+    # Contiguous shares, each with the batch's mix of methods (every other plan is a circle plan).
+    shares = [BATCH[i * len(BATCH) // threads:(i + 1) * len(BATCH) // threads] for i in range(threads)]
     start = time.perf_counter()
     residual = max(pool.map(plan_all, shares))
     elapsed = time.perf_counter() - start

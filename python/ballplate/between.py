@@ -248,8 +248,8 @@ def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n
     if found["parking"] is not None:
         parking = dict(found["parking"])
         target, psi = tuple(parking.pop("target")), parking.pop("psi")
-        stages.append(Plan(method=method, radius=radius, target=target, psi=psi,
-                           max_polar_angle=None if max_polar_angle is None else limit, **parking))  # fmt: skip
+        stages.append(Plan._from_core(method=method, radius=radius, target=target, psi=psi,
+                                      max_polar_angle=None if max_polar_angle is None else limit, **parking))  # fmt: skip
     if found["last"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     return CompositePlan(

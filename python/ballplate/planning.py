@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import operator
-from dataclasses import asdict, dataclass
+from dataclasses import MISSING, asdict, dataclass, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -142,6 +142,16 @@ class Plan:
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def _from_core(cls, **values) -> Plan:
+        """A plan of arguments already checked and of the core's results, without
+        :meth:`__post_init__`: its checks of a plan made by hand cost as much as the rest of
+        :func:`plan`'s Python side, and hold the GIL, which limits planning from many threads."""
+        plan = object.__new__(cls)
+        for name, default in _PLAN_DEFAULTS.items():
+            object.__setattr__(plan, name, values[name] if default is MISSING else values.get(name, default))
+        return plan
+
     def to_dict(self) -> dict:
         """The plan as a JSON-ready dictionary.
 
@@ -199,6 +209,10 @@ class Plan:
         from .trajectory import Trajectory
 
         return Trajectory(self, duration, timing)
+
+
+#: Each field of :class:`Plan` and its default (MISSING where it has none).
+_PLAN_DEFAULTS = {field.name: field.default for field in fields(Plan)}
 
 
 @dataclass(frozen=True)
@@ -296,7 +310,8 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_po
     radius = _checks.positive(radius, "radius")
     limit = _polar_limit(max_polar_angle)
     found = _core.plan(method, target, psi, steps, radius, limit)
-    return Plan(method=method, radius=radius, target=target, psi=psi, max_polar_angle=None if max_polar_angle is None else limit, **found)
+    return Plan._from_core(method=method, radius=radius, target=target, psi=psi,
+                           max_polar_angle=None if max_polar_angle is None else limit, **found)
 
 
 def simulate(plan, samples_per_step: int = 512) -> Simulation:
@@ -380,15 +395,15 @@ class PlanBatch:
             raise IndexError(f"i: row {i} of a batch of {len(self)}")
         if not self.ok[i]:
             raise _core.InfeasibleTarget(f"row {i}: {self.reason[i]}")
-        fields = ("a", "b", "theta", "h_step", "eta_step", "residual", "max_polar_angle_reached")
-        return Plan(
+        columns = ("a", "b", "theta", "h_step", "eta_step", "residual", "max_polar_angle_reached")
+        return Plan._from_core(
             method=self.method,
             radius=self.radius,
             n=int(self.n[i]),
             target=(float(self.targets[i, 0]), float(self.targets[i, 1])),
             psi=float(self.psis[i]),
             max_polar_angle=self.max_polar_angle,
-            **{name: float(getattr(self, name)[i]) for name in fields},
+            **{name: float(getattr(self, name)[i]) for name in columns},
         )
 
 
