@@ -64,7 +64,7 @@ def median_time(fn, repeats: int):
 
 def map_direct(method: str, grid: int, chunk: int):
     """The core on each chunk of the map, one after the other, in this process."""
-    method, radius, a_axis, b_axis = lattice(method, R, grid, SOLVE_STEPS, True)
+    method, radius, a_axis, b_axis = lattice(method, R, grid, SOLVE_STEPS, True, cell_bytes=0)
     blocks = [[_map_block(a_axis[i:i + chunk], b_axis[j:j + chunk], method=method, radius=radius,
                           steps=SOLVE_STEPS, extrapolate=True)
                for j in range(0, grid, chunk)] for i in range(0, grid, chunk)]

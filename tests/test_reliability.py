@@ -217,6 +217,26 @@ def test_outputs_too_large_for_memory_are_refused_with_their_size(call, name):
         call()
 
 
+def test_a_huge_grid_is_refused_before_its_axes_are_made():
+    """grid = 2**31 passes as a count, but its axes alone are 17 GB each, which numpy would fill
+    before a check of the map's cells: the refusal comes first, with no memory spent."""
+    out = run_python("""
+        import matplotlib; matplotlib.use("Agg")
+        import ballplate
+        from ballplate import plot
+        for call in (lambda: ballplate.step_map("viviani", 0.2, grid=2**31), lambda: plot.admissible_region(0.2, grid=2**31),
+                     lambda: plot.step_maps(0.2, grid=2**31)):
+            try:
+                call()
+            except MemoryError as error:
+                assert str(error).startswith("grid: the result would need"), error
+        with open("/proc/self/status") as status:
+            print(next(int(line.split()[1]) for line in status if line.startswith("VmHWM:")) * 1024)
+    """)
+    assert out.returncode == 0, out.stderr
+    assert int(out.stdout) < 500e6, out.stdout
+
+
 # -- determinism -------------------------------------------------------------------------------
 
 FINGERPRINT = """

@@ -143,7 +143,7 @@ def step_map(
     LazyStepMap
         Dask arrays ``a, b, h, eta`` equal bit for bit to ``ballplate.step_map``'s.
     """
-    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate)
+    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate, cell_bytes=0)
     rows, cols = _chunk_side(chunks)
     a_axis, b_axis = da.from_array(a_axis, chunks=rows), da.from_array(b_axis, chunks=cols)
     values = da.blockwise(

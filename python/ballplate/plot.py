@@ -23,6 +23,8 @@ GEODESIC_COLOUR = "green"
 
 _TWO_PI = 2.0 * math.pi
 _STEP_SAMPLES = 512
+#: Bytes a cell of the admissible region's plot takes: its coordinates, the mask, the mesh's arrays.
+_REGION_CELL_BYTES = 96
 
 
 def _pyplot():
@@ -257,6 +259,7 @@ def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
     """
     radius = _checks.positive(radius, "radius")
     grid = _checks.count(grid, "grid", minimum=2)
+    _checks.fits("grid", grid * grid, _REGION_CELL_BYTES)
     ax = _axes(ax)
     a_lim, b_lim = (0.45, 1.05), (-0.3, 0.3)
     a, b = np.meshgrid(np.linspace(*a_lim, grid), np.linspace(*b_lim, grid), indexing="ij")

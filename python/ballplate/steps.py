@@ -115,6 +115,8 @@ def viviani_admissible(a, b, radius: float = 1.0):
 
 #: Bytes a step map needs per cell: ``a, b, h, eta`` and the core's work arrays.
 _MAP_CELL_BYTES = 80
+#: Bytes a grid line takes while the lattice's axes are made (the centres and their temporaries).
+_AXIS_BYTES = 48
 
 
 @dataclass(frozen=True)
@@ -140,17 +142,22 @@ class StepMap:
     eta: np.ndarray
 
 
-def lattice(method: str, radius: float, grid: int, steps: int, extrapolate: bool) -> tuple[str, float, np.ndarray, np.ndarray]:
+def lattice(
+    method: str, radius: float, grid: int, steps: int, extrapolate: bool, *, cell_bytes: int
+) -> tuple[str, float, np.ndarray, np.ndarray]:
     """The checked ``method`` and ``radius`` of a step map and its axes: the ``grid`` cell centres
     of ``a`` (axis 0) and of ``b`` (axis 1).
 
     For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
-    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``.
+    for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. Before the axes are made,
+    a ``MemoryError`` refuses a grid whose axes, and ``cell_bytes`` a cell of the whole map (0
+    for a map computed chunk by chunk), would not fit in memory.
     """
     method = _checks.method(method)
     radius = _checks.positive(radius, "radius")
     grid = _checks.count(grid, "grid", minimum=2)
     _rk4_steps(steps, extrapolate)
+    _checks.fits("grid", grid * (grid * cell_bytes + _AXIS_BYTES), 1)
     centres = (np.arange(grid) + 0.5) / grid
     if method == "viviani":
         a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
@@ -197,8 +204,7 @@ def step_map(
     ValueError, TypeError
         Invalid arguments; the message names the argument.
     """
-    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate)
-    _checks.fits("grid", len(a_axis) ** 2, _MAP_CELL_BYTES)
+    method, radius, a_axis, b_axis = lattice(method, radius, grid, steps, extrapolate, cell_bytes=_MAP_CELL_BYTES)
     a, b = np.meshgrid(a_axis, b_axis, indexing="ij")
     h, eta = map_cells(method, a, b, radius, steps, extrapolate)
     return StepMap(method=method, radius=radius, a=a, b=b, h=h, eta=eta)
