@@ -219,17 +219,19 @@ def test_outputs_too_large_for_memory_are_refused_with_their_size(call, name):
 
 def test_a_huge_grid_is_refused_before_its_axes_are_made():
     """grid = 2**31 passes as a count, but its axes alone are 17 GB each, which numpy would fill
-    before a check of the map's cells: the refusal comes first, with no memory spent."""
+    before a check of the map's cells: the refusal comes first, with no memory spent (and so for
+    a velocity plot's samples)."""
     out = run_python("""
         import matplotlib; matplotlib.use("Agg")
         import ballplate
         from ballplate import plot
         for call in (lambda: ballplate.step_map("viviani", 0.2, grid=2**31), lambda: plot.admissible_region(0.2, grid=2**31),
-                     lambda: plot.step_maps(0.2, grid=2**31)):
+                     lambda: plot.step_maps(0.2, grid=2**31),
+                     lambda: plot.velocity(ballplate.plan((0.2, 0.3), 0.5, 4).trajectory(8.0), samples=2**40)):
             try:
                 call()
             except MemoryError as error:
-                assert str(error).startswith("grid: the result would need"), error
+                assert str(error).startswith(("grid: the result would need", "samples: the result")), error
         with open("/proc/self/status") as status:
             print(next(int(line.split()[1]) for line in status if line.startswith("VmHWM:")) * 1024)
     """)

@@ -25,6 +25,8 @@ _TWO_PI = 2.0 * math.pi
 _STEP_SAMPLES = 512
 #: Bytes a cell of the admissible region's plot takes: its coordinates, the mask, the mesh's arrays.
 _REGION_CELL_BYTES = 96
+#: Bytes a sample of the velocity plot takes: its time, the trajectory's derivatives there, the lines.
+_VELOCITY_SAMPLE_BYTES = 512
 
 
 def _pyplot():
@@ -183,6 +185,7 @@ def velocity(trajectory, ax=None, samples: int = 2000):
         if not hasattr(trajectory, name):
             raise TypeError(f"trajectory: has no {name!r}; expected a Plan.trajectory(...) result")
     samples = _checks.count(samples, "samples", minimum=2)
+    _checks.fits("samples", samples, _VELOCITY_SAMPLE_BYTES)
     ax = _axes(ax)
     t = np.union1d(np.linspace(0.0, trajectory.duration, samples), np.asarray(trajectory.junctions, dtype=float))
     rate = np.asarray(trajectory.evaluate(t, 1))
