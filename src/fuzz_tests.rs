@@ -30,6 +30,12 @@ fn count() -> impl Strategy<Value = usize> {
     prop_oneof![4 => 0..9usize, 1 => prop::sample::select(vec![1 << 20, 1 << 40, usize::MAX / 2, usize::MAX])]
 }
 
+/// The size of an output: small ones, and ones too large for any memory, which the budget refuses
+/// (sizes in between are valid and only slow: a fixed budget of cases leaves them out).
+fn size() -> impl Strategy<Value = usize> {
+    prop_oneof![4 => 0..9usize, 1 => prop::sample::select(vec![1 << 40, usize::MAX / 2, usize::MAX])]
+}
+
 fn method() -> impl Strategy<Value = Method> {
     prop::sample::select(vec![Method::Circles, Method::Viviani])
 }
@@ -86,7 +92,7 @@ proptest! {
 
     #[test]
     fn steps_and_maps_never_panic(a in number(), b in number(), theta in number(), radius in number(),
-                                  n in count(), samples in count(), steps in count()) {
+                                  n in count(), samples in size(), steps in size()) {
         let step = MovementStep { method: Method::Viviani, a, b, radius, theta };
         for method in [Method::Circles, Method::Viviani] {
             let step = MovementStep { method, ..step };

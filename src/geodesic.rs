@@ -399,7 +399,9 @@ mod tests {
     #[test]
     fn the_pole_is_a_stage_of_zero_length() {
         assert!(Geodesic::new(0.0, 0.0, Way::ToPole, 1.0).is_none());
-        assert!(Geodesic::new(0.0, 1e-300, Way::FromPole, 1.0).is_some());
+        // Shorter than 1e-12 rad of arc: of zero length too; just past it, a stage.
+        assert!(Geodesic::new(0.0, 1e-300, Way::FromPole, 1.0).is_none());
+        assert!(Geodesic::new(0.0, 1e-11, Way::FromPole, 1.0).is_some());
     }
 
     #[test]
