@@ -76,7 +76,7 @@ def count(value: object, name: str, minimum: int = 1, maximum: int = MAX_COUNT) 
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{expected}, not {value!r}")
     try:
-        number = operator.index(value)
+        number = operator.index(value)  # type: ignore[arg-type]  # any object: TypeError below
     except TypeError:
         if isinstance(value, numbers.Number):
             raise ValueError(f"{expected}, not {_show(value)}") from None
@@ -122,7 +122,8 @@ def finite_numbers(value: object, name: str, fields: tuple[str, ...]) -> tuple[f
 
 
 def point(value: object, name: str) -> tuple[float, float]:
-    return finite_numbers(value, name, ("x", "y"))
+    x, y = finite_numbers(value, name, ("x", "y"))
+    return x, y
 
 
 def fits(name: str, elements: int, bytes_each: int) -> None:

@@ -1,9 +1,61 @@
 """Type stubs of the Rust extension ``ballplate._core``."""
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import TypedDict
 
 import numpy as np
 import numpy.typing as npt
+
+# The dictionaries the core returns; private names that exist in these stubs only.
+_Floats = npt.NDArray[np.float64]
+
+class _PlanFields(TypedDict):
+    n: int
+    a: float
+    b: float
+    theta: float
+    h_step: float
+    eta_step: float
+    residual: float
+    max_polar_angle_reached: float
+
+class _PlanColumns(TypedDict):
+    a: _Floats
+    b: _Floats
+    theta: _Floats
+    h_step: _Floats
+    eta_step: _Floats
+    residual: _Floats
+    max_polar_angle_reached: _Floats
+    n: npt.NDArray[np.int64]
+    ok: npt.NDArray[np.bool_]
+    reason: list[str]
+
+class _ParkingFields(_PlanFields):
+    target: tuple[float, float]
+    psi: float
+
+_State = tuple[float, float, float, float, float]
+
+class _BetweenFields(TypedDict):
+    first: bool
+    last: bool
+    parking: _ParkingFields | None
+    junctions: list[_State]
+    residual: float
+
+class _States(TypedDict):
+    u_o: _Floats
+    v_o: _Floats
+    u_a: _Floats
+    v_a: _Floats
+    psi: _Floats
+    body: _Floats
+
+class _Simulation(_States):
+    phi: _Floats
+    stage: npt.NDArray[np.int64]
+
 
 SOLVE_STEPS: int
 MAX_RESIDUAL: float
@@ -15,7 +67,7 @@ class InfeasibleTarget(ValueError):
 
 def plan(
     method_name: str, target: tuple[float, float], psi: float, n: int | None, radius: float, max_polar_angle: float
-) -> dict[str, float]: ...
+) -> _PlanFields: ...
 def plan_many(
     method_name: str,
     targets: npt.NDArray[np.float64],
@@ -25,7 +77,7 @@ def plan_many(
     max_polar_angle: float,
     chunk: int,
     progress: Callable[[int], object] | None = None,
-) -> dict[str, Any]: ...
+) -> _PlanColumns: ...
 def reachable(
     method_name: str, n: int, max_polar_angle: float, psi: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
@@ -34,26 +86,26 @@ def reachable_mask(
 ) -> npt.NDArray[np.bool_]: ...
 def plan_between(
     method_name: str,
-    start: tuple[float, float, float, float, float],
-    goal: tuple[float, float, float, float, float],
+    start: _State,
+    goal: _State,
     n: int | None,
     radius: float,
     max_polar_angle: float,
-) -> dict[str, object]: ...
+) -> _BetweenFields: ...
 def simulate_between(
     radius: float,
-    start: tuple[float, float, float, float, float],
+    start: _State,
     first: tuple[float, float] | None,
     parking: tuple[str, float, float, float, int] | None,
     last: tuple[float, float] | None,
     samples_per_step: int,
-) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
+) -> _Simulation: ...
 def geodesic_states(
     u_o: float, v_o: float, to_pole: bool, radius: float, start: tuple[float, float, float], phi: npt.NDArray[np.float64]
-) -> dict[str, npt.NDArray[np.float64]]: ...
+) -> _States: ...
 def simulate(
     method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
-) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64]]: ...
+) -> _Simulation: ...
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
@@ -66,7 +118,7 @@ def path_points(
     n: int,
     piece: npt.NDArray[np.int64],
     phi: npt.NDArray[np.float64],
-) -> dict[str, npt.NDArray[np.float64]]: ...
+) -> dict[str, _Floats]: ...
 def movement_steps(
     method_name: str, a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int,
     extrapolate: bool = False,

@@ -5,18 +5,23 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks
 from .planning import Plan, simulate
 from .plot import _first_half, _half_steps, _pyplot
 
+if TYPE_CHECKING:
+    from matplotlib.animation import AbstractMovieWriter
+
 #: Simulation samples between two frames: the trace is drawn finer than the frames.
 _SAMPLES_PER_FRAME = 4
 
 
-def orientation(u_o, v_o, psi) -> np.ndarray:
+def orientation(u_o: npt.ArrayLike, v_o: npt.ArrayLike, psi: npt.ArrayLike) -> np.ndarray:
     """Rotations ``(..., 3, 3)`` from the body frame to the plane's frame at the contact state.
 
     The body's contact frame is ``(c_u/|c_u|, c_v/|c_v|, c/R)`` at ``c(u_o, v_o)`` (2); on the plane
@@ -37,7 +42,8 @@ def orientation(u_o, v_o, psi) -> np.ndarray:
     plane = np.stack(
         [np.stack([-cp, sp, zero], -1), np.stack([sp, cp, zero], -1), np.stack([zero, zero, -one], -1)], -1
     )
-    return plane @ np.swapaxes(body, -1, -2)
+    rotations: np.ndarray = plane @ np.swapaxes(body, -1, -2)
+    return rotations
 
 
 def _hemisphere_mesh(radius: float, resolution: int = 17) -> np.ndarray:
@@ -49,7 +55,7 @@ def _hemisphere_mesh(radius: float, resolution: int = 17) -> np.ndarray:
     return radius * np.stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), -np.cos(polar)], -1)
 
 
-def _writer(path: Path, fps: int):
+def _writer(path: Path, fps: int) -> AbstractMovieWriter:
     from matplotlib import animation
 
     suffix = path.suffix.lower()
@@ -62,7 +68,7 @@ def _writer(path: Path, fps: int):
     raise ValueError(f"path: must end in .gif or .mp4, not {path.name!r}")
 
 
-def animate(plan: Plan, path, fps: int = 30, *, frames_per_step: int = 40, dpi: int = 80) -> Path:
+def animate(plan: Plan, path: str | os.PathLike[str], fps: int = 30, *, frames_per_step: int = 40, dpi: int = 80) -> Path:
     """Write an animation of the hemisphere rolling along ``plan``, the contact trace growing.
 
     Parameters

@@ -5,11 +5,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
 from .planning import ContactState, Plan, _polar_limit, _steps
+
+if TYPE_CHECKING:
+    from .trajectory import CompositeTrajectory
 
 def contact_state(value: object, name: str) -> ContactState:
     """``value`` as a :class:`ContactState` of five finite floats; errors name ``name``."""
@@ -39,13 +44,13 @@ class Geodesic:
     @property
     def toward_pole(self) -> bool:
         """Whether the stage runs from its body point to the pole."""
-        return self.end.polar_angle < self.start.polar_angle
+        return bool(self.end.polar_angle < self.start.polar_angle)
 
     @property
     def point(self) -> tuple[float, float]:
         """``(u_o, v_o)`` of the stage's end away from the pole."""
         off = self.start if self.toward_pole else self.end
-        return off.u_o, off.v_o
+        return float(off.u_o), float(off.v_o)
 
     @property
     def polar_angle(self) -> float:
@@ -57,7 +62,7 @@ class Geodesic:
         """The stage's length on the body and on the plane, ``R`` times its arc angle."""
         return self.radius * self.polar_angle
 
-    def states(self, phi) -> ContactState:
+    def states(self, phi: npt.ArrayLike) -> ContactState:
         """The contact states at the stage's arc angles ``phi`` (in ``[0, polar_angle]``), closed form.
 
         Parameters
@@ -74,10 +79,10 @@ class Geodesic:
         if not np.isfinite(phi).all() or (phi < 0).any() or (phi > self.polar_angle).any():
             raise ValueError("phi: must be finite and within [0, polar_angle]")
         s = self.start
-        out = _core.geodesic_states(*self.point, self.toward_pole, self.radius, (s.u_a, s.v_a, s.psi), phi)
+        out = _core.geodesic_states(*self.point, self.toward_pole, self.radius, (float(s.u_a), float(s.v_a), float(s.psi)), phi)
         return ContactState(out["u_o"], out["v_o"], out["u_a"], out["v_a"], out["psi"])
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The stage as a JSON-ready dictionary.
 
         Returns
@@ -136,7 +141,7 @@ class CompositePlan:
         plane): a geodesic's ``R`` times its arc angle, a parking stage's from 4096 points a step."""
         return np.array([_length(stage) for stage in self.stages])
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The plan as a JSON-ready dictionary.
 
         Returns
@@ -155,7 +160,7 @@ class CompositePlan:
             "max_polar_angle": self.max_polar_angle,
         }
 
-    def trajectory(self, duration: float, timing: str = "quintic"):
+    def trajectory(self, duration: float, timing: str = "quintic") -> CompositeTrajectory:
         """The plan in time: at rest at every stage junction, the duration shared between the
         stages in proportion to their path lengths.
 
@@ -176,7 +181,7 @@ class CompositePlan:
 
         return CompositeTrajectory(self, duration, timing)
 
-    def _simulate(self, samples_per_step: int) -> dict:
+    def _simulate(self, samples_per_step: int) -> _core._Simulation:
         first = last = parking = None
         for stage in self.stages:
             if isinstance(stage, Plan):
@@ -185,7 +190,13 @@ class CompositePlan:
                 first = stage.point
             else:
                 last = stage.point
-        return _core.simulate_between(self.radius, tuple(self.start), first, parking, last, samples_per_step)
+        return _core.simulate_between(self.radius, _floats(self.start), first, parking, last, samples_per_step)
+
+
+def _floats(state: ContactState) -> tuple[float, float, float, float, float]:
+    """The five fields of one state, as the core takes them."""
+    u_o, v_o, u_a, v_a, psi = (float(x) for x in state)
+    return u_o, v_o, u_a, v_a, psi
 
 
 def _length(stage: Geodesic | Plan) -> float:
@@ -196,7 +207,15 @@ def _length(stage: Geodesic | Plan) -> float:
     return stage.n * float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
-def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n="auto", max_polar_angle=None) -> CompositePlan:
+def plan_between(
+    start: ContactState | npt.ArrayLike,
+    goal: ContactState | npt.ArrayLike,
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    n: int | Literal["auto"] = "auto",
+    max_polar_angle: float | None = None,
+) -> CompositePlan:
     """Plan from the contact state ``start`` to ``goal``.
 
     Three stages: roll along the geodesic (great-circle arc) from the start's contact point to the
@@ -240,16 +259,15 @@ def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n
     radius = _checks.positive(radius, "radius")
     steps = _steps(n)
     limit = _polar_limit(max_polar_angle)
-    found = _core.plan_between(method, tuple(start), tuple(goal), steps, radius, limit)
+    found = _core.plan_between(method, _floats(start), _floats(goal), steps, radius, limit)
     junctions = [ContactState(*state) for state in found["junctions"]]
     stages: list[Geodesic | Plan] = []
     if found["first"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
-    if found["parking"] is not None:
-        parking = dict(found["parking"])
-        target, psi = tuple(parking.pop("target")), parking.pop("psi")
-        stages.append(Plan(method=method, radius=radius, target=target, psi=psi,
-                           max_polar_angle=None if max_polar_angle is None else limit, **parking))  # fmt: skip
+    parking = found["parking"]
+    if parking is not None:  # n, the step, target, psi, residual, max_polar_angle_reached
+        stages.append(Plan(method=method, radius=radius, max_polar_angle=None if max_polar_angle is None else limit,
+                           **parking))  # fmt: skip
     if found["last"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     return CompositePlan(

@@ -5,20 +5,25 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, NoReturn
 
 from .between import plan_between
 from .paper import EXAMPLE, example_plans, table
-from .planning import plan, plan_many
+from .planning import Plan, plan, plan_many
 from .steps import step_map
 from .trajectory import TIMINGS
 
+if TYPE_CHECKING:
+    import numpy as np
+
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, no usage block
+    def error(self, message: str) -> NoReturn:  # one line, no usage block
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _steps(text: str):
+def _steps(text: str) -> int | str:
     """``--n``: an integer or "auto"."""
     if text == "auto":
         return text
@@ -43,7 +48,7 @@ def _plan_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n", type=_steps, default=EXAMPLE["n"], help="number of movement steps, or auto")
 
 
-def _plan_from(args: argparse.Namespace):
+def _plan_from(args: argparse.Namespace) -> Plan:
     return plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=args.max_polar_angle)
 
 
@@ -65,7 +70,7 @@ def _cmd_plan_between(args: argparse.Namespace) -> None:
         return
     print(f"{c.method} plan between states, R = {c.radius:g}, {len(c.stages)} stages, residual {c.residual:.1e}")
     for stage, start in zip(c.stages, c.starts):
-        if hasattr(stage, "a"):
+        if isinstance(stage, Plan):
             print(f"  parking: n = {stage.n}, target = ({stage.target[0]:.9g}, {stage.target[1]:.9g}), "
                   f"psi = {stage.psi:.9g}, a = {stage.a:.9g}, b = {stage.b:.9g}, theta = {stage.theta:.9g}")  # fmt: skip
         else:
@@ -104,7 +109,7 @@ def _cmd_animate(args: argparse.Namespace) -> None:
 PLAN_COLUMNS = ("a", "b", "theta", "n_steps", "h_step", "eta_step", "residual", "max_polar_angle_reached", "ok", "reason")
 
 
-def _read_targets(path: str):
+def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
     """The rows of a CSV file with columns x, y, psi and optionally n, and its column names."""
     import csv
 
@@ -121,7 +126,7 @@ def _read_targets(path: str):
     return rows, columns
 
 
-def _numbers(rows, column: str, kind, path: str):
+def _numbers(rows: list[dict[str, str]], column: str, kind: type[float] | type[int], path: str) -> np.ndarray:
     import numpy as np
 
     try:
@@ -131,7 +136,7 @@ def _numbers(rows, column: str, kind, path: str):
         raise ValueError(f"targets: {path} row {bad + 1}, column {column}: {rows[bad][column]!r} is not a number") from None
 
 
-def _parses(kind, text) -> bool:
+def _parses(kind: Callable[[str], object], text: str) -> bool:
     try:
         kind(text)
     except (TypeError, ValueError):
@@ -139,7 +144,7 @@ def _parses(kind, text) -> bool:
     return True
 
 
-def _progress_bar(rows: int):
+def _progress_bar(rows: int) -> tuple[Callable[[int, int], None] | None, Callable[[], object]]:
     """A tqdm bar on stderr when tqdm is installed, else None; returns (callback, close)."""
     try:
         from tqdm import tqdm
@@ -175,7 +180,7 @@ def _cmd_plan_many(args: argparse.Namespace) -> None:
         )
     finally:
         close()
-    values = {
+    values: dict[str, np.ndarray | tuple[str, ...]] = {
         "a": batch.a, "b": batch.b, "theta": batch.theta, "n_steps": batch.n, "h_step": batch.h_step,
         "eta_step": batch.eta_step, "residual": batch.residual,
         "max_polar_angle_reached": batch.max_polar_angle_reached, "ok": batch.ok, "reason": batch.reason,

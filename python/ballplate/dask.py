@@ -20,8 +20,10 @@ import contextlib
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
+from typing import Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 try:
     import dask
@@ -44,7 +46,7 @@ __all__ = ["LazyPlanBatch", "LazyStepMap", "connect", "plan_many", "step_map"]
 PLAN_CHUNK: int = 1024
 
 
-def _store(path, arrays: dict[str, da.Array], attrs: dict, overwrite: bool, progress: bool) -> str:
+def _store(path: str | os.PathLike[str], arrays: dict[str, da.Array], attrs: dict[str, str | float], overwrite: bool, progress: bool) -> str:
     """Write ``arrays`` into the zarr group ``path`` in one pass: tasks shared by several arrays
     (one core call gives both ``h`` and ``eta``) run once. With ``progress``, a text progress bar
     (distributed's on a client, else dask.diagnostics')."""
@@ -70,7 +72,7 @@ def _store(path, arrays: dict[str, da.Array], attrs: dict, overwrite: bool, prog
     return path
 
 
-def _computed(lazy) -> dict[str, object]:
+def _computed(lazy: LazyStepMap | LazyPlanBatch) -> dict[str, Any]:
     """Every field of a lazy result, its dask arrays computed in one pass."""
     values = {f.name: getattr(lazy, f.name) for f in fields(lazy)}
     names = [name for name, value in values.items() if isinstance(value, da.Array)]
@@ -97,20 +99,22 @@ class LazyStepMap:
         """The map in memory, equal bit for bit to ``ballplate.step_map``."""
         return StepMap(**_computed(self))
 
-    def to_zarr(self, path, *, overwrite: bool = False, progress: bool = False) -> str:
+    def to_zarr(self, path: str | os.PathLike[str], *, overwrite: bool = False, progress: bool = False) -> str:
         """Write ``a, b, h, eta`` as arrays of the zarr group ``path`` (``method``, ``radius`` in its
         attributes), one chunk at a time, with a progress bar if ``progress``; returns ``path``."""
         arrays = {"a": self.a, "b": self.b, "h": self.h, "eta": self.eta}
         return _store(path, arrays, {"method": self.method, "radius": self.radius}, overwrite, progress)
 
 
-def _map_block(a_axis: np.ndarray, b_axis: np.ndarray, *, method: str, radius: float, steps: int, extrapolate: bool):
+def _map_block(
+    a_axis: np.ndarray, b_axis: np.ndarray, *, method: str, radius: float, steps: int, extrapolate: bool
+) -> np.ndarray:
     """``(h, eta)`` stacked ``(2, rows, cols)`` for one chunk: the core on its cells."""
     a, b = np.meshgrid(a_axis, b_axis, indexing="ij")
     return np.stack(map_cells(method, a, b, radius, steps, extrapolate))
 
 
-def _chunk_side(chunks) -> tuple[int, int]:
+def _chunk_side(chunks: int | tuple[int, int]) -> tuple[int, int]:
     if isinstance(chunks, tuple):
         if len(chunks) != 2:
             raise ValueError(f"chunks: must be an integer or a pair (rows, cols), not {chunks!r}")
@@ -178,7 +182,7 @@ class LazyPlanBatch:
         """Every field, the arrays as numpy arrays, computed in one pass."""
         return _computed(self)
 
-    def to_zarr(self, path, *, overwrite: bool = False, progress: bool = False) -> str:
+    def to_zarr(self, path: str | os.PathLike[str], *, overwrite: bool = False, progress: bool = False) -> str:
         """Write the arrays into the zarr group ``path`` (``method``, ``radius`` in its attributes),
         with a progress bar if ``progress``; returns ``path``."""
         arrays = {name: getattr(self, name) for name in _COLUMNS}
@@ -189,7 +193,17 @@ class LazyPlanBatch:
 _COLUMNS = ("a", "b", "theta", "n", "residual", "ok")
 
 
-def _plan_block(x: np.ndarray, y: np.ndarray, psis: np.ndarray, n: np.ndarray, *, method: str, radius: float, max_polar_angle, auto: bool):
+def _plan_block(
+    x: np.ndarray,
+    y: np.ndarray,
+    psis: np.ndarray,
+    n: np.ndarray,
+    *,
+    method: str,
+    radius: float,
+    max_polar_angle: float | None,
+    auto: bool,
+) -> np.ndarray:
     """The batch's columns stacked ``(6, rows)`` as floats (``n`` and ``ok`` exactly) for one chunk:
     one call of the core's batch planner, :func:`ballplate.plan_many`."""
     batch = planning.plan_many(np.column_stack((x, y)), psis, "auto" if auto else n, method=method, radius=radius,
@@ -197,20 +211,30 @@ def _plan_block(x: np.ndarray, y: np.ndarray, psis: np.ndarray, n: np.ndarray, *
     return np.stack([np.asarray(getattr(batch, name), dtype=float) for name in _COLUMNS])
 
 
-def _rows(value, name: str, rows: int, chunks: tuple[int, ...], dtype) -> da.Array:
+def _rows(value: object, name: str, rows: int, chunks: tuple[int, ...], dtype: npt.DTypeLike) -> da.Array:
     """``value`` (dask, numpy or array_like) as a dask array of ``rows`` rows in ``chunks``."""
-    if not isinstance(value, da.Array):
+    if isinstance(value, da.Array):
+        lazy = value
+    else:
         try:
-            value = da.from_array(np.asarray(value, dtype=dtype), chunks=chunks)
+            lazy = da.from_array(np.asarray(value, dtype=dtype), chunks=chunks)
         except (TypeError, ValueError):
             raise TypeError(f"{name}: must be an array of numbers") from None
-    if value.shape != (rows,):
-        raise ValueError(f"{name}: must have shape ({rows},) like the targets, not {value.shape}")
-    return value.rechunk(chunks)
+    if lazy.shape != (rows,):
+        raise ValueError(f"{name}: must have shape ({rows},) like the targets, not {lazy.shape}")
+    rechunked: da.Array = lazy.rechunk(chunks)
+    return rechunked
 
 
 def plan_many(
-    targets, psis, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None, chunks: int = PLAN_CHUNK
+    targets: da.Array | npt.ArrayLike,
+    psis: da.Array | npt.ArrayLike,
+    n: int | Literal["auto"] | da.Array | npt.ArrayLike,
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    max_polar_angle: float | None = None,
+    chunks: int = PLAN_CHUNK,
 ) -> LazyPlanBatch:
     """Plan every row, lazily, one task per chunk of rows, each one call of the core's batch
     planner :func:`ballplate.plan_many`: row ``i`` is ``ballplate.plan``'s plan for ``targets[i],
@@ -241,23 +265,26 @@ def plan_many(
     radius = _checks.positive(radius, "radius")
     planning._polar_limit(max_polar_angle)
     chunks = _checks.count(chunks, "chunks")
-    if not isinstance(targets, da.Array):
-        targets = da.from_array(_checks.float_array(targets, "targets"), chunks=(chunks, 2))
-    if targets.ndim != 2 or targets.shape[1] != 2:
-        raise ValueError(f"targets: must have shape (N, 2), not {targets.shape}")
-    targets = targets.rechunk((targets.chunks[0], 2))
-    rows = targets.chunks[0]
+    if isinstance(targets, da.Array):
+        points = targets
+    else:
+        points = da.from_array(_checks.float_array(targets, "targets"), chunks=(chunks, 2))
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"targets: must have shape (N, 2), not {points.shape}")
+    points = points.rechunk((points.chunks[0], 2))
+    rows = points.chunks[0]
+    steps: object = n
     auto = isinstance(n, str)
-    if auto:
+    if isinstance(n, str):
         planning._steps(n)
-        n = da.zeros(targets.shape[0], chunks=rows, dtype=np.int64)
+        steps = da.zeros(points.shape[0], chunks=rows, dtype=np.int64)
     elif np.ndim(n) == 0 and not isinstance(n, da.Array):
-        n = da.full(targets.shape[0], _checks.count(n, "n"), chunks=rows, dtype=np.int64)
+        steps = da.full(points.shape[0], _checks.count(n, "n"), chunks=rows, dtype=np.int64)
     columns = (
-        targets[:, 0],
-        targets[:, 1],
-        _rows(psis, "psis", targets.shape[0], rows, float),
-        _rows(n, "n", targets.shape[0], rows, np.int64),
+        points[:, 0],
+        points[:, 1],
+        _rows(psis, "psis", points.shape[0], rows, float),
+        _rows(steps, "n", points.shape[0], rows, np.int64),
     )
     stacked = da.map_blocks(
         _plan_block, *columns, new_axis=0, chunks=((len(_COLUMNS),), rows), dtype=float,
@@ -298,7 +325,7 @@ def connect(scheduler: str = "local") -> Iterator[Client]:
         yield client
 
 
-def local_cluster(n_workers: int | None = None, **kwargs) -> LocalCluster:
+def local_cluster(n_workers: int | None = None, **kwargs: Any) -> LocalCluster:
     """A ``LocalCluster`` of ``n_workers`` (default: the cores) single-threaded worker processes
     on the loopback, each with the core's rayon pool at one thread; ``kwargs`` go to
     ``LocalCluster``."""

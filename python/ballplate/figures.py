@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, TypedDict
 
 from . import plot
 from .between import plan_between
 from .paper import EXAMPLE, PAPER_VALUES
 from .planning import Plan
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .between import CompositePlan
 
 #: Length of the maneuver in Fig. 6 [s]; the paper does not give one.
 FIG6_DURATION = 8.0
@@ -20,9 +28,20 @@ FIG7_SHAPES = ((0.75, 0.0), (0.75, 0.15))
 #: The numbers of steps whose reachable sets are drawn.
 REACHABLE_NS = (1, 2, 4, 8)
 
+
+class BetweenExample(TypedDict):
+    """The arguments of :func:`~ballplate.plan_between` that make the README's three-stage plan."""
+
+    start: tuple[float, float, float, float, float]
+    goal: tuple[float, float, float, float, float]
+    method: str
+    radius: float
+    n: int
+
+
 #: The three-stage plan of the README's figure: R = 0.2, viviani parking in n = 4 steps between
 #: two states (u_o, v_o, u_a, v_a, psi) off the pole.
-BETWEEN_EXAMPLE = {
+BETWEEN_EXAMPLE: BetweenExample = {
     "start": (0.5, -0.3, -0.1, 0.05, 0.4),
     "goal": (-0.4, 0.6, 0.3, 0.25, -0.8),
     "method": "viviani",
@@ -33,11 +52,12 @@ BETWEEN_EXAMPLE = {
 _DPI = 100
 
 
-def _figure(width: float, height: float):
-    return plot._pyplot().figure(figsize=(width, height), layout="constrained")
+def _figure(width: float, height: float) -> Figure:
+    fig: Figure = plot._pyplot().figure(figsize=(width, height), layout="constrained")
+    return fig
 
 
-def circle_figure(a: float, radius: float):
+def circle_figure(a: float, radius: float) -> Figure:
     """Fig. 3: a circle of radius ``a`` on the sphere (left) and its arc on the plane (right)."""
     fig = _figure(9.0, 4.2)
     plot.circle_body(a, radius, ax=fig.add_subplot(1, 2, 1, projection="3d"))
@@ -45,7 +65,7 @@ def circle_figure(a: float, radius: float):
     return fig
 
 
-def plan_figure(plan: Plan):
+def plan_figure(plan: Plan) -> Figure:
     """Figs. 5 and 10: the contact point on the plane (left) and on the sphere (right)."""
     fig = _figure(9.0, 4.2)
     plot.plane_path(plan, ax=fig.add_subplot(1, 2, 1))
@@ -56,7 +76,7 @@ def plan_figure(plan: Plan):
     return fig
 
 
-def between_figure(composite):
+def between_figure(composite: CompositePlan) -> Figure:
     """A plan between two contact states: geodesic (green), parking (red, blue), geodesic, on the
     plane (left) and on the sphere (right)."""
     fig = _figure(9.0, 4.2)
@@ -71,7 +91,7 @@ def between_figure(composite):
     return fig
 
 
-def velocity_figure(plan, duration: float = FIG6_DURATION):
+def velocity_figure(plan: Plan, duration: float = FIG6_DURATION) -> Figure:
     """Fig. 6: the contact point's velocity under 3rd (left) and 5th (right) order timing.
 
     Needs ``plan.trajectory(duration, timing=...)`` (issue 3); ``plan`` is anything that has it.
@@ -83,7 +103,7 @@ def velocity_figure(plan, duration: float = FIG6_DURATION):
     return fig
 
 
-def viviani_figure(radius: float):
+def viviani_figure(radius: float) -> Figure:
     """Fig. 7: the symmetric and an asymmetric Viviani curve with their projections."""
     fig = _figure(9.0, 4.4)
     for column, (a, b) in enumerate(FIG7_SHAPES, start=1):
@@ -92,14 +112,14 @@ def viviani_figure(radius: float):
     return fig
 
 
-def admissible_figure(radius: float):
+def admissible_figure(radius: float) -> Figure:
     """Fig. 8: the admissible area of ``(a, b)``."""
     fig = _figure(6.0, 3.8)
     plot.admissible_region(radius, ax=fig.add_subplot())
     return fig
 
 
-def step_maps_figure(radius: float):
+def step_maps_figure(radius: float) -> Figure:
     """Fig. 9: ``h/R`` (top left) and ``eta`` (top right) and their contour lines (bottom)."""
     fig = _figure(9.0, 8.0)
     grid = fig.add_gridspec(2, 2, height_ratios=(1.0, 1.1))
@@ -109,7 +129,7 @@ def step_maps_figure(radius: float):
     return fig
 
 
-def reachable_figure(radius: float):
+def reachable_figure(radius: float) -> Figure:
     """Beyond the paper: the reachable sets of 1, 2, 4 and 8 steps of each method."""
     fig = _figure(10.0, 4.0)
     for column, method in enumerate(("circles", "viviani"), start=1):
@@ -117,7 +137,9 @@ def reachable_figure(radius: float):
     return fig
 
 
-def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Path]:
+def write_paper_figures(
+    out: str | os.PathLike[str], plans: dict[str, Plan], progress: Callable[[str], object] = print
+) -> list[Path]:
     """Write the paper's figures and ``summary.json`` of ``plans`` into directory ``out``.
 
     Parameters
@@ -138,7 +160,7 @@ def write_paper_figures(out, plans: dict[str, Plan], progress=print) -> list[Pat
     out.mkdir(parents=True, exist_ok=True)
     radius = EXAMPLE["radius"]
     circles, viviani = plans["circles"], plans["viviani"]
-    makers = {
+    makers: dict[str, Callable[[], Figure]] = {
         "fig3_circle.png": lambda: circle_figure(circles.a, radius),
         "fig5_circles_plan.png": lambda: plan_figure(circles),
         "fig6_velocity.png": lambda: velocity_figure(circles),

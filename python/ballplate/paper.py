@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 from .planning import Plan, plan
 
+
+class Example(TypedDict):
+    """The arguments of :func:`~ballplate.plan` that make the paper's example."""
+
+    target: tuple[float, float]
+    psi: float
+    n: int
+    radius: float
+
+
 #: The example: hemisphere of radius 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4.
-EXAMPLE = {"target": (0.2, 0.3), "psi": math.pi / 6, "n": 4, "radius": 0.2}
+EXAMPLE: Example = {"target": (0.2, 0.3), "psi": math.pi / 6, "n": 4, "radius": 0.2}
 
 #: (a, b, theta) as printed in the paper, to four digits.
 PAPER_VALUES = {

@@ -5,13 +5,16 @@ from __future__ import annotations
 import math
 import operator
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
 
 if TYPE_CHECKING:
+    from .between import CompositePlan
     from .trajectory import Trajectory
 
 #: RK4 steps per movement step used by the Viviani solve (Richardson-extrapolated with half as
@@ -38,7 +41,7 @@ class ContactState:
     v_a: float | np.ndarray
     psi: float | np.ndarray
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[float | np.ndarray]:
         return iter((self.u_o, self.v_o, self.u_a, self.v_a, self.psi))
 
     def body(self, radius: float) -> np.ndarray:
@@ -60,9 +63,10 @@ class ContactState:
     @property
     def polar_angle(self) -> float | np.ndarray:
         """The contact point's angle from the south pole, ``arccos(cos u_o cos v_o)``."""
-        return np.arccos(np.clip(np.cos(self.u_o) * np.cos(self.v_o), -1.0, 1.0))
+        angle: float | np.ndarray = np.arccos(np.clip(np.cos(self.u_o) * np.cos(self.v_o), -1.0, 1.0))
+        return angle
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, float]:
         """The state as a JSON-ready dictionary (one state of floats).
 
         Returns
@@ -126,9 +130,9 @@ class Plan:
     max_polar_angle: float | None = None
     max_polar_angle_reached: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # A plan made by hand reaches the core only with the types and domains the core takes.
-        checked = {
+        checked: dict[str, object] = {
             "method": _checks.method(self.method),
             "radius": _checks.positive(self.radius, "radius"),
             "n": _checks.count(self.n, "n", minimum=0, maximum=MAX_N),  # 0: the empty plan
@@ -142,7 +146,7 @@ class Plan:
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The plan as a JSON-ready dictionary.
 
         Returns
@@ -154,7 +158,7 @@ class Plan:
         out["target"] = list(self.target)
         return out
 
-    def body_curve(self, phi: np.ndarray | float) -> np.ndarray:
+    def body_curve(self, phi: npt.ArrayLike) -> np.ndarray:
         """Body-frame points ``(len(phi), 3)`` of one movement step, ``phi`` in ``[0, 4 pi]``.
 
         For circles ``phi`` in ``[0, 2 pi]`` is the circle of radius ``a`` and ``[2 pi, 4 pi]`` the
@@ -233,7 +237,7 @@ class Simulation:
     psi: np.ndarray
 
 
-def _polar_limit(value) -> float:
+def _polar_limit(value: float | None) -> float:
     """``max_polar_angle`` checked; None is the lower hemisphere, pi / 2."""
     if value is None:
         return math.pi / 2
@@ -243,7 +247,7 @@ def _polar_limit(value) -> float:
     return limit
 
 
-def _steps(n) -> int | None:
+def _steps(n: int | str) -> int | None:
     """``n`` checked: an integer from 1 to ``MAX_N``, or None for "auto"."""
     if isinstance(n, str):
         if n != "auto":
@@ -252,7 +256,15 @@ def _steps(n) -> int | None:
     return _checks.count(n, "n", maximum=MAX_N)
 
 
-def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None) -> Plan:
+def plan(
+    target: npt.ArrayLike,
+    psi: float,
+    n: int | Literal["auto"],
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    max_polar_angle: float | None = None,
+) -> Plan:
     """Plan ``n`` equal movement steps carrying the contact point from the origin (``psi = 0``)
     to ``target`` with relative angle ``psi``.
 
@@ -299,7 +311,7 @@ def plan(target, psi, n, *, method: str = "viviani", radius: float = 1.0, max_po
     return Plan(method=method, radius=radius, target=target, psi=psi, max_polar_angle=None if max_polar_angle is None else limit, **found)
 
 
-def simulate(plan, samples_per_step: int = 512) -> Simulation:
+def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulation:
     """Integrate the whole maneuver of ``plan`` through the kinematics (40)-(42).
 
     Parameters
@@ -374,7 +386,7 @@ class PlanBatch:
     def __len__(self) -> int:
         return len(self.ok)
 
-    def __getitem__(self, i) -> Plan:
+    def __getitem__(self, i: int) -> Plan:
         i = operator.index(i)
         if not -len(self) <= i < len(self):
             raise IndexError(f"i: row {i} of a batch of {len(self)}")
@@ -398,7 +410,14 @@ CHUNK_ROWS = 2048
 
 
 def plan_many(
-    targets, psis, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None, progress=None
+    targets: npt.ArrayLike,
+    psis: npt.ArrayLike,
+    n: int | npt.ArrayLike | Literal["auto"],
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    max_polar_angle: float | None = None,
+    progress: Callable[[int, int], object] | None = None,
 ) -> PlanBatch:
     """Plan every row of ``targets`` and ``psis``, in parallel in the core.
 
@@ -451,13 +470,20 @@ def plan_many(
     rows = len(points)
     callback = None if progress is None else (lambda done: progress(done, rows))
     out = _core.plan_many(method, points, angles, steps, radius, limit, CHUNK_ROWS, callback)
-    reason = tuple(out.pop("reason"))
     return PlanBatch(
         method=method,
         radius=radius,
         max_polar_angle=None if max_polar_angle is None else limit,
         targets=points,
         psis=angles,
-        reason=reason,
-        **out,
+        a=out["a"],
+        b=out["b"],
+        theta=out["theta"],
+        n=out["n"],
+        h_step=out["h_step"],
+        eta_step=out["eta_step"],
+        residual=out["residual"],
+        max_polar_angle_reached=out["max_polar_angle_reached"],
+        ok=out["ok"],
+        reason=tuple(out["reason"]),
     )

@@ -8,12 +8,23 @@ blue. matplotlib is imported only when a function is called.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Sequence
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 
 from . import _checks, _core
 from .planning import Plan, simulate
 from .steps import step_map, viviani_admissible
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+    from .between import CompositePlan
+    from .planning import Simulation
+    from .trajectory import Trajectory
 
 #: Colours of the first and second half-step of a movement step (Figs. 5, 6, 10).
 HALF_STEP_COLOURS = ("red", "blue")
@@ -25,7 +36,7 @@ _TWO_PI = 2.0 * math.pi
 _STEP_SAMPLES = 512
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     try:
         import matplotlib.pyplot as plt
     except ImportError as error:
@@ -33,7 +44,11 @@ def _pyplot():
     return plt
 
 
-def _axes(ax, three_d: bool = False):
+@overload
+def _axes(ax: Axes | None, three_d: Literal[False] = False) -> Axes: ...
+@overload
+def _axes(ax: Axes3D | None, three_d: Literal[True]) -> Axes3D: ...
+def _axes(ax: Any, three_d: bool = False) -> Any:
     """``ax`` checked, or the axes of a new figure."""
     if ax is None:
         plt = _pyplot()
@@ -45,7 +60,7 @@ def _axes(ax, three_d: bool = False):
     return ax
 
 
-def _plan(value):
+def _plan(value: object) -> Plan | CompositePlan:
     from .between import CompositePlan
 
     if not isinstance(value, (Plan, CompositePlan)):
@@ -53,7 +68,7 @@ def _plan(value):
     return value
 
 
-def _pieces(plan, sim):
+def _pieces(plan: Plan | CompositePlan, sim: Simulation) -> Iterator[tuple[slice, str]]:
     """Runs of samples drawn in one colour, as ``(slice, colour)``: the half-steps of movement
     steps (red, blue) and the geodesic stages of a composite plan (green)."""
     stages = plan.stages if hasattr(plan, "stages") else (plan,)
@@ -66,7 +81,7 @@ def _pieces(plan, sim):
             yield slice(rows[0] + piece.start, rows[0] + piece.stop), colour
 
 
-def _half_steps(first_half: np.ndarray):
+def _half_steps(first_half: np.ndarray) -> Iterator[tuple[slice, str]]:
     """Runs of samples in one half-step, as ``(slice, colour)``.
 
     ``first_half`` is a boolean array, True in the first half-step of a movement step. Each run is
@@ -86,10 +101,11 @@ def _first_half(phi: np.ndarray) -> np.ndarray:
     """True where ``phi`` (running on, 4 pi per step) is in a first half-step; a node on a boundary
     belongs to the half-step it ends."""
     half = np.maximum(np.ceil(phi / _TWO_PI), 1.0)
-    return half % 2 == 1
+    first: np.ndarray = half % 2 == 1
+    return first
 
 
-def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
+def _hemisphere(ax: Axes3D, radius: float, resolution: int = 24) -> None:
     """The lower hemisphere ``z < 0`` of the body (2), light and translucent."""
     u, v = np.meshgrid(
         np.linspace(-math.pi / 2, math.pi / 2, resolution), np.linspace(-math.pi / 2, math.pi / 2, resolution)
@@ -99,7 +115,7 @@ def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
     _body_box(ax, radius)
 
 
-def _body_box(ax, radius: float) -> None:
+def _body_box(ax: Axes3D, radius: float) -> None:
     """Equal-aspect axes around the lower hemisphere, with few ticks."""
     ax.set(xlim=(-radius, radius), ylim=(-radius, radius), zlim=(-radius, 0.0))
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
@@ -107,7 +123,7 @@ def _body_box(ax, radius: float) -> None:
     ax.locator_params(nbins=4)
 
 
-def plane_path(plan: Plan, ax=None):
+def plane_path(plan: Plan | CompositePlan, ax: Axes | None = None) -> Axes:
     """The contact point on the plane over the whole maneuver (Figs. 5 and 10, left).
 
     Parameters
@@ -135,7 +151,7 @@ def plane_path(plan: Plan, ax=None):
     return ax
 
 
-def body_path(plan: Plan, ax=None):
+def body_path(plan: Plan | CompositePlan, ax: Axes3D | None = None) -> Axes3D:
     """The contact point on the hemisphere over the whole maneuver (Figs. 5 and 10, right).
 
     Parameters
@@ -160,7 +176,7 @@ def body_path(plan: Plan, ax=None):
     return ax
 
 
-def velocity(trajectory, ax=None, samples: int = 2000):
+def velocity(trajectory: Trajectory, ax: Axes | None = None, samples: int = 2000) -> Axes:
     """The velocity of the contact point on the plane as a function of time (Fig. 6).
 
     Parameters
@@ -203,7 +219,7 @@ def _viviani_curve(a: float, b: float, radius: float, samples: int = 400) -> np.
     return _core.body_curve("viviani", a, b, 0.0, radius, phi)
 
 
-def viviani_curves(radius: float, *shapes: tuple[float, float], ax=None):
+def viviani_curves(radius: float, *shapes: tuple[float, float], ax: Axes3D | None = None) -> Axes3D:
     """Generalized Viviani curves (33)-(34) in red and their projections on the coordinate planes
     in grey (Fig. 7).
 
@@ -238,7 +254,7 @@ def viviani_curves(radius: float, *shapes: tuple[float, float], ax=None):
     return ax
 
 
-def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
+def admissible_region(radius: float = 1.0, ax: Axes | None = None, grid: int = 400) -> Axes:
     """The admissible region (35)-(37) of the generalized Viviani curve in the ``(a/R, b/R)``
     plane (Fig. 8).
 
@@ -283,7 +299,7 @@ def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
     return ax
 
 
-def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 64):
+def step_surface(radius: float = 1.0, quantity: str = "h", ax: Axes3D | None = None, grid: int = 64) -> Axes3D:
     """``h(a, b)/R`` or ``eta(a, b)`` of a Viviani step as a surface over ``(a/R, b/R)``
     (Fig. 9, top); NaN (not drawn) outside the admissible region.
 
@@ -313,7 +329,7 @@ def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 
     return ax
 
 
-def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
+def step_maps(radius: float = 1.0, ax: Axes | None = None, grid: int = 128, levels: int = 12) -> Axes:
     """Contour lines of ``h(a, b)/R`` (blue) and ``eta(a, b)`` (red) of a Viviani step over
     ``(a/R, b/R)`` (Fig. 9, bottom): a level line of each crosses one of the other once.
 
@@ -342,7 +358,7 @@ def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
     return ax
 
 
-def _circle(a: float, radius: float):
+def _circle(a: float, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One circle of radius ``a`` on the body, heading 0, integrated through (40)-(42): the first
     half of a two-circle step."""
     out = _core.simulate("circles", a, a, 0.0, radius, 1, _STEP_SAMPLES)
@@ -350,7 +366,7 @@ def _circle(a: float, radius: float):
     return out["body"][first], out["u_a"][first], out["v_a"][first]
 
 
-def _circle_args(a, radius) -> tuple[float, float]:
+def _circle_args(a: float, radius: float) -> tuple[float, float]:
     radius = _checks.positive(radius, "radius")
     a = _checks.positive(a, "a")
     if a >= radius / math.sqrt(2.0):
@@ -360,7 +376,7 @@ def _circle_args(a, radius) -> tuple[float, float]:
     return a, radius
 
 
-def circle_body(a: float, radius: float = 1.0, ax=None):
+def circle_body(a: float, radius: float = 1.0, ax: Axes3D | None = None) -> Axes3D:
     """A circle of radius ``a`` through the south pole of the hemisphere (Fig. 3, left).
 
     Parameters
@@ -385,7 +401,7 @@ def circle_body(a: float, radius: float = 1.0, ax=None):
     return ax
 
 
-def circle_plane(a: float, radius: float = 1.0, ax=None):
+def circle_plane(a: float, radius: float = 1.0, ax: Axes | None = None) -> Axes:
     """The arc that a circle of radius ``a`` on the body traces on the plane (Fig. 3, right):
     radius ``r(a)`` (6), central angle ``zeta(a)`` (7), chord ``h(a)`` (8).
 
@@ -434,7 +450,13 @@ def circle_plane(a: float, radius: float = 1.0, ax=None):
     return ax
 
 
-def reachable(method: str, radius: float = 1.0, ns=(1, 2, 4, 8), max_polar_angle=None, ax=None):
+def reachable(
+    method: str,
+    radius: float = 1.0,
+    ns: int | Sequence[int] = (1, 2, 4, 8),
+    max_polar_angle: float | None = None,
+    ax: Axes | None = None,
+) -> Axes:
     """The reachable sets of ``n`` steps for each ``n`` of ``ns`` in the ``(psi_des, h_des/R)``
     plane (:func:`ballplate.reachable`).
 

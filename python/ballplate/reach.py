@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
 from .planning import _polar_limit
@@ -47,7 +48,7 @@ class ReachableSet:
     upper: np.ndarray
 
 
-def reachable(method: str, radius: float, n: int, max_polar_angle=None) -> ReachableSet:
+def reachable(method: str, radius: float, n: int, max_polar_angle: float | None = None) -> ReachableSet:
     """The boundary of the set of ``(h_des / R, psi_des)`` that ``n`` steps reach.
 
     Parameters
@@ -83,7 +84,14 @@ def reachable(method: str, radius: float, n: int, max_polar_angle=None) -> Reach
     )
 
 
-def reachable_mask(h_des, psi_des, method: str, radius: float, n: int, max_polar_angle=None) -> np.ndarray:
+def reachable_mask(
+    h_des: npt.ArrayLike,
+    psi_des: npt.ArrayLike,
+    method: str,
+    radius: float,
+    n: int,
+    max_polar_angle: float | None = None,
+) -> npt.NDArray[np.bool_]:
     """Whether ``n`` steps reach each pair of distance ``h_des`` and angle ``psi_des``.
 
     Parameters
@@ -114,4 +122,5 @@ def reachable_mask(h_des, psi_des, method: str, radius: float, n: int, max_polar
     flat_h = np.ascontiguousarray(np.where(finite, h, 1.0).ravel() / radius)
     flat_psi = np.ascontiguousarray(np.where(finite, psi, 0.0).ravel())
     mask = _core.reachable_mask(method, n, limit, flat_h, flat_psi).reshape(h.shape)
-    return mask & finite
+    reached: npt.NDArray[np.bool_] = mask & finite
+    return reached

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypeVar, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
 from .planning import SOLVE_STEPS
 
 
-def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+def _pair(a: npt.ArrayLike, b: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
     a, b = _checks.float_array(a, "a"), _checks.float_array(b, "b")
     try:
         a, b = np.broadcast_arrays(a, b)
@@ -20,19 +22,24 @@ def _pair(a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
     return np.ascontiguousarray(a.ravel()), np.ascontiguousarray(b.ravel()), shape
 
 
-def _rk4_steps(steps, extrapolate) -> int:
+def _rk4_steps(steps: int, extrapolate: bool) -> int:
     steps = _checks.count(steps, "steps")
     if _checks.flag(extrapolate, "extrapolate") and steps % 2:
         raise ValueError(f"steps: must be even when extrapolating, not {steps}")
     return steps
 
 
-def _scalar_or_array(values: np.ndarray, shape: tuple[int, ...]):
+_Scalar = TypeVar("_Scalar", bound=np.generic)
+
+
+def _scalar_or_array(values: npt.NDArray[_Scalar], shape: tuple[int, ...]) -> _Scalar | npt.NDArray[_Scalar]:
     values = values.reshape(shape)
-    return values[()] if shape == () else values
+    if shape == ():
+        return cast(_Scalar, values[()])  # numpy's stubs type a 0-d array's [()] as an array
+    return values
 
 
-def circle_step(a, b, radius: float = 1.0):
+def circle_step(a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0) -> tuple[float | npt.NDArray[np.float64], float | npt.NDArray[np.float64]]:
     """``(h, eta)`` of a two-circle step with radii ``a`` (left) and ``b`` (right), (10)-(11).
 
     Broadcasts over arrays. NaN where a circle leaves the lower hemisphere (``a, b`` outside
@@ -57,7 +64,9 @@ def circle_step(a, b, radius: float = 1.0):
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
-def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapolate: bool = True):
+def viviani_step(
+    a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapolate: bool = True
+) -> tuple[float | npt.NDArray[np.float64], float | npt.NDArray[np.float64]]:
     """``(h, eta)`` of a generalized Viviani step (33)-(34), by RK4 of (40)-(42) over
     ``phi`` in ``[0, 4 pi]`` with ``steps`` steps.
 
@@ -93,7 +102,7 @@ def viviani_step(a, b, radius: float = 1.0, *, steps: int = SOLVE_STEPS, extrapo
     return _scalar_or_array(h, shape), _scalar_or_array(eta, shape)
 
 
-def viviani_admissible(a, b, radius: float = 1.0):
+def viviani_admissible(a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0) -> np.bool_ | npt.NDArray[np.bool_]:
     """The boolean mask of the admissible region (35)-(37) of the generalized Viviani curve.
 
     Parameters
@@ -159,11 +168,15 @@ def lattice(method: str, radius: float, grid: int, steps: int, extrapolate: bool
     return method, radius, a_axis * radius, b_axis * radius
 
 
-def map_cells(method: str, a: np.ndarray, b: np.ndarray, radius: float, steps: int, extrapolate: bool):
+def map_cells(
+    method: str, a: np.ndarray, b: np.ndarray, radius: float, steps: int, extrapolate: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """``(h, eta)`` of the step map's cells ``a, b``: one core call on all of them."""
     if method == "viviani":
-        return viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
-    return circle_step(a, b, radius)
+        h, eta = viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
+    else:
+        h, eta = circle_step(a, b, radius)
+    return np.asarray(h), np.asarray(eta)  # arrays: the cells are
 
 
 def step_map(

@@ -13,12 +13,22 @@ curve is smooth, so its time laws act on the maneuver's ``phi`` (``4 pi`` a step
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
 from .planning import ContactState, Plan
+
+if TYPE_CHECKING:
+    from .between import CompositePlan, Geodesic
+
+#: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
+_Jet = Sequence[np.ndarray] | np.ndarray
 
 #: The timings of each method.
 TIMINGS: dict[str, tuple[str, ...]] = {
@@ -41,7 +51,7 @@ _ROUNDING = 1e-9
 _FLAT = 1e-3
 
 
-def _chain(outer, inner):
+def _chain(outer: _Jet, inner: _Jet) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Faa di Bruno's formula: derivatives 1..4 of ``f(g(t))`` from ``f1..f4`` (at ``g(t)``) and
     ``g1..g4``."""
     f1, f2, f3, f4 = outer
@@ -89,7 +99,8 @@ def _basis(tau: np.ndarray, order: int, degree: int) -> np.ndarray:
     """``d^order / d tau^order`` of ``1, tau, ..., tau^degree``: an array ``(len(tau), degree + 1)``."""
     powers = np.arange(degree + 1)
     factors = np.array([math.perm(p, order) for p in powers], dtype=float)
-    return factors * np.asarray(tau, dtype=float)[:, None] ** np.maximum(powers - order, 0)
+    basis: np.ndarray = factors * np.asarray(tau, dtype=float)[:, None] ** np.maximum(powers - order, 0)
+    return basis
 
 
 @dataclass(frozen=True)
@@ -104,7 +115,8 @@ class _TimeLaw:
 
     def piece(self, t: np.ndarray) -> np.ndarray:
         """The piece each time lies in; a knot begins a piece, the last piece holds the end."""
-        return np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.knots) - 2)
+        piece: np.ndarray = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.knots) - 2)
+        return piece
 
     def derivatives(self, t: np.ndarray, piece: np.ndarray) -> np.ndarray:
         """``x`` and ``d^k x / d t^k``, ``k = 1..4``, on the given pieces: ``(5, len(t))``."""
@@ -117,7 +129,8 @@ class _TimeLaw:
         else:
             degree, coefficients = self.coefficients.shape[1] - 1, self.coefficients[piece]
             out = np.array([np.sum(_basis(tau, k, degree) * coefficients, axis=1) for k in range(ORDERS)])
-        return out / span ** np.arange(ORDERS)[:, None]
+        in_time: np.ndarray = out / span ** np.arange(ORDERS)[:, None]
+        return in_time
 
     def times_of(self, values: np.ndarray) -> np.ndarray:
         """When a non-decreasing law reaches ``values``: bisection to the last bit."""
@@ -126,17 +139,26 @@ class _TimeLaw:
             middle = 0.5 * (low + high)
             below = self.derivatives(middle, self.piece(middle))[0] < values
             low, high = np.where(below, middle, low), np.where(below, high, middle)
-        return 0.5 * (low + high)
+        reached: np.ndarray = 0.5 * (low + high)
+        return reached
 
 
-def _polynomials(knots, values, degree, *, zero_inside=(), match_inside=(), zero_ends=()) -> _TimeLaw:
+def _polynomials(
+    knots: np.ndarray,
+    values: np.ndarray,
+    degree: int,
+    *,
+    zero_inside: Sequence[int] = (),
+    match_inside: Sequence[int] = (),
+    zero_ends: Sequence[int] = (),
+) -> _TimeLaw:
     """The piecewise polynomial of ``degree`` through ``values`` at ``knots`` whose derivatives of the
     orders ``zero_inside`` vanish on both sides of every inner knot, of the orders ``match_inside``
     are continuous there, and of the orders ``zero_ends`` vanish at the first and last knot."""
     pieces, width = len(knots) - 1, degree + 1
     span = np.diff(knots)
 
-    def row(piece, tau, order):
+    def row(piece: int, tau: float, order: int) -> np.ndarray:
         r = np.zeros(pieces * width)
         r[piece * width : (piece + 1) * width] = _basis(np.array([tau]), order, degree)[0] / span[piece] ** order
         return r
@@ -249,7 +271,8 @@ class Continuity:
     @property
     def relative(self) -> np.ndarray:
         """The largest jump of each order, as a fraction of ``scale``: shape (5,)."""
-        return self.jumps.max(axis=0, initial=0.0) / self.scale
+        relative: np.ndarray = self.jumps.max(axis=0, initial=0.0) / self.scale
+        return relative
 
     @property
     def order(self) -> int:
@@ -327,7 +350,7 @@ class Trajectory:
     _offset: np.ndarray = field(init=False, repr=False, compare=False)
     _gain: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.plan, Plan):
             raise TypeError(f"plan: must be a Plan, not {type(self.plan).__name__}")
         duration = _checks.positive(self.duration, "duration")
@@ -354,7 +377,7 @@ class Trajectory:
 
     # -- internals ----------------------------------------------------------------------------
 
-    def _times(self, t) -> tuple[np.ndarray, np.ndarray]:
+    def _times(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         t = np.atleast_1d(_checks.float_array(t, "t")).ravel()
         return t, np.isfinite(t) & (t >= 0) & (t <= self.duration)
 
@@ -363,7 +386,9 @@ class Trajectory:
             return law_piece
         return np.clip(np.floor(x / (4 * np.pi)), 0, self.plan.n - 1).astype(np.int64)
 
-    def _at(self, t: np.ndarray, law_piece=None, core_piece=None) -> dict:
+    def _at(
+        self, t: np.ndarray, law_piece: np.ndarray | None = None, core_piece: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
         """Everything at times ``t`` inside ``[0, duration]``, on the pieces the times lie in unless
         given: the core's path points, ``derivatives`` ``(N, 5, 2)`` in time, and ``phase``."""
         law_piece = self._law.piece(t) if law_piece is None else law_piece
@@ -391,7 +416,7 @@ class Trajectory:
         out["phase"] = np.minimum(start + local, np.nextafter(start + 2 * np.pi, 0))
         return out
 
-    def _defined(self, t, *keys: str) -> list[np.ndarray]:
+    def _defined(self, t: npt.ArrayLike, *keys: str) -> list[np.ndarray]:
         """The named results of :meth:`_at` at times ``t``, NaN outside ``[0, duration]``."""
         t, valid = self._times(t)
         got = self._at(t[valid]) if valid.any() else None
@@ -406,7 +431,7 @@ class Trajectory:
 
     # -- public -------------------------------------------------------------------------------
 
-    def evaluate(self, t, order: int = 0) -> np.ndarray:
+    def evaluate(self, t: npt.ArrayLike, order: int = 0) -> np.ndarray:
         """The contact point on the plane or one of its time derivatives.
 
         From the core's ``phi``-derivatives of the plane path, chained with the time law's
@@ -436,7 +461,7 @@ class Trajectory:
         (derivatives,) = self._defined(t, "derivatives")
         return derivatives[:, order]
 
-    def phase(self, t) -> np.ndarray:
+    def phase(self, t: npt.ArrayLike) -> np.ndarray:
         """The movement step's parameter ``phi`` at times ``t``.
 
         ``phi < 2 pi`` on the first half-step (circle ``a``), ``phi >= 2 pi`` on the second
@@ -459,7 +484,7 @@ class Trajectory:
         (phase,) = self._defined(t, "phase")
         return phase
 
-    def state(self, t) -> ContactState:
+    def state(self, t: npt.ArrayLike) -> ContactState:
         """The contact state at times ``t``.
 
         Parameters
@@ -505,7 +530,7 @@ class Trajectory:
         phase, derivatives, body = self._defined(t, "phase", "derivatives", "body")
         return Samples(rate=rate, t=t, phase=phase, derivatives=derivatives, state=self.state(t), body=body)
 
-    def to_csv(self, path, rate: float) -> int:
+    def to_csv(self, path: str | os.PathLike[str], rate: float) -> int:
         """Write :meth:`sample` ``(rate)`` to a CSV file.
 
         Parameters
@@ -580,14 +605,14 @@ class CompositeTrajectory:
         The times where two stages meet; the contact point rests there.
     """
 
-    plan: object
+    plan: CompositePlan
     duration: float
     timing: str = "quintic"
     junctions: np.ndarray = field(init=False, repr=False, compare=False)
     _knots: np.ndarray = field(init=False, repr=False, compare=False)
-    _pieces: tuple = field(init=False, repr=False, compare=False)
+    _pieces: tuple[_TimeLaw | Trajectory, ...] = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         from .between import CompositePlan, Geodesic
 
         if not isinstance(self.plan, CompositePlan):
@@ -601,7 +626,7 @@ class CompositeTrajectory:
         lengths = self.plan.lengths
         knots = np.concatenate([[0.0], np.cumsum(lengths)]) * (duration / lengths.sum())
         knots[-1] = duration
-        pieces = []
+        pieces: list[_TimeLaw | Trajectory] = []
         for stage, span in zip(self.plan.stages, np.diff(knots)):
             if isinstance(stage, Geodesic):
                 pieces.append(_time_law(timing, np.array([stage.polar_angle]), span))
@@ -613,7 +638,7 @@ class CompositeTrajectory:
                             ("_knots", knots), ("_pieces", tuple(pieces))]:  # fmt: skip
             object.__setattr__(self, name, value)
 
-    def _each(self, t, visit) -> None:
+    def _each(self, t: npt.ArrayLike, visit: Callable[[int, np.ndarray, np.ndarray], None]) -> None:
         """Calls ``visit(k, local_times, rows)`` for the times of each stage ``k`` (a junction
         begins a stage; the last stage holds the end); times outside ``[0, duration]`` are skipped."""
         t = np.atleast_1d(_checks.float_array(t, "t")).ravel()
@@ -624,7 +649,7 @@ class CompositeTrajectory:
             if rows.size:
                 visit(k, t[rows] - self._knots[k], rows)
 
-    def evaluate(self, t, order: int = 0) -> np.ndarray:
+    def evaluate(self, t: npt.ArrayLike, order: int = 0) -> np.ndarray:
         """The contact point on the plane (``order = 0``) or its time derivative of order 1-4.
 
         Parameters
@@ -642,12 +667,12 @@ class CompositeTrajectory:
             raise ValueError(f"order: must be an integer from 0 to {ORDERS - 1}, not {order}")
         result = np.full((np.size(t), 2), np.nan)
 
-        def visit(k, local, rows):
+        def visit(k: int, local: np.ndarray, rows: np.ndarray) -> None:
             piece, start = self._pieces[k], self.plan.starts[k]
             if isinstance(piece, Trajectory):
-                value = _turned(start.psi, piece.evaluate(local, order))
+                value = _turned(float(start.psi), piece.evaluate(local, order))
             else:
-                stage = self.plan.stages[k]
+                stage = cast("Geodesic", self.plan.stages[k])  # a time law times a geodesic stage
                 end = stage.end
                 direction = np.array([end.u_a - start.u_a, end.v_a - start.v_a]) / stage.length
                 x = piece.derivatives(local, piece.piece(local))[order]
@@ -657,7 +682,7 @@ class CompositeTrajectory:
         self._each(t, visit)
         return result
 
-    def state(self, t) -> ContactState:
+    def state(self, t: npt.ArrayLike) -> ContactState:
         """The contact state at times ``t``.
 
         Parameters
@@ -672,15 +697,16 @@ class CompositeTrajectory:
         """
         result = np.full((5, np.size(t)), np.nan)
 
-        def visit(k, local, rows):
+        def visit(k: int, local: np.ndarray, rows: np.ndarray) -> None:
             piece, start = self._pieces[k], self.plan.starts[k]
             if isinstance(piece, Trajectory):
                 s = piece.state(local)
-                plane = _turned(start.psi, np.column_stack([s.u_a, s.v_a])) + [start.u_a, start.v_a]
-                got = (s.u_o, s.v_o, plane[:, 0], plane[:, 1], s.psi + start.psi)
+                plane = _turned(float(start.psi), np.column_stack([s.u_a, s.v_a])) + [start.u_a, start.v_a]
+                got: tuple[float | np.ndarray, ...] = (s.u_o, s.v_o, plane[:, 0], plane[:, 1], s.psi + start.psi)
             else:
-                phi = np.clip(piece.derivatives(local, piece.piece(local))[0], 0.0, self.plan.stages[k].polar_angle)
-                got = tuple(self.plan.stages[k].states(phi))
+                stage = cast("Geodesic", self.plan.stages[k])  # a time law times a geodesic stage
+                phi = np.clip(piece.derivatives(local, piece.piece(local))[0], 0.0, stage.polar_angle)
+                got = tuple(stage.states(phi))
             result[:, rows] = got
 
         self._each(t, visit)
