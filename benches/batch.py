@@ -43,7 +43,7 @@ def main() -> int:
 
     start = time.perf_counter()
     loop = []
-    for target, psi in zip(targets, psis):
+    for target, psi in zip(targets, psis, strict=True):
         try:
             loop.append(ballplate.plan(target, psi, 4, radius=R).a)
         except ballplate.InfeasibleTarget:

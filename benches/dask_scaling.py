@@ -27,18 +27,18 @@ import os
 
 os.environ["RAYON_NUM_THREADS"] = "1"  # before the core's thread pool exists
 
-import argparse  # noqa: E402
-import statistics  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
+import argparse
+import statistics
+import sys
+import time
 
-import numpy as np  # noqa: E402
-from distributed import Client  # noqa: E402
+import numpy as np
+from distributed import Client
 
-import ballplate.dask as bd  # noqa: E402
-from ballplate import SOLVE_STEPS  # noqa: E402
-from ballplate.dask import _map_block, _plan_block  # noqa: E402
-from ballplate.steps import lattice  # noqa: E402
+import ballplate.dask as bd
+from ballplate import SOLVE_STEPS
+from ballplate.dask import _map_block, _plan_block
+from ballplate.steps import lattice
 
 R = 0.2
 PLANS, PLAN_CHUNK = 4000, 250
@@ -116,7 +116,8 @@ def main() -> int:
         with bd.local_cluster(workers) as cluster, Client(cluster) as client:
             on[workers] = {name: median_time(lambda: fn(client), repeats) for name, (_, _, fn) in WORK.items()}
     failed = False
-    print(f"{'work':<6} {'chunks':>6} {'direct':>10} {'1 worker':>10} {'2 workers':>10} {'scaling':>8} {'overhead/chunk':>15}")
+    print(f"{'work':<6} {'chunks':>6} {'direct':>10} {'1 worker':>10} {'2 workers':>10} {'scaling':>8}"
+          f" {'overhead/chunk':>15}")
     for name, (chunks, _, _) in WORK.items():
         (t0, out0), (t1, out1), (t2, out2) = direct[name], on[1][name], on[2][name]
         same = np.array_equal(bits(out0), bits(out1)) and np.array_equal(bits(out0), bits(out2))

@@ -42,7 +42,7 @@ def far_targets(rng, count):
     distance = rng.uniform(3.3 * n, 60.0) * R
     direction = rng.uniform(-math.pi, math.pi, count)
     psi = rng.uniform(-math.pi, math.pi, count)
-    return [((d * math.cos(t), d * math.sin(t)), p, int(k)) for d, t, p, k in zip(distance, direction, psi, n)]
+    return [((d * math.cos(t), d * math.sin(t)), p, int(k)) for d, t, p, k in zip(distance, direction, psi, n, strict=True)]
 
 
 def feasible_targets(method, rng, count):
@@ -86,7 +86,8 @@ def main() -> int:
             times = [timed(lambda: ballplate.plan(target, psi, n, method=method, radius=R)) for _ in range(21)]
             out = times[0][1]
             message = str(out).split("; ")[-1] if isinstance(out, Exception) else f"feasible: n = {out.n}"
-            print(f"  plan({target}, {psi}, {n}, radius={R}): median {statistics.median(t for t, _ in times) * 1e3:.3f} ms"
+            print(f"  plan({target}, {psi}, {n}, radius={R}):"
+                  f" median {statistics.median(t for t, _ in times) * 1e3:.3f} ms"
                   f" ({message})")
     print("ALL CHECKS PASS" if ok else "SOME CHECKS FAIL")
     return 0 if ok else 1

@@ -95,7 +95,7 @@ def test_beyond_every_n_the_error_says_how_far_one_step_goes(method):
     with pytest.raises(ballplate.InfeasibleTarget, match="no n up to 256") as info:
         ballplate.plan((200.0, 0.0), 0.3, "auto", method=method, radius=0.2)
     assert "one step moves at most h / R" in str(info.value)
-    with pytest.raises(ballplate.InfeasibleTarget, match="max_polar_angle = 0.2"):
+    with pytest.raises(ballplate.InfeasibleTarget, match=r"max_polar_angle = 0.2"):
         ballplate.plan((1.0, 0.0), 0.0, "auto", method=method, radius=0.2, max_polar_angle=0.2)
 
 
@@ -121,11 +121,11 @@ def test_no_motion_is_the_empty_plan(method, n):
     ],
 )
 def test_bad_limits_raise_naming_the_argument(kwargs, error):
-    with pytest.raises(error, match="^max_polar_angle:"):
+    with pytest.raises(error, match=r"^max_polar_angle:"):
         ballplate.plan((0.2, 0.3), 0.5, 4, radius=0.2, **kwargs)
 
 
 @pytest.mark.parametrize("n", ["many", "Auto", None])
 def test_bad_n_raises_naming_the_argument(n):
-    with pytest.raises((ValueError, TypeError), match="^n:"):
+    with pytest.raises((ValueError, TypeError), match=r"^n:"):
         ballplate.plan((0.2, 0.3), 0.5, n, radius=0.2)

@@ -16,9 +16,8 @@ from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
 
 import ballplate
-from ballplate import ContactState, Geodesic, InfeasibleTarget, Plan, plan_between
-
 import independent
+from ballplate import ContactState, Geodesic, InfeasibleTarget, Plan, plan_between
 
 matplotlib.use("Agg")
 
@@ -122,7 +121,7 @@ def test_the_first_stage_ends_where_the_independent_integration_of_its_arc_ends(
 
 
 def test_out_and_back_needs_no_parking():
-    """goal = start: the two geodesics undo each other and the parking stage is left out."""
+    """Goal = start: the two geodesics undo each other and the parking stage is left out."""
     start = ContactState(0.4, -0.3, 0.05, -0.1, 0.7)
     composite = plan_between(start, start, radius=0.2)
     assert [type(s) for s in composite.stages] == [Geodesic, Geodesic]
@@ -140,7 +139,7 @@ def test_start_at_the_pole_leaves_the_first_stage_out():
 
 def test_a_turn_on_the_spot_is_infeasible_with_its_reason():
     """Pole to pole, the same plane point, another psi: the parking stage is a turn on the spot."""
-    with pytest.raises(InfeasibleTarget, match="parking stage.*turn on the spot"):
+    with pytest.raises(InfeasibleTarget, match=r"parking stage.*turn on the spot"):
         plan_between((0, 0, 0.1, 0.1, 0.0), (0, 0, 0.1, 0.1, 1.0), radius=0.2)
 
 
@@ -171,11 +170,11 @@ def test_states_outside_the_chart_or_the_limit_raise_naming_the_argument(start, 
 
 
 def test_bad_arguments_name_themselves():
-    with pytest.raises(TypeError, match="^start:"):
+    with pytest.raises(TypeError, match=r"^start:"):
         plan_between("pole", (0, 0, 0, 0, 0))
-    with pytest.raises(ValueError, match="^n:"):
+    with pytest.raises(ValueError, match=r"^n:"):
         plan_between((0, 0, 0, 0, 0), (0, 0, 1, 0, 0), n=0)
-    with pytest.raises(ValueError, match="^radius:"):
+    with pytest.raises(ValueError, match=r"^radius:"):
         plan_between((0, 0, 0, 0, 0), (0, 0, 1, 0, 0), radius=-1)
 
 
@@ -212,7 +211,7 @@ def test_trajectory_rests_at_every_junction_and_ends_at_the_goal(three_stages):
         for side in (t - 1e-9, t):
             assert np.linalg.norm(tr.evaluate([side], 1)) < 1e-6
     both = tr.state([0.0, tr.duration])
-    for k, (got, want) in enumerate(zip(both, zip(c.start, c.goal))):
+    for k, (got, want) in enumerate(zip(both, zip(c.start, c.goal, strict=True), strict=True)):
         miss = got - np.array(want)
         assert np.abs(_turn(miss) if k == 4 else miss).max() < 1e-8
     # Positions are continuous across the junctions, and velocities are their derivatives.

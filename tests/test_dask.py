@@ -1,7 +1,6 @@
 """ballplate.dask on a real two-process LocalCluster: maps and batches equal the in-process
 results bit for bit, survive a killed worker, and write to zarr."""
 
-import math
 import os
 import subprocess
 import sys

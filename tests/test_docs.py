@@ -9,10 +9,11 @@ import inspect
 import pathlib
 import re
 
+import pytest
+
 import ballplate
 import ballplate.plot
 import ballplate.trajectory
-import pytest
 
 ROOT = pathlib.Path(__file__).parent.parent
 DOCS, EXAMPLES = ROOT / "docs", ROOT / "examples"

@@ -89,7 +89,8 @@ def _scalar(dtype, x):
 numpy_scalars = st.builds(_scalar, st.sampled_from(DTYPES), floats)
 nested = st.recursive(floats | ints, lambda inner: st.lists(inner, max_size=3), max_leaves=6)
 anything = st.one_of(
-    floats, ints, huge_ints, special_floats, st.booleans(), st.none(), st.text(max_size=4), numpy_scalars, nested, arrays(),
+    floats, ints, huge_ints, special_floats, st.booleans(), st.none(), st.text(max_size=4), numpy_scalars, nested,
+    arrays(),
     st.just(np.array(0.3)), st.complex_numbers(), st.just(object()),
 )  # fmt: skip
 
@@ -126,7 +127,7 @@ def test_every_array_numpy_converts_is_accepted():
     expected = ballplate.viviani_step(a, b, 0.2)
     for how in ("strided", "unaligned", "swapped", "readonly"):
         got = ballplate.viviani_step(_layout(a, how), _layout(b, how), 0.2)
-        assert all(np.array_equal(x, y) for x, y in zip(got, expected)), how
+        assert all(np.array_equal(x, y) for x, y in zip(got, expected, strict=True)), how
     assert np.array_equal(ballplate.viviani_step(a.tolist(), b.tolist(), 0.2)[0], expected[0])
     assert ballplate.viviani_step(np.array(0.15), np.float32(0.01), 0.2)[0] == ballplate.viviani_step(0.15, float(np.float32(0.01)), 0.2)[0]
     p = ballplate.plan(np.array([0.2, 0.3], dtype=">f8"), np.float32(0.5), np.int64(4), radius=np.array(0.2))
@@ -255,7 +256,8 @@ def test_trajectory(plan, duration, timing, t, order, rate):
 
 @budget("plot")
 @given(maybe(plans, 5), maybe(st.floats(0.05, 1)), maybe(st.floats(0.01, 0.14)), maybe(st.integers(2, 6)),
-       maybe(st.sampled_from(["h", "eta"])), maybe(st.tuples(st.floats(0.1, 0.19), st.floats(-0.04, 0.04))))  # fmt: skip
+       maybe(st.sampled_from(["h", "eta"])),
+       maybe(st.tuples(st.floats(0.1, 0.19), st.floats(-0.04, 0.04))))  # fmt: skip
 def test_plots(plan, radius, a, grid, quantity, shape):
     import matplotlib
 

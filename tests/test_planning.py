@@ -99,7 +99,7 @@ def test_a_turn_on_the_spot_is_infeasible(method):
 def test_the_extension_refuses_arrays_of_different_lengths():
     from ballplate import _core
 
-    with pytest.raises(ValueError, match="^b: must have the length of a, 3, not 4"):
+    with pytest.raises(ValueError, match=r"^b: must have the length of a, 3, not 4"):
         _core.movement_steps("viviani", np.zeros(3), np.zeros(4), 1.0, 16)
 
 
@@ -165,7 +165,7 @@ def test_body_curve_is_one_closed_step_on_the_lower_hemisphere(method):
         first, second = independent.circle(p.a, 1, p.radius, p.theta), independent.circle(p.b, -1, p.radius, p.theta)
         curve = lambda f: first(f) if f < 2 * np.pi else second(f - 2 * np.pi)  # noqa: E731
     assert np.allclose(body, [curve(f) for f in phi], atol=1e-14)
-    with pytest.raises(ValueError, match="^phi:"):
+    with pytest.raises(ValueError, match=r"^phi:"):
         p.body_curve([5 * np.pi])
 
 
@@ -188,7 +188,7 @@ def test_simulation_follows_the_kinematics(method):
         ref = independent.roll(method, p.a, p.b, p.radius, p.theta, k) if k in (1, p.n) else None
         if ref is not None:
             assert np.allclose([per_step[0][k - 1], per_step[1][k - 1], per_step[2][k - 1]], ref, atol=1e-9)
-    with pytest.raises(TypeError, match="^plan:"):
+    with pytest.raises(TypeError, match=r"^plan:"):
         ballplate.simulate("plan")
-    with pytest.raises(ValueError, match="^samples_per_step:"):
+    with pytest.raises(ValueError, match=r"^samples_per_step:"):
         ballplate.simulate(p, samples_per_step=0)

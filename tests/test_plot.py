@@ -8,14 +8,15 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import ballplate
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from PIL import Image
+
+import ballplate
 from ballplate import cli, figures, plot
 from ballplate.animate import orientation
 from ballplate.paper import example_plans
-from PIL import Image
 
 R = 0.2
 RED, BLUE = matplotlib.colors.to_rgba("red"), matplotlib.colors.to_rgba("blue")
@@ -94,7 +95,7 @@ def test_plane_path_draws_the_simulated_contact_point(plans, method):
     assert colours == [RED, BLUE] * plan.n
     # The red lines are the first half-steps: phi mod 4 pi below 2 pi.
     start = 0
-    for line, colour in zip(lines, colours):
+    for line, colour in zip(lines, colours, strict=True):
         phase = (sim.phi[start : start + len(line.get_xdata())] % (4 * math.pi))[1:-2]  # off the joins
         assert ((phase < 2 * math.pi) == (colour == RED)).all()
         start += len(line.get_xdata()) - 1
@@ -185,12 +186,12 @@ def test_viviani_curves_are_the_plans_body_curve_and_its_projections(plans):
     c, s = math.cos(plan.theta), math.sin(plan.theta)
     expected = plan.body_curve(phi) @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])  # undo the heading
     np.testing.assert_allclose(curve, expected, atol=1e-12)
-    for axis, wall, line in zip(range(3), (-R, R, 0.0), lines[1:]):
+    for axis, wall, line in zip(range(3), (-R, R, 0.0), lines[1:], strict=True):
         projection = np.column_stack(line.get_data_3d())
         assert (projection[:, axis] == wall).all()
         others = [i for i in range(3) if i != axis]
         np.testing.assert_allclose(projection[:, others], curve[:, others])
-    with pytest.raises(ValueError, match="shapes: .*admissible"):
+    with pytest.raises(ValueError, match=r"shapes: .*admissible"):
         plot.viviani_curves(R, (0.15, 0.06))
     with pytest.raises(ValueError, match="shapes"):
         plot.viviani_curves(R)
@@ -212,7 +213,7 @@ def test_step_map_contours_are_level_lines_of_the_viviani_step():
     for contours, column, colour in ((h_lines, 0, "blue"), (eta_lines, 1, "red")):
         assert matplotlib.colors.to_rgba(contours.get_edgecolor()[0]) == matplotlib.colors.to_rgba(colour)
         checked = 0
-        for level, path in zip(contours.levels, contours.get_paths()):
+        for level, path in zip(contours.levels, contours.get_paths(), strict=True):
             if len(path.vertices) == 0:
                 continue
             a, b = path.vertices[:: max(1, len(path.vertices) // 5)].T
@@ -310,7 +311,7 @@ def test_animation_of_the_paper_viviani_plan(plans, tmp_path):
 
 
 def test_animate_checks_its_arguments(plans, tmp_path):
-    with pytest.raises(ValueError, match="path: must end in .gif or .mp4"):
+    with pytest.raises(ValueError, match=r"path: must end in .gif or .mp4"):
         ballplate.animate(plans["viviani"], tmp_path / "roll.avi")
     with pytest.raises(TypeError, match="plan"):
         ballplate.animate("viviani", tmp_path / "roll.gif")

@@ -62,16 +62,16 @@ def test_the_mask_agrees_with_plan(method):
     psi = rng.uniform(-math.pi, math.pi, 40)
     mask = ballplate.reachable_mask(h * RADIUS, psi, method, RADIUS, 4)
     assert mask.shape == (40,) and mask.any() and not mask.all()
-    for hi, pi, mi in zip(h, psi, mask):
+    for hi, pi, mi in zip(h, psi, mask, strict=True):
         assert _feasible(_target(hi, rng), pi, 4, method, None) == mi, (hi, pi)
 
 
 def test_mask_broadcasts_and_keeps_undefined_points_out():
     mask = ballplate.reachable_mask(np.array([[0.05], [0.1], [np.nan]]), np.array([0.0, 0.1]), "viviani", RADIUS, 2)
     assert mask.shape == (3, 2) and not mask[2].any() and mask[0].all()
-    with pytest.raises(ValueError, match="^psi_des:"):
+    with pytest.raises(ValueError, match=r"^psi_des:"):
         ballplate.reachable_mask(np.zeros(3), np.zeros(2), "viviani", RADIUS, 2)
-    with pytest.raises(ValueError, match="^n:"):
+    with pytest.raises(ValueError, match=r"^n:"):
         ballplate.reachable("viviani", RADIUS, 0)
 
 
@@ -84,5 +84,5 @@ def test_plot_draws_every_set():
     ax = plot.reachable("viviani", RADIUS, ns=(1, 2))
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels == ["n = 2", "n = 1"]
-    with pytest.raises(ValueError, match="^ns:"):
+    with pytest.raises(ValueError, match=r"^ns:"):
         plot.reachable("viviani", RADIUS, ns=(0,))

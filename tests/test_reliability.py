@@ -8,7 +8,6 @@ of the same calls under other thread counts and the SSE2 fallback.
 from __future__ import annotations
 
 import concurrent.futures
-import hashlib
 import json
 import math
 import os
@@ -43,7 +42,7 @@ def _jobs():
     t = np.linspace(0.0, 8.0, 3001)
     return [
         lambda: [ballplate.plan((0.2, 0.3 - 0.01 * k), math.pi / 6, 4, method=m, radius=0.2).a
-                 for k in range(3) for m in ("circles", "viviani")],  # fmt: skip
+                 for k in range(3) for m in ("circles", "viviani")],
         lambda: ballplate.viviani_step(a, b, 0.2),
         lambda: ballplate.step_map("viviani", 0.2, 48).h,
         lambda: ballplate.circle_step(a * 0.5, b + 0.06, 0.2),
@@ -103,7 +102,7 @@ def test_set_num_threads_sizes_the_pool_and_results_do_not_depend_on_it():
         assert results[1] == results[3]
     finally:
         ballplate.set_num_threads(before)
-    with pytest.raises(ValueError, match="^threads:"):
+    with pytest.raises(ValueError, match=r"^threads:"):
         ballplate.set_num_threads(0)
 
 

@@ -181,7 +181,7 @@ def test_viviani_states_are_an_independent_integration_at_the_law_phi(timing):
     phi = 4 * np.pi * p.n * VIVIANI_LAWS[timing](t / tr.duration)
     k = np.minimum(phi // (4 * np.pi), p.n - 1).astype(int)
     local = phi - 4 * np.pi * k
-    expected = np.array([solutions[j].sol(f) for j, f in zip(k, local)])
+    expected = np.array([solutions[j].sol(f) for j, f in zip(k, local, strict=True)])
     state = tr.state(t)
     assert np.abs(state.u_a - expected[:, 0]).max() < 1e-9 * p.radius
     assert np.abs(state.v_a - expected[:, 1]).max() < 1e-9 * p.radius
@@ -404,28 +404,28 @@ def test_cli_writes_the_trajectory(tmp_path, capsys):
 
 @pytest.mark.parametrize("duration", [0.0, -1.0, math.nan, math.inf])
 def test_invalid_durations_name_the_argument(duration):
-    with pytest.raises(ValueError, match="^duration"):
+    with pytest.raises(ValueError, match=r"^duration"):
         paper_plan("circles").trajectory(duration)
 
 
 @pytest.mark.parametrize(("method", "timing"), [("circles", "septic"), ("viviani", "rest"), ("viviani", "Cubic")])
 def test_invalid_timings_name_the_argument(method, timing):
-    with pytest.raises(ValueError, match="^timing"):
+    with pytest.raises(ValueError, match=r"^timing"):
         paper_plan(method).trajectory(DURATION, timing)
 
 
 @pytest.mark.parametrize("rate", [0.0, -100.0, math.nan, math.inf])
 def test_invalid_rates_name_the_argument(rate, tmp_path):
     tr = trajectory("viviani", "smooth")
-    with pytest.raises(ValueError, match="^rate"):
+    with pytest.raises(ValueError, match=r"^rate"):
         tr.sample(rate)
-    with pytest.raises(ValueError, match="^rate"):
+    with pytest.raises(ValueError, match=r"^rate"):
         tr.to_csv(tmp_path / "x.csv", rate)
 
 
 @pytest.mark.parametrize("order", [-1, 5, 2.5])
 def test_invalid_orders_name_the_argument(order):
-    with pytest.raises(ValueError, match="^order"):
+    with pytest.raises(ValueError, match=r"^order"):
         trajectory("viviani", "smooth").evaluate([1.0], order)
 
 

@@ -9,8 +9,9 @@ pole to the goal's contact point. The geodesics' plane segments are closed forms
 whole maneuver is re-simulated stage by stage for its residual. Geodesic stages are drawn green.
 """
 
-import ballplate
 import matplotlib.pyplot as plt
+
+import ballplate
 from ballplate import plot
 
 start = ballplate.ContactState(u_o=0.5, v_o=-0.3, u_a=-0.1, v_a=0.05, psi=0.4)

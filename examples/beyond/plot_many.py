@@ -8,8 +8,9 @@ rows that no admissible step reaches are marked with a reason instead of raising
 the image of the admissible region: the verdict for a far target costs no Newton iterations.
 """
 
-import ballplate
 import numpy as np
+
+import ballplate
 from ballplate import plot
 
 rng = np.random.default_rng(7)

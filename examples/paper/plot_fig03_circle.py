@@ -10,8 +10,9 @@ the closed forms.
 
 import math
 
-import ballplate
 import matplotlib.pyplot as plt
+
+import ballplate
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 

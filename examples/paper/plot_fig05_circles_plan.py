@@ -10,8 +10,9 @@ it to the target.
 
 import math
 
-import ballplate
 import matplotlib.pyplot as plt
+
+import ballplate
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 

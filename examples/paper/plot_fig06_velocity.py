@@ -8,15 +8,16 @@ of the paper's 3rd-order (left) and 5th-order (right) polynomials. Solid: ``du_a
 (24)-(25); the quintic stops at each junction.
 """
 
-import ballplate
 import matplotlib.pyplot as plt
+
+import ballplate
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 
 plan = ballplate.plan(method="circles", **EXAMPLE)
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True, layout="constrained")
-for ax, timing in zip(axes, ("cubic", "quintic")):
+for ax, timing in zip(axes, ("cubic", "quintic"), strict=True):
     trajectory = plan.trajectory(8.0, timing)
     plot.velocity(trajectory, ax=ax)
     ax.set_title(f"{timing} timing")

@@ -9,6 +9,7 @@ curves' projections on the coordinate planes.
 """
 
 import matplotlib.pyplot as plt
+
 from ballplate import plot
 
 R = 0.2

@@ -9,6 +9,7 @@ blue, ``eta`` red) cross once: (12) and (18) have one solution ``(a, b)`` in the
 """
 
 import matplotlib.pyplot as plt
+
 from ballplate import plot
 
 R = 0.2

@@ -8,9 +8,10 @@ target on the plane (left). Unlike the circle plan, the body curve is smooth, so
 gives a smooth trajectory.
 """
 
-import ballplate
 import matplotlib.pyplot as plt
 import numpy as np
+
+import ballplate
 from ballplate import plot
 from ballplate.paper import EXAMPLE
 

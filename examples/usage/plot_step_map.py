@@ -9,15 +9,16 @@ are NaN. For two circles the closed forms (10)-(11) give the step; for a Viviani
 (40)-(42).
 """
 
-import ballplate
 import matplotlib.pyplot as plt
 import numpy as np
+
+import ballplate
 
 R = 0.2
 maps = {method: ballplate.step_map(method, R, grid=128) for method in ("circles", "viviani")}
 
 fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
-for ax, (method, m) in zip(axes, maps.items()):
+for ax, (method, m) in zip(axes, maps.items(), strict=True):
     image = ax.pcolormesh(m.a / R, m.b / R, m.eta, cmap="RdBu_r", shading="nearest")
     ax.contour(m.a / R, m.b / R, m.h / R, levels=8, colors="k", linewidths=0.6)
     fig.colorbar(image, ax=ax, label="$\\eta$ [rad]")

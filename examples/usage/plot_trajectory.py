@@ -11,9 +11,10 @@ curvature jumps: ``continuity()`` measures it, from the jump of each time deriva
 import tempfile
 from pathlib import Path
 
-import ballplate
 import matplotlib.pyplot as plt
 import numpy as np
+
+import ballplate
 from ballplate.paper import EXAMPLE
 
 circles = ballplate.plan(method="circles", **EXAMPLE)

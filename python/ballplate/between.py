@@ -272,5 +272,6 @@ def plan_between(
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     return CompositePlan(
         method=method, radius=radius, start=start, goal=goal, stages=tuple(stages),
-        starts=tuple(junctions[: len(stages)]), residual=found["residual"], max_polar_angle=None if max_polar_angle is None else limit,
+        starts=tuple(junctions[: len(stages)]), residual=found["residual"],
+        max_polar_angle=None if max_polar_angle is None else limit,
     )  # fmt: skip

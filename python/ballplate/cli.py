@@ -69,10 +69,11 @@ def _cmd_plan_between(args: argparse.Namespace) -> None:
         print(json.dumps(c.to_dict(), indent=2))
         return
     print(f"{c.method} plan between states, R = {c.radius:g}, {len(c.stages)} stages, residual {c.residual:.1e}")
-    for stage, start in zip(c.stages, c.starts):
+    for stage, start in zip(c.stages, c.starts, strict=True):
         if isinstance(stage, Plan):
             print(f"  parking: n = {stage.n}, target = ({stage.target[0]:.9g}, {stage.target[1]:.9g}), "
-                  f"psi = {stage.psi:.9g}, a = {stage.a:.9g}, b = {stage.b:.9g}, theta = {stage.theta:.9g}")  # fmt: skip
+                  f"psi = {stage.psi:.9g}, a = {stage.a:.9g}, b = {stage.b:.9g}, "
+                  f"theta = {stage.theta:.9g}")  # fmt: skip
         else:
             way = "to the pole" if stage.toward_pole else "to the goal"
             print(f"  geodesic {way}: length {stage.length:.9g}, from (u_a, v_a, psi) = "
@@ -83,8 +84,10 @@ def _cmd_trajectory(args: argparse.Namespace) -> None:
     trajectory = _plan_from(args).trajectory(args.duration, args.timing)
     rows = trajectory.to_csv(args.out, args.rate)
     continuity = trajectory.continuity()
-    print(f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: {rows} rows at {args.rate:g} Hz to {args.out}")
-    print(f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; largest relative jump by order:")
+    print(f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: "
+          f"{rows} rows at {args.rate:g} Hz to {args.out}")
+    print(f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; "
+          "largest relative jump by order:")
     print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
 
 
@@ -230,6 +233,7 @@ def _map_on_dask(args: argparse.Namespace) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``ballplate`` command, one subcommand per task."""
     top = _Parser(prog="ballplate", description="Motion planning for a hemisphere rolling on a plane.")
     commands = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -285,6 +289,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``ballplate`` command on ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
     args = parser().parse_args(argv)
     try:
         args.run(args)

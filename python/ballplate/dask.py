@@ -30,9 +30,9 @@ try:
     import dask.array as da
     import zarr
     from dask.diagnostics import ProgressBar
+    from dask.system import CPU_COUNT
     from distributed import Client, LocalCluster, default_client
     from distributed import progress as distributed_progress
-    from dask.system import CPU_COUNT
 except ImportError as error:  # pragma: no cover - depends on the installation
     raise ImportError(f"ballplate.dask needs the dask extra (pip install 'ballplate[dask]'): {error}") from None
 
@@ -76,7 +76,7 @@ def _computed(lazy: LazyStepMap | LazyPlanBatch) -> dict[str, Any]:
     """Every field of a lazy result, its dask arrays computed in one pass."""
     values = {f.name: getattr(lazy, f.name) for f in fields(lazy)}
     names = [name for name, value in values.items() if isinstance(value, da.Array)]
-    values.update(zip(names, dask.compute(*(values[name] for name in names))))
+    values.update(zip(names, dask.compute(*(values[name] for name in names)), strict=True))
     return values
 
 
@@ -290,7 +290,7 @@ def plan_many(
         _plan_block, *columns, new_axis=0, chunks=((len(_COLUMNS),), rows), dtype=float,
         method=method, radius=radius, max_polar_angle=max_polar_angle, auto=auto,
     )
-    out = dict(zip(_COLUMNS, stacked))
+    out = dict(zip(_COLUMNS, stacked, strict=True))
     out["n"], out["ok"] = out["n"].astype(np.int64), out["ok"].astype(bool)
     return LazyPlanBatch(method=method, radius=radius, **out)
 

@@ -178,7 +178,7 @@ def write_paper_figures(
         plot._pyplot().close(fig)
         written.append(out / name)
         progress(f"wrote {out / name}")
-    paper = {m: dict(zip(("a", "b", "theta"), values)) for m, values in PAPER_VALUES.items()}
+    paper = {m: dict(zip(("a", "b", "theta"), values, strict=True)) for m, values in PAPER_VALUES.items()}
     summary = {"example": EXAMPLE, "paper": paper, "plans": {m: p.to_dict() for m, p in plans.items()}}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     written.append(out / "summary.json")

@@ -93,7 +93,7 @@ def _half_steps(first_half: np.ndarray) -> Iterator[tuple[slice, str]]:
     if cuts.size and cuts[-1] == first_half.size - 1:
         cuts = cuts[:-1]
     starts, stops = np.r_[0, cuts], np.r_[cuts, first_half.size]
-    for start, stop in zip(starts, stops):
+    for start, stop in zip(starts, stops, strict=True):
         yield slice(start, min(stop + 1, first_half.size)), HALF_STEP_COLOURS[0 if first_half[start] else 1]
 
 
@@ -483,9 +483,9 @@ def reachable(
         raise ValueError("ns: must hold at least one number of steps")
     ax = _axes(ax)
     colours = _pyplot().get_cmap("viridis")(np.linspace(0.15, 0.85, len(counts)))
-    for n, colour in sorted(zip(counts, colours), key=lambda pair: -pair[0]):
+    for n, colour in sorted(zip(counts, colours, strict=True), key=lambda pair: -pair[0]):
         reach = reachable_set(method, radius, n, max_polar_angle)
-        for k, (lower, upper) in enumerate(zip(reach.lower, reach.upper)):
+        for k, (lower, upper) in enumerate(zip(reach.lower, reach.upper, strict=True)):
             label = f"n = {n}" if k == 0 else None
             ax.fill_between(reach.psi, lower, upper, color=colour, alpha=0.55, linewidth=0, label=label)
             ax.plot(reach.psi, upper, color=colour, linewidth=0.8)

@@ -398,7 +398,8 @@ class Trajectory:
         phi = (x[0] - self._offset[core_piece]) * gain
         p = self.plan
         out = _core.path_points(p.method, p.a, p.b, p.theta, p.radius, p.n,
-                                np.ascontiguousarray(core_piece, dtype=np.int64), np.ascontiguousarray(phi))  # fmt: skip
+                                np.ascontiguousarray(core_piece, dtype=np.int64),
+                                np.ascontiguousarray(phi))  # fmt: skip
         position = np.column_stack([out["u_a"], out["v_a"]])
         in_time = _chain(out["derivatives"].transpose(1, 0, 2), (x[1:] * gain)[:, :, None])
         out["derivatives"] = np.stack([position, *in_time], axis=1)
@@ -627,7 +628,7 @@ class CompositeTrajectory:
         knots = np.concatenate([[0.0], np.cumsum(lengths)]) * (duration / lengths.sum())
         knots[-1] = duration
         pieces: list[_TimeLaw | Trajectory] = []
-        for stage, span in zip(self.plan.stages, np.diff(knots)):
+        for stage, span in zip(self.plan.stages, np.diff(knots), strict=True):
             if isinstance(stage, Geodesic):
                 pieces.append(_time_law(timing, np.array([stage.polar_angle]), span))
             else:
@@ -677,7 +678,7 @@ class CompositeTrajectory:
                 direction = np.array([end.u_a - start.u_a, end.v_a - start.v_a]) / stage.length
                 x = piece.derivatives(local, piece.piece(local))[order]
                 value = self.plan.radius * x[:, None] * direction
-            result[rows] = value + [start.u_a, start.v_a] if order == 0 else value
+            result[rows] = value + np.array([start.u_a, start.v_a]) if order == 0 else value
 
         self._each(t, visit)
         return result
@@ -701,7 +702,7 @@ class CompositeTrajectory:
             piece, start = self._pieces[k], self.plan.starts[k]
             if isinstance(piece, Trajectory):
                 s = piece.state(local)
-                plane = _turned(float(start.psi), np.column_stack([s.u_a, s.v_a])) + [start.u_a, start.v_a]
+                plane = _turned(float(start.psi), np.column_stack([s.u_a, s.v_a])) + np.array([start.u_a, start.v_a])
                 got: tuple[float | np.ndarray, ...] = (s.u_o, s.v_o, plane[:, 0], plane[:, 1], s.psi + start.psi)
             else:
                 stage = cast("Geodesic", self.plan.stages[k])  # a time law times a geodesic stage
