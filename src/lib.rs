@@ -36,6 +36,8 @@
 //! assert!(plan.residual < 1e-9);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod budget;
 pub mod numbers;
 
