@@ -17,6 +17,7 @@ pub struct Heading {
 }
 
 impl Heading {
+    /// The rotation by `theta`.
     pub fn new(theta: f64) -> Self {
         let (sin, cos) = theta.sin_cos();
         Self { cos, sin }
@@ -42,9 +43,13 @@ impl Heading {
 /// with `s` the left normal of `t`. `sigma = +1` turns left on the plane, `-1` right.
 #[derive(Clone, Copy, Debug)]
 pub struct Circle<T> {
+    /// The circle's radius on the body, in `[0, R / sqrt(2))` for the lower hemisphere.
     pub a: T,
+    /// `+1` for a circle that turns left on the plane, `-1` right.
     pub sigma: f64,
+    /// Radius `R` of the body.
     pub radius: f64,
+    /// The heading `theta` of the tangent at the pole.
     pub heading: Heading,
 }
 
@@ -65,9 +70,13 @@ impl<T: Real> BodyCurve<T> for Circle<T> {
 /// The generalized Viviani curve (33) with `d(phi) = a - b sin(phi/2)` (34), `phi` in `[0, 4 pi]`.
 #[derive(Clone, Copy, Debug)]
 pub struct Viviani<T> {
+    /// The parameter `a` of `d(phi)` (34).
     pub a: T,
+    /// The parameter `b` of `d(phi)` (34); 0 for the symmetric curve (33).
     pub b: T,
+    /// Radius `R` of the body.
     pub radius: f64,
+    /// The heading `theta` of the curve's first tangent line (14).
     pub heading: Heading,
 }
 
@@ -138,11 +147,14 @@ pub fn circle_admissible_within(a: f64, radius: f64, max_polar_angle: f64) -> bo
 /// The two ways of drawing a movement step on the body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
+    /// Two circles through the south pole, of radii `a` and `b` (6)-(11).
     Circles,
+    /// The generalized Viviani curve (33)-(34).
     Viviani,
 }
 
 impl Method {
+    /// The method's name, as Python spells it: "circles" or "viviani".
     pub fn name(self) -> &'static str {
         match self {
             Method::Circles => "circles",
@@ -150,6 +162,7 @@ impl Method {
         }
     }
 
+    /// The method of a name (see [`Method::name`]), or `None` for any other string.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "circles" => Some(Method::Circles),
@@ -164,17 +177,24 @@ impl Method {
 /// circle of radius `a` and `[2 pi, 4 pi]` the circle of radius `b` at `phi - 2 pi`.
 #[derive(Clone, Copy, Debug)]
 pub struct MovementStep {
+    /// How the step is drawn.
     pub method: Method,
+    /// The first circle's radius, or the parameter `a` of (34).
     pub a: f64,
+    /// The second circle's radius, or the parameter `b` of (34).
     pub b: f64,
+    /// Radius `R` of the body.
     pub radius: f64,
+    /// The heading of the step on the body, the angle of the first tangent line (14).
     pub theta: f64,
 }
 
 /// A smooth piece of a movement step, over `phi` in `[start, start + length]` of the step.
 #[derive(Clone, Copy, Debug)]
 pub enum Piece {
+    /// One of the two circles of a circle step.
     Circle(Circle<f64>),
+    /// The whole Viviani curve of a step.
     Viviani(Viviani<f64>),
 }
 
@@ -225,8 +245,11 @@ impl BodyCurve<f64> for Piece {
 /// A smooth piece and where it lies in the step's `phi`.
 #[derive(Clone, Copy, Debug)]
 pub struct Segment {
+    /// The `phi` of the step where the piece starts.
     pub start: f64,
+    /// The piece's span of `phi`.
     pub length: f64,
+    /// The curve, parameterized by its own `phi` from 0.
     pub piece: Piece,
 }
 

@@ -178,9 +178,18 @@ fn upper_edge(max_polar_angle: f64) -> Arc<Edge> {
 /// The image of a method's admissible region under a polar limit.
 #[derive(Clone, Debug)]
 pub enum Image {
-    /// `floor` is the least `s = sqrt(1 - (a/R)^2)`.
-    Circles { floor: f64 },
-    Viviani { upper: Arc<Edge>, lower: &'static Edge },
+    /// Two circles: the range of `h` follows in closed form from the least `s` that the limit allows.
+    Circles {
+        /// The least `s = sqrt(1 - (a/R)^2)`, `cos(P/2)`.
+        floor: f64,
+    },
+    /// The Viviani curve: the range of `h` lies between two tabulated edges.
+    Viviani {
+        /// The largest `h` at each `eta`, on the line `a - b = R cos^2(P/2)` of the limit.
+        upper: Arc<Edge>,
+        /// The smallest `h` at each `eta`, on the region's far boundary (the same for every limit).
+        lower: &'static Edge,
+    },
 }
 
 impl Image {

@@ -69,10 +69,15 @@ impl PlaneState<f64> {
 /// of the body, the contact point on the plane, and the relative angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactState {
+    /// The contact point's first chart coordinate (2) on the body.
     pub u_o: f64,
+    /// The contact point's second chart coordinate (2) on the body.
     pub v_o: f64,
+    /// The contact point on the plane, first coordinate.
     pub u_a: f64,
+    /// The contact point on the plane, second coordinate.
     pub v_a: f64,
+    /// The relative angle `psi`.
     pub psi: f64,
 }
 
@@ -128,7 +133,9 @@ pub fn twist(u_o: f64, v_o: f64) -> f64 {
 /// Which way a geodesic stage runs between its body point and the pole.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Way {
+    /// From the body point to the pole.
     ToPole,
+    /// From the pole to the body point.
     FromPole,
 }
 
@@ -137,9 +144,13 @@ pub enum Way {
 /// start, in `[0, polar_angle]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geodesic {
+    /// The body point's first chart coordinate (2).
     pub u_o: f64,
+    /// The body point's second chart coordinate (2).
     pub v_o: f64,
+    /// Which way the stage runs.
     pub way: Way,
+    /// Radius `R` of the body.
     pub radius: f64,
     /// The polar angle `g` of the body point and `(cos l, sin l)` of its azimuth (module doc).
     polar: f64,

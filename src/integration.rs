@@ -19,6 +19,7 @@ pub struct PhiGrid {
 }
 
 impl PhiGrid {
+    /// The grid of `steps >= 1` equal steps over `[start, start + length]`.
     pub fn new(start: f64, length: f64, steps: usize) -> Self {
         assert!(steps >= 1, "an RK4 grid needs at least one step");
         let step = length / steps as f64;
@@ -28,10 +29,12 @@ impl PhiGrid {
         Self { start, step, angles }
     }
 
+    /// The number of RK4 steps.
     pub fn steps(&self) -> usize {
         (self.angles.len() - 1) / 2
     }
 
+    /// The length of one step in `phi`.
     pub fn step(&self) -> f64 {
         self.step
     }
@@ -50,6 +53,7 @@ impl PhiGrid {
 /// The state of one RK4 integration: the plane state and the rotation by its `psi`.
 #[derive(Clone, Copy, Debug)]
 pub struct Rk4<T> {
+    /// The plane state reached so far.
     pub state: PlaneState<T>,
     turn: Turn<T>,
 }
@@ -59,8 +63,11 @@ pub struct Rk4<T> {
 /// state moves the contact point by `R_z(-psi)` times this displacement and turns `psi` by `dpsi`.
 #[derive(Clone, Copy, Debug)]
 pub struct Increment<T> {
+    /// The step's plane displacement, seen from `psi = 0`.
     pub displacement: [T; 2],
+    /// The step's change of `psi`.
     pub dpsi: T,
+    /// The rotation by `dpsi`.
     pub turn: Turn<T>,
 }
 
@@ -91,6 +98,7 @@ impl<T: Real> Increment<T> {
 }
 
 impl<T: Real> Rk4<T> {
+    /// An integration that starts at `state`.
     pub fn new(state: PlaneState<T>) -> Self {
         Self { state, turn: Turn::of(state.psi) }
     }
@@ -146,11 +154,14 @@ pub fn roll<T: Real, C: BodyCurve<T>>(
 /// are nodes of the fine one, so it costs no curve evaluations of its own.
 #[derive(Clone, Copy, Debug)]
 pub struct RollPair<T> {
+    /// The integration with the grid's steps.
     pub fine: Rk4<T>,
+    /// The integration with half as many steps.
     pub coarse: Rk4<T>,
 }
 
 impl<T: Real> RollPair<T> {
+    /// Both integrations at `start`.
     pub fn new(start: PlaneState<T>) -> Self {
         let rk = Rk4::new(start);
         Self { fine: rk, coarse: rk }
@@ -292,6 +303,7 @@ impl StepTable {
         self.levels[0].len()
     }
 
+    /// Whether the table has no steps.
     pub fn is_empty(&self) -> bool {
         self.levels[0].is_empty()
     }

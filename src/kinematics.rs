@@ -12,11 +12,14 @@ use crate::numbers::Real;
 /// Sine and cosine of `phi / 2`, from which a body curve evaluates everything it needs of `phi`.
 #[derive(Clone, Copy, Debug)]
 pub struct HalfAngle<T> {
+    /// `sin(phi / 2)`.
     pub sin: T,
+    /// `cos(phi / 2)`.
     pub cos: T,
 }
 
 impl<T: Real> HalfAngle<T> {
+    /// The half angle of `phi`.
     pub fn new(phi: T) -> Self {
         let (sin, cos) = (phi * 0.5).sin_cos();
         Self { sin, cos }
@@ -47,24 +50,31 @@ impl<T: Real> HalfAngle<T> {
 /// A body point `c` and its derivative `c_phi` along the curve.
 #[derive(Clone, Copy, Debug)]
 pub struct CurvePoint<T> {
+    /// The body point `c(phi)`.
     pub point: [T; 3],
+    /// Its derivative `c_phi`.
     pub tangent: [T; 3],
 }
 
 /// A closed or open curve on the sphere of the body frame, parameterized by `phi`.
 pub trait BodyCurve<T> {
+    /// The point and its tangent at the `phi` whose half angle is `angle`.
     fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T>;
 }
 
 /// The plane state: contact point `u_ca = (u_a, v_a)` and relative angle `psi`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlaneState<T> {
+    /// The contact point on the plane, first coordinate.
     pub u_a: T,
+    /// The contact point on the plane, second coordinate.
     pub v_a: T,
+    /// The relative angle `psi`.
     pub psi: T,
 }
 
 impl<T: Real> PlaneState<T> {
+    /// The start of every maneuver: the origin with `psi = 0`.
     pub fn origin() -> Self {
         Self { u_a: T::zero(), v_a: T::zero(), psi: T::zero() }
     }
@@ -77,7 +87,9 @@ impl<T: Real> PlaneState<T> {
 /// which does not depend on the plane state.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactRates<T> {
+    /// `d u_ca / d phi` at `psi = 0`, (40)-(41).
     pub plane: [T; 2],
+    /// `d psi / d phi`, (42).
     pub psi: T,
 }
 
@@ -109,7 +121,9 @@ pub fn plane_velocity<T: Real>(plane: &[T; 2], psi: T) -> [T; 2] {
 /// RK4 stages can turn it on by small angles without evaluating `sin` and `cos` of `psi` itself.
 #[derive(Clone, Copy, Debug)]
 pub struct Turn<T> {
+    /// The cosine of the angle.
     pub cos: T,
+    /// The sine of the angle.
     pub sin: T,
 }
 
@@ -118,10 +132,12 @@ pub struct Turn<T> {
 pub const SMALL_ANGLE: f64 = 0.125;
 
 impl<T: Real> Turn<T> {
+    /// The rotation by 0.
     pub fn identity() -> Self {
         Self { cos: T::from(1.0), sin: T::zero() }
     }
 
+    /// The rotation by `angle`.
     pub fn of(angle: T) -> Self {
         let (sin, cos) = angle.sin_cos();
         Self { cos, sin }

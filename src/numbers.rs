@@ -160,7 +160,9 @@ impl<const L: usize> Real for Lanes<L> {
 /// register.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dual2 {
+    /// The value.
     pub re: f64,
+    /// The derivatives along the two directions.
     pub eps: [f64; 2],
 }
 

@@ -23,13 +23,28 @@ use std::sync::OnceLock;
 #[derive(Clone, Debug, PartialEq)]
 pub enum PlanError {
     /// An argument is out of its domain; `name` is the argument's name.
-    InvalidArgument { name: &'static str, reason: String },
+    InvalidArgument {
+        /// The argument's name.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A turn on the spot: the target is the origin and `psi_des != 0 mod 2 pi`. (18) then asks
     /// `h(a, b) = 0`, which no movement step has, for every `n`.
-    TurnOnTheSpot { psi: f64 },
+    TurnOnTheSpot {
+        /// The requested `psi_des`.
+        psi: f64,
+    },
     /// No admissible movement step reaches the target with `n` steps (with `Steps::Auto`: with
     /// any `n` up to [`MAX_SEARCHED_N`]); `smallest_n` is the smallest `n` that does, if any.
-    Infeasible { n: Steps, smallest_n: Option<usize>, detail: String },
+    Infeasible {
+        /// The steps the request asked for.
+        n: Steps,
+        /// The smallest `n` up to [`MAX_SEARCHED_N`] that reaches the target, if any.
+        smallest_n: Option<usize>,
+        /// Why: which condition of (12) or (18) fails.
+        detail: String,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -90,6 +105,7 @@ pub const MAX_VERIFY_STEPS: usize = 1 << 17;
 /// How many equal movement steps a plan takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Steps {
+    /// Exactly this many steps, `1..=MAX_N`.
     Given(usize),
     /// The smallest `n` in `1..=MAX_SEARCHED_N` for which an admissible step reaches the target.
     Auto,
@@ -100,11 +116,17 @@ pub enum Steps {
 /// is the method's own region on the lower hemisphere).
 #[derive(Clone, Copy, Debug)]
 pub struct Request {
+    /// How the steps are drawn on the body.
     pub method: Method,
+    /// Radius `R` of the body.
     pub radius: f64,
+    /// The number of steps.
     pub n: Steps,
+    /// The desired contact point on the plane; the maneuver starts at the origin.
     pub target: [f64; 2],
+    /// The desired relative angle `psi_des`.
     pub psi: f64,
+    /// The contact-area limit: the largest polar angle of a body point, in `(0, pi/2]`.
     pub max_polar_angle: f64,
 }
 
@@ -118,6 +140,7 @@ impl Request {
 /// A verified plan.
 #[derive(Clone, Copy, Debug)]
 pub struct Plan {
+    /// What was asked for.
     pub request: Request,
     /// The number of steps (the request's, or the smallest that works); 0 for the empty plan
     /// of a request that asks for no motion.
@@ -126,8 +149,9 @@ pub struct Plan {
     pub step: MovementStep,
     /// The largest polar angle of the step's body points (0 in the empty plan).
     pub max_polar_angle_reached: f64,
-    /// `h(a, b)` (a length) and `eta(a, b)` of one step.
+    /// `h(a, b)` (a length) of one step.
     pub h_step: f64,
+    /// `eta(a, b)` of one step.
     pub eta_step: f64,
     /// `max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)` from re-simulation.
     pub residual: f64,
@@ -243,6 +267,7 @@ fn solve_requirement(request: &Request, req: Requirement, grid: &PhiGrid) -> Opt
     }
 }
 
+/// Checks that every field of `request` is in its domain; the error names the field.
 pub fn validate(request: &Request) -> Result<(), PlanError> {
     let invalid = |name, reason: &str| Err(PlanError::InvalidArgument { name, reason: reason.into() });
     if !(request.radius.is_finite() && request.radius > 0.0) {
@@ -385,6 +410,7 @@ pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
 /// The end of a maneuver as verification finds it, and the level that gave it.
 #[derive(Clone, Copy, Debug)]
 pub struct VerifiedEnd {
+    /// The plane state at the maneuver's end.
     pub end: PlaneState<f64>,
     /// RK4 steps per movement step.
     pub steps: usize,
@@ -475,13 +501,21 @@ fn segment_steps(segments: &[Segment], steps_per_step: usize) -> Vec<usize> {
 /// across the steps (`4 pi` a step), for a geodesic it is the arc angle from the stage's start.
 #[derive(Clone, Debug, Default)]
 pub struct Simulation {
+    /// The stage of each sample.
     pub stage: Vec<usize>,
+    /// The stage's own parameter at each sample.
     pub phi: Vec<f64>,
+    /// The contact point on the body.
     pub body: Vec<[f64; 3]>,
+    /// Its first chart coordinate (2).
     pub u_o: Vec<f64>,
+    /// Its second chart coordinate (2).
     pub v_o: Vec<f64>,
+    /// The contact point on the plane, first coordinate.
     pub u_a: Vec<f64>,
+    /// The contact point on the plane, second coordinate.
     pub v_a: Vec<f64>,
+    /// The relative angle.
     pub psi: Vec<f64>,
 }
 
@@ -572,10 +606,15 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
 /// the parking stage in `n` equal steps of `method`.
 #[derive(Clone, Copy, Debug)]
 pub struct BetweenRequest {
+    /// How the parking stage's steps are drawn.
     pub method: Method,
+    /// Radius `R` of the body.
     pub radius: f64,
+    /// The parking stage's number of steps.
     pub n: Steps,
+    /// The contact state the plan starts from.
     pub start: ContactState,
+    /// The contact state it ends in.
     pub goal: ContactState,
     /// `start` and `goal` must lie within this polar angle of the south pole (in `(0, pi/2]`), and
     /// so must every body point of the parking stage.
@@ -585,7 +624,9 @@ pub struct BetweenRequest {
 /// One stage's motion on the body: a geodesic, or `n` repetitions of a movement step.
 #[derive(Clone, Copy, Debug)]
 pub enum Motion {
+    /// A geodesic stage.
     Geodesic(Geodesic),
+    /// `n` repetitions of a movement step.
     Steps(MovementStep, usize),
 }
 
@@ -594,11 +635,14 @@ pub enum Motion {
 /// stage of zero length is `None`.
 #[derive(Clone, Copy, Debug)]
 pub struct CompositePlan {
+    /// What was asked for.
     pub request: BetweenRequest,
+    /// The geodesic from the start's contact point to the pole.
     pub first: Option<Geodesic>,
     /// The parking stage as the paper's plan from the origin: it starts at the first stage's end
     /// state `(p, psi_0)`, which turns its path by `R_z(-psi_0)` and moves it by `p`.
     pub parking: Option<Plan>,
+    /// The geodesic from the pole to the goal's contact point.
     pub last: Option<Geodesic>,
     /// The end-to-end re-simulation against all five goal coordinates:
     /// `max(|u_ca - goal| / R, |u_o - goal|, |v_o - goal|, |psi - psi_goal| mod 2 pi)`.

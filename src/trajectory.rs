@@ -18,10 +18,13 @@ use rayon::prelude::*;
 /// The contact state at one `phi` of a piece, and the plane path's `phi`-derivatives there.
 #[derive(Clone, Copy, Debug)]
 pub struct PathPoint {
+    /// The plane state: contact point on the plane and `psi`.
     pub state: PlaneState<f64>,
     /// The contact point on the body, `c(phi)`.
     pub body: [f64; 3],
+    /// The contact point's first chart coordinate (2) on the body.
     pub u_o: f64,
+    /// The contact point's second chart coordinate (2) on the body.
     pub v_o: f64,
     /// `d^k u_ca / d phi^k` for `k = 1..4`.
     pub derivatives: [[f64; 2]; 4],

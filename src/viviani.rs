@@ -16,7 +16,9 @@ use std::sync::OnceLock;
 /// One Viviani movement step on the unit sphere: plane displacement at `theta = 0` and `eta`.
 #[derive(Clone, Copy, Debug)]
 pub struct VivianiStep<T> {
+    /// The plane displacement of the step at `theta = 0`.
     pub chord: [T; 2],
+    /// The step's turn `eta` of `psi`.
     pub eta: T,
 }
 
@@ -152,7 +154,9 @@ pub struct VivianiSolution {
     pub shape: Vector2<f64>,
     /// The step's displacement at `theta = 0`, on the unit sphere.
     pub chord: Vector2<f64>,
+    /// The step's turn `eta`.
     pub eta: f64,
+    /// The Newton iterations it took.
     pub iterations: usize,
 }
 
