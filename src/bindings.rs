@@ -231,6 +231,7 @@ fn step_count(n: usize) -> PyResult<usize> {
 /// The reachable set of `n` steps of `method` (see `planner::reachable_bounds`): the branches
 /// `k` of (12) and the lower and upper bounds of `h_des / R`, shape (branches, len(psi)).
 #[pyfunction]
+#[allow(clippy::type_complexity, reason = "the tuple of arrays the Python function returns, spelled out")]
 fn reachable<'py>(
     py: Python<'py>,
     method_name: &str,
@@ -482,6 +483,7 @@ fn path_points<'py>(
 /// are closed form).
 #[pyfunction]
 #[pyo3(signature = (method_name, a, b, radius, steps, extrapolate=false))]
+#[allow(clippy::type_complexity, reason = "the tuple of arrays the Python function returns, spelled out")]
 fn movement_steps<'py>(
     py: Python<'py>,
     method_name: &str,

@@ -233,6 +233,7 @@ impl Image {
     }
 
     /// `[h_lo, h_hi]`, the `h/R` that steps turning by `eta` reach; `None` beyond `eta_max`.
+    #[allow(clippy::neg_cmp_op_on_partial_ord, reason = "a NaN eta is beyond eta_max too: it has no range")]
     pub fn range(&self, eta: f64) -> Option<(f64, f64)> {
         let eta = eta.abs();
         if !(eta <= self.eta_max()) {

@@ -395,6 +395,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant, reason = "1.5707 is a chart point near the corner, not pi / 2")]
     fn the_twist_is_psi_along_the_chart_axes_and_small_arcs() {
         // On the chart's axes u_o = 0 or v_o = 0, sin v_o du_o = 0 along the meridian: no twist.
         assert_eq!(twist(0.0, 1.1), 0.0);

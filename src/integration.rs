@@ -422,7 +422,9 @@ pub const LANES: usize = 4;
 /// vector unit. `run` must be `#[inline(always)]`, and so must everything it calls, so that it is
 /// compiled with the target features of the dispatching function (a closure would not inherit them).
 pub trait LaneWork {
+    /// What the work gives.
     type Output;
+    /// Does the work, on the lanes of the dispatching function's target features.
     fn run(self) -> Self::Output;
 }
 

@@ -22,10 +22,13 @@ pub trait Real:
     + Div<f64, Output = Self>
     + AddAssign
 {
+    /// Zero, with zero derivatives.
     fn zero() -> Self {
         Self::from(0.0)
     }
+    /// The square root.
     fn sqrt(self) -> Self;
+    /// The sine and the cosine.
     fn sin_cos(self) -> (Self, Self);
     /// The largest magnitude of the real part(s): a bound that picks a code path for all lanes.
     fn max_abs(self) -> f64;
@@ -67,7 +70,7 @@ fn lanes_from<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
     r
 }
 
-/// Calls `f(0)`, ..., `f(L - 1)` with constant indices (see [`lanes_from`]).
+/// Calls `f(0)`, ..., `f(L - 1)` with constant indices, for the reason `lanes_from` gives.
 #[inline(always)]
 pub fn each_lane<const L: usize>(mut f: impl FnMut(usize)) {
     macro_rules! call {

@@ -950,10 +950,10 @@ mod tests {
             assert!(between_residual(&end, &goal, 0.2) < 1e-8, "{end:?}");
             // The planned junctions are where the simulation passes from stage to stage.
             let junctions = composite.junctions();
-            for k in 1..3 {
+            for (junction, k) in junctions[1..3].iter().zip(1..) {
                 let j = sim.stage.iter().position(|&s| s == k).unwrap();
                 let at = ContactState { u_o: sim.u_o[j], v_o: sim.v_o[j], u_a: sim.u_a[j], v_a: sim.v_a[j], psi: sim.psi[j] };
-                assert!(between_residual(&at, &junctions[k], 0.2) < 1e-8, "junction {k}: {at:?} vs {:?}", junctions[k]);
+                assert!(between_residual(&at, junction, 0.2) < 1e-8, "junction {k}: {at:?} vs {junction:?}");
             }
         }
     }

@@ -57,6 +57,30 @@ class _Simulation(_States):
     stage: npt.NDArray[np.int64]
 
 
+__all__ = [
+    "MAX_N",
+    "MAX_RESIDUAL",
+    "MAX_SEARCHED_N",
+    "SOLVE_STEPS",
+    "InfeasibleTarget",
+    "body_curve",
+    "check_memory",
+    "geodesic_states",
+    "get_num_threads",
+    "movement_steps",
+    "path_points",
+    "plan",
+    "plan_between",
+    "plan_many",
+    "reachable",
+    "reachable_mask",
+    "set_num_threads",
+    "simd",
+    "simulate",
+    "simulate_between",
+    "viviani_admissible",
+]
+
 SOLVE_STEPS: int
 MAX_RESIDUAL: float
 MAX_N: int
