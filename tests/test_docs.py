@@ -45,7 +45,8 @@ def public_names(module) -> set[str]:
         if name.startswith("_"):
             continue
         defined_here = (inspect.isfunction(value) or inspect.isclass(value)) and value.__module__ == module.__name__
-        constant = name.isupper() and not inspect.ismodule(value)
+        # TYPE_CHECKING is typing's flag for imports that only the type checker sees.
+        constant = name.isupper() and not inspect.ismodule(value) and name != "TYPE_CHECKING"
         if defined_here or constant:
             own.add(name)
     return {f"{module.__name__}.{name}" for name in own}
