@@ -164,7 +164,8 @@ plans = st.sampled_from(list(PLANS.values()))
 def test_simulate(plan, samples):
     sim = outcome(lambda: ballplate.simulate(plan, samples), "plan", "samples_per_step")
     if sim is not REFUSED:
-        assert sim.phi.shape == (plan.n * samples + 1,) and np.isfinite(sim.u_a).all()
+        # int: samples may be a NumPy integer as small as int8, in which n * samples + 1 wraps.
+        assert sim.phi.shape == (plan.n * int(samples) + 1,) and np.isfinite(sim.u_a).all()
 
 
 shapes = arrays(elements=st.floats(-0.3, 0.3)) | st.floats(-0.3, 0.3)
