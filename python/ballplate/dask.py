@@ -20,17 +20,19 @@ import contextlib
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
+from typing import Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 try:
     import dask
     import dask.array as da
     import zarr
     from dask.diagnostics import ProgressBar
+    from dask.system import CPU_COUNT
     from distributed import Client, LocalCluster, default_client
     from distributed import progress as distributed_progress
-    from dask.system import CPU_COUNT
 except ImportError as error:  # pragma: no cover - depends on the installation
     raise ImportError(f"ballplate.dask needs the dask extra (pip install 'ballplate[dask]'): {error}") from None
 
@@ -44,7 +46,7 @@ __all__ = ["LazyPlanBatch", "LazyStepMap", "connect", "plan_many", "step_map"]
 PLAN_CHUNK: int = 1024
 
 
-def _store(path, arrays: dict[str, da.Array], attrs: dict, overwrite: bool, progress: bool) -> str:
+def _store(path: str | os.PathLike[str], arrays: dict[str, da.Array], attrs: dict[str, str | float], overwrite: bool, progress: bool) -> str:
     """Write ``arrays`` into the zarr group ``path`` in one pass: tasks shared by several arrays
     (one core call gives both ``h`` and ``eta``) run once. With ``progress``, a text progress bar
     (distributed's on a client, else dask.diagnostics')."""
@@ -70,11 +72,11 @@ def _store(path, arrays: dict[str, da.Array], attrs: dict, overwrite: bool, prog
     return path
 
 
-def _computed(lazy) -> dict[str, object]:
+def _computed(lazy: LazyStepMap | LazyPlanBatch) -> dict[str, Any]:
     """Every field of a lazy result, its dask arrays computed in one pass."""
     values = {f.name: getattr(lazy, f.name) for f in fields(lazy)}
     names = [name for name, value in values.items() if isinstance(value, da.Array)]
-    values.update(zip(names, dask.compute(*(values[name] for name in names))))
+    values.update(zip(names, dask.compute(*(values[name] for name in names)), strict=True))
     return values
 
 
@@ -97,20 +99,22 @@ class LazyStepMap:
         """The map in memory, equal bit for bit to ``ballplate.step_map``."""
         return StepMap(**_computed(self))
 
-    def to_zarr(self, path, *, overwrite: bool = False, progress: bool = False) -> str:
+    def to_zarr(self, path: str | os.PathLike[str], *, overwrite: bool = False, progress: bool = False) -> str:
         """Write ``a, b, h, eta`` as arrays of the zarr group ``path`` (``method``, ``radius`` in its
         attributes), one chunk at a time, with a progress bar if ``progress``; returns ``path``."""
         arrays = {"a": self.a, "b": self.b, "h": self.h, "eta": self.eta}
         return _store(path, arrays, {"method": self.method, "radius": self.radius}, overwrite, progress)
 
 
-def _map_block(a_axis: np.ndarray, b_axis: np.ndarray, *, method: str, radius: float, steps: int, extrapolate: bool):
+def _map_block(
+    a_axis: np.ndarray, b_axis: np.ndarray, *, method: str, radius: float, steps: int, extrapolate: bool
+) -> np.ndarray:
     """``(h, eta)`` stacked ``(2, rows, cols)`` for one chunk: the core on its cells."""
     a, b = np.meshgrid(a_axis, b_axis, indexing="ij")
     return np.stack(map_cells(method, a, b, radius, steps, extrapolate))
 
 
-def _chunk_side(chunks) -> tuple[int, int]:
+def _chunk_side(chunks: int | tuple[int, int]) -> tuple[int, int]:
     if isinstance(chunks, tuple):
         if len(chunks) != 2:
             raise ValueError(f"chunks: must be an integer or a pair (rows, cols), not {chunks!r}")
@@ -178,7 +182,7 @@ class LazyPlanBatch:
         """Every field, the arrays as numpy arrays, computed in one pass."""
         return _computed(self)
 
-    def to_zarr(self, path, *, overwrite: bool = False, progress: bool = False) -> str:
+    def to_zarr(self, path: str | os.PathLike[str], *, overwrite: bool = False, progress: bool = False) -> str:
         """Write the arrays into the zarr group ``path`` (``method``, ``radius`` in its attributes),
         with a progress bar if ``progress``; returns ``path``."""
         arrays = {name: getattr(self, name) for name in _COLUMNS}
@@ -189,7 +193,7 @@ class LazyPlanBatch:
 _COLUMNS = ("a", "b", "theta", "n", "residual", "ok")
 
 
-def _plan_block(rows: np.ndarray, *, method: str, radius: float, max_polar_angle, auto: bool):
+def _plan_block(rows: np.ndarray, *, method: str, radius: float, max_polar_angle: float | None, auto: bool) -> np.ndarray:
     """The batch's columns stacked ``(6, m)`` as floats (``n`` and ``ok`` exactly) for one chunk of
     ``rows`` ``(4, m)``: ``x, y, psi`` and ``n`` (exact in float64 up to 2**53, past any valid
     ``n``); one call of the core's batch planner, :func:`ballplate.plan_many`."""
@@ -199,20 +203,29 @@ def _plan_block(rows: np.ndarray, *, method: str, radius: float, max_polar_angle
     return np.stack([np.asarray(getattr(batch, name), dtype=float) for name in _COLUMNS])
 
 
-def _column(value, name: str, rows: int, dtype) -> np.ndarray | da.Array:
+def _column(value: object, name: str, rows: int, dtype: npt.DTypeLike) -> np.ndarray | da.Array:
     """``value`` (dask, numpy or array_like) as an array of ``rows`` rows."""
-    if not isinstance(value, da.Array):
+    if isinstance(value, da.Array):
+        column: np.ndarray | da.Array = value
+    else:
         try:
-            value = np.asarray(value, dtype=dtype)
+            column = np.asarray(value, dtype=dtype)
         except (TypeError, ValueError, OverflowError):
             raise TypeError(f"{name}: must be an array of numbers") from None
-    if value.shape != (rows,):
-        raise ValueError(f"{name}: must have shape ({rows},) like the targets, not {value.shape}")
-    return value
+    if column.shape != (rows,):
+        raise ValueError(f"{name}: must have shape ({rows},) like the targets, not {column.shape}")
+    return column
 
 
 def plan_many(
-    targets, psis, n, *, method: str = "viviani", radius: float = 1.0, max_polar_angle=None, chunks: int = PLAN_CHUNK
+    targets: da.Array | npt.ArrayLike,
+    psis: da.Array | npt.ArrayLike,
+    n: int | Literal["auto"] | da.Array | npt.ArrayLike,
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    max_polar_angle: float | None = None,
+    chunks: int = PLAN_CHUNK,
 ) -> LazyPlanBatch:
     """Plan every row, lazily, one task per chunk of rows, each one call of the core's batch
     planner :func:`ballplate.plan_many`: row ``i`` is ``ballplate.plan``'s plan for ``targets[i],
@@ -243,29 +256,29 @@ def plan_many(
     radius = _checks.positive(radius, "radius")
     planning._polar_limit(max_polar_angle)
     chunks = _checks.count(chunks, "chunks")
-    if not isinstance(targets, da.Array):
-        targets = _checks.float_array(targets, "targets")
-    if targets.ndim != 2 or targets.shape[1] != 2:
-        raise ValueError(f"targets: must have shape (N, 2), not {targets.shape}")
-    count = targets.shape[0]
+    points: np.ndarray | da.Array = targets if isinstance(targets, da.Array) else _checks.float_array(targets, "targets")
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"targets: must have shape (N, 2), not {points.shape}")
+    count = points.shape[0]
+    steps: object = n
     auto = isinstance(n, str)
-    if auto:
+    if isinstance(n, str):
         planning._steps(n)
-        n = np.zeros(count)
+        steps = np.zeros(count)
     elif np.ndim(n) == 0 and not isinstance(n, da.Array):
-        n = np.full(count, _checks.count(n, "n"))
-    columns = [targets.T, _column(psis, "psis", count, float)[None, :], _column(n, "n", count, np.int64)[None, :]]
+        steps = np.full(count, _checks.count(n, "n"))
+    columns = [points.T, _column(psis, "psis", count, float)[None, :], _column(steps, "n", count, np.int64)[None, :]]
     # One block of rows (x, y, psi, n) a chunk: a task costs about a millisecond, so few tasks a chunk.
     if any(isinstance(c, da.Array) for c in columns):
-        rows = da.concatenate([da.asarray(c).astype(float) for c in columns], axis=0)
-        rows = rows.rechunk((4, targets.chunks[0] if isinstance(targets, da.Array) else chunks))
+        lazy = da.concatenate([da.asarray(c).astype(float) for c in columns], axis=0)
+        rows = lazy.rechunk((4, points.chunks[0] if isinstance(points, da.Array) else chunks))
     else:
         rows = da.from_array(np.vstack(columns).astype(float), chunks=(4, chunks))
     stacked = da.map_blocks(
         _plan_block, rows, chunks=((len(_COLUMNS),), rows.chunks[1]), dtype=float,
         method=method, radius=radius, max_polar_angle=max_polar_angle, auto=auto,
     )
-    out = dict(zip(_COLUMNS, stacked))
+    out = dict(zip(_COLUMNS, stacked, strict=True))
     out["n"], out["ok"] = out["n"].astype(np.int64), out["ok"].astype(bool)
     return LazyPlanBatch(method=method, radius=radius, **out)
 
@@ -300,7 +313,7 @@ def connect(scheduler: str = "local") -> Iterator[Client]:
         yield client
 
 
-def local_cluster(n_workers: int | None = None, **kwargs) -> LocalCluster:
+def local_cluster(n_workers: int | None = None, **kwargs: Any) -> LocalCluster:
     """A ``LocalCluster`` of ``n_workers`` (default: the cores) single-threaded worker processes
     on the loopback, each with the core's rayon pool at one thread; ``kwargs`` go to
     ``LocalCluster``."""

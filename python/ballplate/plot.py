@@ -8,12 +8,23 @@ blue. matplotlib is imported only when a function is called.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Sequence
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 
 from . import _checks, _core
 from .planning import Plan, simulate
 from .steps import step_map, viviani_admissible
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
+
+    from .between import CompositePlan
+    from .planning import Simulation
+    from .trajectory import Trajectory
 
 #: Colours of the first and second half-step of a movement step (Figs. 5, 6, 10).
 HALF_STEP_COLOURS = ("red", "blue")
@@ -29,7 +40,7 @@ _REGION_CELL_BYTES = 96
 _VELOCITY_SAMPLE_BYTES = 512
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     try:
         import matplotlib.pyplot as plt
     except ImportError as error:
@@ -37,7 +48,11 @@ def _pyplot():
     return plt
 
 
-def _axes(ax, three_d: bool = False):
+@overload
+def _axes(ax: Axes | None, three_d: Literal[False] = False) -> Axes: ...
+@overload
+def _axes(ax: Axes3D | None, three_d: Literal[True]) -> Axes3D: ...
+def _axes(ax: Any, three_d: bool = False) -> Any:
     """``ax`` checked, or the axes of a new figure."""
     if ax is None:
         plt = _pyplot()
@@ -49,7 +64,7 @@ def _axes(ax, three_d: bool = False):
     return ax
 
 
-def _plan(value):
+def _plan(value: object) -> Plan | CompositePlan:
     from .between import CompositePlan
 
     if not isinstance(value, (Plan, CompositePlan)):
@@ -57,7 +72,7 @@ def _plan(value):
     return value
 
 
-def _pieces(plan, sim):
+def _pieces(plan: Plan | CompositePlan, sim: Simulation) -> Iterator[tuple[slice, str]]:
     """Runs of samples drawn in one colour, as ``(slice, colour)``: the half-steps of movement
     steps (red, blue) and the geodesic stages of a composite plan (green)."""
     stages = plan.stages if hasattr(plan, "stages") else (plan,)
@@ -70,7 +85,7 @@ def _pieces(plan, sim):
             yield slice(rows[0] + piece.start, rows[0] + piece.stop), colour
 
 
-def _half_steps(first_half: np.ndarray):
+def _half_steps(first_half: np.ndarray) -> Iterator[tuple[slice, str]]:
     """Runs of samples in one half-step, as ``(slice, colour)``.
 
     ``first_half`` is a boolean array, True in the first half-step of a movement step. Each run is
@@ -82,7 +97,7 @@ def _half_steps(first_half: np.ndarray):
     if cuts.size and cuts[-1] == first_half.size - 1:
         cuts = cuts[:-1]
     starts, stops = np.r_[0, cuts], np.r_[cuts, first_half.size]
-    for start, stop in zip(starts, stops):
+    for start, stop in zip(starts, stops, strict=True):
         yield slice(start, min(stop + 1, first_half.size)), HALF_STEP_COLOURS[0 if first_half[start] else 1]
 
 
@@ -90,10 +105,11 @@ def _first_half(phi: np.ndarray) -> np.ndarray:
     """True where ``phi`` (running on, 4 pi per step) is in a first half-step; a node on a boundary
     belongs to the half-step it ends."""
     half = np.maximum(np.ceil(phi / _TWO_PI), 1.0)
-    return half % 2 == 1
+    first: np.ndarray = half % 2 == 1
+    return first
 
 
-def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
+def _hemisphere(ax: Axes3D, radius: float, resolution: int = 24) -> None:
     """The lower hemisphere ``z < 0`` of the body (2), light and translucent."""
     u, v = np.meshgrid(
         np.linspace(-math.pi / 2, math.pi / 2, resolution), np.linspace(-math.pi / 2, math.pi / 2, resolution)
@@ -103,7 +119,7 @@ def _hemisphere(ax, radius: float, resolution: int = 24) -> None:
     _body_box(ax, radius)
 
 
-def _body_box(ax, radius: float) -> None:
+def _body_box(ax: Axes3D, radius: float) -> None:
     """Equal-aspect axes around the lower hemisphere, with few ticks."""
     ax.set(xlim=(-radius, radius), ylim=(-radius, radius), zlim=(-radius, 0.0))
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
@@ -111,7 +127,7 @@ def _body_box(ax, radius: float) -> None:
     ax.locator_params(nbins=4)
 
 
-def plane_path(plan: Plan, ax=None):
+def plane_path(plan: Plan | CompositePlan, ax: Axes | None = None) -> Axes:
     """The contact point on the plane over the whole maneuver (Figs. 5 and 10, left).
 
     Parameters
@@ -139,7 +155,7 @@ def plane_path(plan: Plan, ax=None):
     return ax
 
 
-def body_path(plan: Plan, ax=None):
+def body_path(plan: Plan | CompositePlan, ax: Axes3D | None = None) -> Axes3D:
     """The contact point on the hemisphere over the whole maneuver (Figs. 5 and 10, right).
 
     Parameters
@@ -164,7 +180,7 @@ def body_path(plan: Plan, ax=None):
     return ax
 
 
-def velocity(trajectory, ax=None, samples: int = 2000):
+def velocity(trajectory: Trajectory, ax: Axes | None = None, samples: int = 2000) -> Axes:
     """The velocity of the contact point on the plane as a function of time (Fig. 6).
 
     Parameters
@@ -208,7 +224,7 @@ def _viviani_curve(a: float, b: float, radius: float, samples: int = 400) -> np.
     return _core.body_curve("viviani", a, b, 0.0, radius, phi)
 
 
-def viviani_curves(radius: float, *shapes: tuple[float, float], ax=None):
+def viviani_curves(radius: float, *shapes: tuple[float, float], ax: Axes3D | None = None) -> Axes3D:
     """Generalized Viviani curves (33)-(34) in red and their projections on the coordinate planes
     in grey (Fig. 7).
 
@@ -243,7 +259,7 @@ def viviani_curves(radius: float, *shapes: tuple[float, float], ax=None):
     return ax
 
 
-def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
+def admissible_region(radius: float = 1.0, ax: Axes | None = None, grid: int = 400) -> Axes:
     """The admissible region (35)-(37) of the generalized Viviani curve in the ``(a/R, b/R)``
     plane (Fig. 8).
 
@@ -289,7 +305,7 @@ def admissible_region(radius: float = 1.0, ax=None, grid: int = 400):
     return ax
 
 
-def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 64):
+def step_surface(radius: float = 1.0, quantity: str = "h", ax: Axes3D | None = None, grid: int = 64) -> Axes3D:
     """``h(a, b)/R`` or ``eta(a, b)`` of a Viviani step as a surface over ``(a/R, b/R)``
     (Fig. 9, top); NaN (not drawn) outside the admissible region.
 
@@ -319,7 +335,7 @@ def step_surface(radius: float = 1.0, quantity: str = "h", ax=None, grid: int = 
     return ax
 
 
-def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
+def step_maps(radius: float = 1.0, ax: Axes | None = None, grid: int = 128, levels: int = 12) -> Axes:
     """Contour lines of ``h(a, b)/R`` (blue) and ``eta(a, b)`` (red) of a Viviani step over
     ``(a/R, b/R)`` (Fig. 9, bottom): a level line of each crosses one of the other once.
 
@@ -348,7 +364,7 @@ def step_maps(radius: float = 1.0, ax=None, grid: int = 128, levels: int = 12):
     return ax
 
 
-def _circle(a: float, radius: float):
+def _circle(a: float, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One circle of radius ``a`` on the body, heading 0, integrated through (40)-(42): the first
     half of a two-circle step."""
     out = _core.simulate("circles", a, a, 0.0, radius, 1, _STEP_SAMPLES)
@@ -356,7 +372,7 @@ def _circle(a: float, radius: float):
     return out["body"][first], out["u_a"][first], out["v_a"][first]
 
 
-def _circle_args(a, radius) -> tuple[float, float]:
+def _circle_args(a: float, radius: float) -> tuple[float, float]:
     radius = _checks.positive(radius, "radius")
     a = _checks.positive(a, "a")
     if a >= radius / math.sqrt(2.0):
@@ -366,7 +382,7 @@ def _circle_args(a, radius) -> tuple[float, float]:
     return a, radius
 
 
-def circle_body(a: float, radius: float = 1.0, ax=None):
+def circle_body(a: float, radius: float = 1.0, ax: Axes3D | None = None) -> Axes3D:
     """A circle of radius ``a`` through the south pole of the hemisphere (Fig. 3, left).
 
     Parameters
@@ -391,7 +407,7 @@ def circle_body(a: float, radius: float = 1.0, ax=None):
     return ax
 
 
-def circle_plane(a: float, radius: float = 1.0, ax=None):
+def circle_plane(a: float, radius: float = 1.0, ax: Axes | None = None) -> Axes:
     """The arc that a circle of radius ``a`` on the body traces on the plane (Fig. 3, right):
     radius ``r(a)`` (6), central angle ``zeta(a)`` (7), chord ``h(a)`` (8).
 
@@ -440,7 +456,13 @@ def circle_plane(a: float, radius: float = 1.0, ax=None):
     return ax
 
 
-def reachable(method: str, radius: float = 1.0, ns=(1, 2, 4, 8), max_polar_angle=None, ax=None):
+def reachable(
+    method: str,
+    radius: float = 1.0,
+    ns: int | Sequence[int] = (1, 2, 4, 8),
+    max_polar_angle: float | None = None,
+    ax: Axes | None = None,
+) -> Axes:
     """The reachable sets of ``n`` steps for each ``n`` of ``ns`` in the ``(psi_des, h_des/R)``
     plane (:func:`ballplate.reachable`).
 
@@ -467,9 +489,9 @@ def reachable(method: str, radius: float = 1.0, ns=(1, 2, 4, 8), max_polar_angle
         raise ValueError("ns: must hold at least one number of steps")
     ax = _axes(ax)
     colours = _pyplot().get_cmap("viridis")(np.linspace(0.15, 0.85, len(counts)))
-    for n, colour in sorted(zip(counts, colours), key=lambda pair: -pair[0]):
+    for n, colour in sorted(zip(counts, colours, strict=True), key=lambda pair: -pair[0]):
         reach = reachable_set(method, radius, n, max_polar_angle)
-        for k, (lower, upper) in enumerate(zip(reach.lower, reach.upper)):
+        for k, (lower, upper) in enumerate(zip(reach.lower, reach.upper, strict=True)):
             label = f"n = {n}" if k == 0 else None
             ax.fill_between(reach.psi, lower, upper, color=colour, alpha=0.55, linewidth=0, label=label)
             ax.plot(reach.psi, upper, color=colour, linewidth=0.8)
