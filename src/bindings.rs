@@ -8,7 +8,7 @@ use crate::curves::{Method, MovementStep};
 use crate::geodesic::{ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
 use crate::kinematics::PlaneState;
-use crate::{curves, feasibility, maps, planner, trajectory};
+use crate::{curves, execution, feasibility, maps, planner, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
@@ -307,6 +307,11 @@ fn plan_between<'py>(
         max_polar_angle,
     };
     let composite = guarded(py, || planner::plan_between(&request))?.map_err(plan_error)?;
+    composite_dict(py, &composite)
+}
+
+/// A composite plan as `plan_between` returns it to Python.
+fn composite_dict<'py>(py: Python<'py>, composite: &planner::CompositePlan) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("first", composite.first.is_some())?;
     out.set_item("last", composite.last.is_some())?;
@@ -322,6 +327,147 @@ fn plan_between<'py>(
     let junctions: Vec<State> = composite.junctions().iter().map(state_tuple).collect();
     out.set_item("junctions", junctions)?;
     out.set_item("residual", composite.residual)?;
+    Ok(out)
+}
+
+/// The execution's request from the arguments of `execute` and `monte_carlo`.
+#[allow(clippy::too_many_arguments)]
+fn execution_request(
+    method_name: &str,
+    start: State,
+    goal: State,
+    radius: f64,
+    disturbance: (f64, f64, f64, f64, f64, u64),
+    feedback: &str,
+    rate: f64,
+    tolerance: f64,
+    max_steps: Option<usize>,
+) -> PyResult<execution::ExecutionRequest> {
+    let (speed_gain, heading, slip, noise, measurement, seed) = disturbance;
+    let feedback = execution::Feedback::parse(feedback)
+        .ok_or_else(|| PyValueError::new_err(format!("feedback: must be 'none', 'step' or 'rate', not {feedback:?}")))?;
+    Ok(execution::ExecutionRequest {
+        plan: planner::BetweenRequest {
+            method: method(method_name)?,
+            radius,
+            n: planner::Steps::Auto,
+            start: contact_state(start),
+            goal: contact_state(goal),
+            max_polar_angle: std::f64::consts::FRAC_PI_2,
+        },
+        disturbance: execution::Disturbance { speed_gain, heading, slip, noise, measurement, seed },
+        feedback,
+        rate,
+        tolerance,
+        max_steps,
+    })
+}
+
+fn states_array<'py>(py: Python<'py>, states: impl Iterator<Item = ContactState>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = states.flat_map(|s| [s.u_o, s.v_o, s.u_a, s.v_a, s.psi]).collect();
+    let rows = flat.len() / 5;
+    Ok(PyArray1::from_vec(py, flat).reshape([rows, 5])?)
+}
+
+/// Executes the plans from `start` to `goal` under the disturbance (run 0 of its seed): the true
+/// states at every tick, the measurements, every plan made, the units run and why it stopped.
+#[pyfunction]
+#[pyo3(signature = (method_name, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps))]
+#[allow(clippy::too_many_arguments)]
+fn execute<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    start: State,
+    goal: State,
+    radius: f64,
+    disturbance: (f64, f64, f64, f64, f64, u64),
+    feedback: &str,
+    rate: f64,
+    tolerance: f64,
+    max_steps: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let request = execution_request(method_name, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps)?;
+    let run = guarded(py, || execution::execute(&request, 0))?.map_err(plan_error)?;
+    let out = PyDict::new(py);
+    let samples = &run.samples;
+    out.set_item("time", samples.iter().map(|s| s.time).collect::<Vec<f64>>().into_pyarray(py))?;
+    out.set_item("unit", samples.iter().map(|s| s.unit as i64).collect::<Vec<i64>>().into_pyarray(py))?;
+    out.set_item("phi", samples.iter().map(|s| s.phi).collect::<Vec<f64>>().into_pyarray(py))?;
+    out.set_item("states", states_array(py, samples.iter().map(|s| s.state))?)?;
+    let noise: Vec<f64> = samples.iter().flat_map(|s| s.noise).collect();
+    out.set_item("noise", PyArray1::from_vec(py, noise).reshape([samples.len(), 3])?)?;
+    out.set_item("measured_time", run.measurements.iter().map(|m| m.0).collect::<Vec<f64>>().into_pyarray(py))?;
+    out.set_item("measured", states_array(py, run.measurements.iter().map(|m| m.1))?)?;
+    let plans = run
+        .plans
+        .iter()
+        .map(|p| {
+            let d = composite_dict(py, &p.plan)?;
+            d.set_item("time", p.time)?;
+            d.set_item("seconds", p.seconds)?;
+            d.set_item("start", state_tuple(&p.plan.request.start))?;
+            d.set_item("n", match p.plan.request.n {
+                planner::Steps::Given(n) => Some(n),
+                planner::Steps::Auto => None,
+            })?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    out.set_item("plans", plans)?;
+    let units = &run.units;
+    for (key, values) in [
+        ("unit_plan", units.iter().map(|u| u.plan as i64).collect::<Vec<i64>>()),
+        ("unit_stage", units.iter().map(|u| u.stage as i64).collect()),
+        ("unit_repetition", units.iter().map(|u| u.repetition as i64).collect()),
+    ] {
+        out.set_item(key, values.into_pyarray(py))?;
+    }
+    for (key, values) in [
+        ("unit_start_time", units.iter().map(|u| u.start_time).collect::<Vec<f64>>()),
+        ("speed_gain", units.iter().map(|u| u.speed_gain).collect()),
+        ("heading", units.iter().map(|u| u.heading).collect()),
+        ("slip", units.iter().map(|u| u.slip).collect()),
+    ] {
+        out.set_item(key, values.into_pyarray(py))?;
+    }
+    out.set_item("final_error", run.final_error.to_vec().into_pyarray(py))?;
+    out.set_item("stop", run.stop.name())?;
+    out.set_item("stop_detail", match &run.stop {
+        execution::Stop::ReplanFailed(reason) => reason.clone(),
+        _ => String::new(),
+    })?;
+    Ok(out)
+}
+
+/// `runs` executions (run k on stream k of the seed) in parallel: each run's final error, stop
+/// reason, units, plans, planning time and simulated time. The first failed run's error is raised.
+#[pyfunction]
+#[pyo3(signature = (method_name, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps, runs))]
+#[allow(clippy::too_many_arguments)]
+fn monte_carlo<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    start: State,
+    goal: State,
+    radius: f64,
+    disturbance: (f64, f64, f64, f64, f64, u64),
+    feedback: &str,
+    rate: f64,
+    tolerance: f64,
+    max_steps: Option<usize>,
+    runs: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let request = execution_request(method_name, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps)?;
+    let results = guarded(py, || execution::monte_carlo(&request, runs))?;
+    let runs: Vec<execution::RunSummary> = results.into_iter().collect::<Result<_, _>>().map_err(plan_error)?;
+    let out = PyDict::new(py);
+    let errors: Vec<f64> = runs.iter().flat_map(|r| r.final_error).collect();
+    out.set_item("final_errors", PyArray1::from_vec(py, errors).reshape([runs.len(), 5])?)?;
+    out.set_item("stop", runs.iter().map(|r| r.stop.name()).collect::<Vec<&str>>())?;
+    out.set_item("steps", runs.iter().map(|r| r.steps as i64).collect::<Vec<i64>>().into_pyarray(py))?;
+    out.set_item("plans", runs.iter().map(|r| r.plans as i64).collect::<Vec<i64>>().into_pyarray(py))?;
+    out.set_item("planning_seconds", runs.iter().map(|r| r.planning_seconds).collect::<Vec<f64>>().into_pyarray(py))?;
+    out.set_item("duration", runs.iter().map(|r| r.duration).collect::<Vec<f64>>().into_pyarray(py))?;
     Ok(out)
 }
 
@@ -551,5 +697,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(path_points, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
     m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
+    m.add_function(wrap_pyfunction!(execute, m)?)?;
+    m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
+    m.add("PHI_RATE", execution::PHI_RATE)?;
     Ok(())
 }

@@ -22,7 +22,9 @@
 //!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
 //!    parking, geodesic);
 //! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 10. `bindings`: the Python extension.
+//! 10. [`execution`]: plans executed under disturbances, open loop and with replanning from the
+//!     measured state, and Monte Carlo over many runs;
+//! 11. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
@@ -56,6 +58,8 @@ pub mod planner;
 
 pub mod maps;
 pub mod trajectory;
+
+pub mod execution;
 
 #[cfg(feature = "python")]
 mod bindings;

@@ -1,0 +1,716 @@
+//! Executing plans under disturbances: the true system rolled through (3)-(5) while the rolling
+//! is a little off, the state measured with noise, and plans between two contact states
+//! ([`plan_between`]) made again from the measured state (closed-loop replanning), over many
+//! runs in parallel.
+//!
+//! # Time, units and ticks
+//!
+//! A plan is executed unit by unit: a geodesic stage is one unit, and each repetition of the
+//! parking step is one (both called movement steps here, and counted by `max_steps`). A unit
+//! runs its commanded body curve at the constant rate [`PHI_RATE`] of its parameter `phi`: a
+//! movement step (`phi` in `[0, 4 pi]`) lasts one second, a geodesic stage its arc angle over
+//! `4 pi` seconds. Control ticks of `1 / rate` seconds start afresh with every unit (its last
+//! tick is cut at the unit's end).
+//!
+//! # The disturbance model
+//!
+//! Every kind is a standard deviation of zero-mean Gaussian draws; the draws are standard normals
+//! from one ChaCha8 stream per run (seed and run), taken in a fixed order whatever the standard
+//! deviations, so that runs with the same seed see the same draws scaled.
+//! Per unit (movement step):
+//! - `speed_gain`: `g`; the contact point runs the commanded curve at `(1 + g)` times the
+//!   commanded rate, so the unit ends at `phi = (1 + g) L` of its curve (continued beyond its end,
+//!   a movement step periodically) instead of `L`;
+//! - `heading`: `delta`; the commanded curve is turned by `delta` about the contact normal at its
+//!   start (counterclockwise seen from the plane, so a movement step from the pole has `theta +
+//!   delta` and its plane displacement turns by `delta`);
+//! - `slip`: `s`; the plane velocity (3)-(4) is `(1 - s)` times the rolling one, so the contact
+//!   point on the plane loses the fraction `s` of its displacement while `psi` (5) rolls on.
+//!
+//! Per control tick:
+//! - `noise`: the body velocity of the contact point gets the random walk `w`, which takes a step
+//!   of standard deviation `noise R` (per second) on each body axis at every tick; the true contact
+//!   point is `R (c + q) / |c + q|` with `q` the integral of `w` (and of any offset between where
+//!   the unit's curve starts and where the contact point truly is).
+//!
+//! Per measurement (at every unit's end, and at every tick with `Feedback::Rate`):
+//! - `measurement`: each of the five coordinates gets noise of this standard deviation (times `R`
+//!   for `u_a, v_a`).
+
+use crate::curves::{MovementStep, Piece};
+use crate::geodesic::{ContactState, Geodesic, GeodesicCurve};
+use crate::integration::Rk4;
+use crate::kinematics::{chart_coordinates, contact_rates, BodyCurve, CurvePoint, HalfAngle, PlaneState};
+use crate::planner::{between_residual, plan_between, BetweenRequest, CompositePlan, Motion, PlanError, Steps};
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// The rate of a unit's curve parameter `phi`, per second: a movement step lasts a second.
+pub const PHI_RATE: f64 = 4.0 * PI;
+/// The RK4 steps of the true system per movement step (at least one per tick).
+pub const STEPS_PER_STEP: usize = 512;
+/// Units that the feedback modes may run beyond the first plan's when `max_steps` is not given.
+pub const EXTRA_STEPS: usize = 32;
+
+/// The standard deviations of the disturbances and the seed of their draws (module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance {
+    pub speed_gain: f64,
+    pub heading: f64,
+    pub slip: f64,
+    pub noise: f64,
+    pub measurement: f64,
+    pub seed: u64,
+}
+
+impl Disturbance {
+    /// No disturbance at all.
+    pub fn none() -> Self {
+        Self { speed_gain: 0.0, heading: 0.0, slip: 0.0, noise: 0.0, measurement: 0.0, seed: 0 }
+    }
+}
+
+/// How the execution uses the measured state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feedback {
+    /// Follow the first plan open loop.
+    None,
+    /// Replan from the measured state after every movement step.
+    Step,
+    /// Replan at every control tick, from the state predicted at the current unit's end.
+    Rate,
+}
+
+impl Feedback {
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "none" => Some(Feedback::None),
+            "step" => Some(Feedback::Step),
+            "rate" => Some(Feedback::Rate),
+            _ => None,
+        }
+    }
+}
+
+/// What to execute.
+#[derive(Clone, Copy, Debug)]
+pub struct ExecutionRequest {
+    /// The plans' method, radius, start and goal (its `n` is ignored: every plan takes the
+    /// remaining parking steps, or the fewest that work).
+    pub plan: BetweenRequest,
+    pub disturbance: Disturbance,
+    pub feedback: Feedback,
+    /// Control ticks per second.
+    pub rate: f64,
+    /// Stop once the measured state is within this of the goal ([`between_residual`]).
+    pub tolerance: f64,
+    /// Stop after this many units; `None`: the first plan's units and [`EXTRA_STEPS`] more.
+    pub max_steps: Option<usize>,
+}
+
+/// Why an execution stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stop {
+    /// The measured state came within `tolerance` of the goal.
+    Tolerance,
+    /// `max_steps` units ran.
+    MaxSteps,
+    /// Open loop: the first plan ran to its end.
+    PlanDone,
+    /// No plan from the measured state: the planner's reason.
+    ReplanFailed(String),
+}
+
+impl Stop {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Stop::Tolerance => "tolerance",
+            Stop::MaxSteps => "max_steps",
+            Stop::PlanDone => "plan_done",
+            Stop::ReplanFailed(_) => "replan_failed",
+        }
+    }
+}
+
+/// One recorded state of the true system, at the end of a control tick (and at time 0).
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub time: f64,
+    /// The unit being run (index into [`Execution::units`]; 0 at time 0).
+    pub unit: usize,
+    /// The true `phi` of the unit's curve.
+    pub phi: f64,
+    pub state: ContactState,
+    /// The random walk `w` of the body velocity in the tick.
+    pub noise: [f64; 3],
+}
+
+/// A unit as it ran: where it came from and what was drawn for it.
+#[derive(Clone, Copy, Debug)]
+pub struct UnitRecord {
+    /// The plan (index into [`Execution::plans`]), its stage, and the repetition of the parking
+    /// step (0 for a geodesic).
+    pub plan: usize,
+    pub stage: usize,
+    pub repetition: usize,
+    pub start_time: f64,
+    pub speed_gain: f64,
+    pub heading: f64,
+    pub slip: f64,
+}
+
+/// A plan made during the execution.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanRecord {
+    pub time: f64,
+    /// Planned from `plan.request.start`: the measured state, or (`Feedback::Rate` inside a
+    /// unit) the state predicted at the current unit's end.
+    pub plan: CompositePlan,
+    /// The wall-clock time the planner took, seconds.
+    pub seconds: f64,
+}
+
+/// An execution: the true states at every tick, the measured states, the plans and the units.
+#[derive(Clone, Debug)]
+pub struct Execution {
+    pub samples: Vec<Sample>,
+    pub measurements: Vec<(f64, ContactState)>,
+    pub plans: Vec<PlanRecord>,
+    pub units: Vec<UnitRecord>,
+    /// The true state minus the goal at the end (`psi` wrapped to `(-pi, pi]`).
+    pub final_error: [f64; 5],
+    pub stop: Stop,
+}
+
+/// Invalid execution arguments, named.
+fn invalid(name: &'static str, reason: String) -> PlanError {
+    PlanError::InvalidArgument { name, reason }
+}
+
+fn validate(request: &ExecutionRequest) -> Result<(), PlanError> {
+    let d = &request.disturbance;
+    for (name, value) in
+        [("speed_gain", d.speed_gain), ("heading", d.heading), ("slip", d.slip), ("noise", d.noise), ("measurement", d.measurement)]
+    {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(invalid(name, format!("must be a finite number >= 0, not {value}")));
+        }
+    }
+    if !(request.rate.is_finite() && request.rate > 0.0) {
+        return Err(invalid("rate", format!("must be a finite number > 0, not {}", request.rate)));
+    }
+    if !(request.tolerance.is_finite() && request.tolerance > 0.0) {
+        return Err(invalid("tolerance", format!("must be a finite number > 0, not {}", request.tolerance)));
+    }
+    if request.max_steps == Some(0) {
+        return Err(invalid("max_steps", "must be an integer >= 1".into()));
+    }
+    Ok(())
+}
+
+/// A unit of a plan: a geodesic stage, or one repetition of the parking step.
+#[derive(Clone, Copy, Debug)]
+enum Unit {
+    Geodesic(Geodesic),
+    Step(MovementStep),
+}
+
+impl Unit {
+    /// The commanded span of `phi`.
+    fn length(&self) -> f64 {
+        match self {
+            Unit::Geodesic(g) => g.polar_angle(),
+            Unit::Step(_) => 4.0 * PI,
+        }
+    }
+
+    /// The smooth pieces of the curve continued over `phi` in `[from, to]`: `(curve, start of
+    /// the piece's own parameter in the unit's phi, from, to)`; for `to <= from` the one piece
+    /// holding `from`. A movement step repeats with period `4 pi`; a geodesic's great circle runs on.
+    fn pieces(&self, from: f64, to: f64) -> Vec<(Curve, f64, f64, f64)> {
+        match self {
+            Unit::Geodesic(g) => vec![(Curve::Geodesic(g.curve()), 0.0, from, to.max(from))],
+            Unit::Step(step) => {
+                let period = 4.0 * PI;
+                let mut out = Vec::new();
+                let mut k = (from / period).floor().max(0.0);
+                loop {
+                    let base = period * k;
+                    for seg in step.segments() {
+                        let (lo, hi) = (base + seg.start, base + seg.start + seg.length);
+                        let (a, b) = (lo.max(from), hi.min(to));
+                        if b > a || (out.is_empty() && lo <= from && from < hi) {
+                            out.push((Curve::Piece(seg.piece), lo, a, b.max(a)));
+                        }
+                    }
+                    k += 1.0;
+                    if period * k >= to {
+                        break out;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The commanded body point at the unit's `phi` (the curve continued, as [`Unit::pieces`]).
+    fn point(&self, phi: f64) -> [f64; 3] {
+        match self {
+            Unit::Geodesic(g) => g.curve().at(&HalfAngle::new(phi)).point,
+            Unit::Step(step) => step.point(phi.rem_euclid(4.0 * PI)),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Curve {
+    Piece(Piece),
+    Geodesic(GeodesicCurve),
+}
+
+impl Curve {
+    fn at(&self, phi: f64) -> CurvePoint<f64> {
+        let angle = HalfAngle::new(phi);
+        match self {
+            Curve::Piece(p) => p.at(&angle),
+            Curve::Geodesic(g) => g.at(&angle),
+        }
+    }
+}
+
+/// What the disturbance does to one unit: its draws, and the random walk `w` of the true contact
+/// point's body velocity in the current tick (module doc).
+#[derive(Clone, Copy, Debug)]
+struct Deviation {
+    gain: f64,
+    /// The rotation by the heading error, `None` for none.
+    turn: Option<[[f64; 3]; 3]>,
+    slip: f64,
+    walk: [f64; 3],
+}
+
+/// The rotation by `angle` about the unit vector `axis` (Rodrigues).
+fn rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
+    let (s, c) = angle.sin_cos();
+    let [x, y, z] = axis;
+    let t = 1.0 - c;
+    [
+        [c + x * x * t, x * y * t - z * s, x * z * t + y * s],
+        [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
+        [z * x * t - y * s, z * y * t + x * s, c + z * z * t],
+    ]
+}
+
+fn apply(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn scale(a: [f64; 3], k: f64) -> [f64; 3] {
+    a.map(|x| x * k)
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The true motion of the contact point during one tick of a unit: `phi` runs from `phi0` at the
+/// rate `phi_rate`, the offset is `offset0 + w (t - t0)`.
+struct TickMotion<'a> {
+    curve: &'a Curve,
+    /// The start of the piece's own parameter in the unit's `phi`.
+    base: f64,
+    phi0: f64,
+    phi_rate: f64,
+    offset0: [f64; 3],
+    deviation: &'a Deviation,
+    radius: f64,
+}
+
+impl TickMotion<'_> {
+    /// The true body point and its time derivative at `t` seconds into the tick.
+    fn at(&self, t: f64) -> CurvePoint<f64> {
+        let d = self.deviation;
+        let c = self.curve.at(self.phi0 + self.phi_rate * t - self.base);
+        let (mut point, mut tangent) = (c.point, scale(c.tangent, self.phi_rate));
+        if let Some(m) = &d.turn {
+            point = apply(m, point);
+            tangent = apply(m, tangent);
+        }
+        if self.offset0 == [0.0; 3] && d.walk == [0.0; 3] {
+            return CurvePoint { point, tangent };
+        }
+        // R (c + q) / |c + q| and its derivative.
+        let u = add(point, add(self.offset0, scale(d.walk, t)));
+        let du = add(tangent, d.walk);
+        let norm = dot(u, u).sqrt();
+        let radial = dot(u, du) / (norm * norm);
+        let k = self.radius / norm;
+        CurvePoint { point: scale(u, k), tangent: scale(add(du, scale(u, -radial)), k) }
+    }
+
+    /// (3)-(5) at `t`, the plane velocity lessened by the slip.
+    fn rates(&self, t: f64) -> crate::kinematics::ContactRates<f64> {
+        let mut r = contact_rates(&self.at(t), self.radius);
+        let keep = 1.0 - self.deviation.slip;
+        r.plane = [r.plane[0] * keep, r.plane[1] * keep];
+        r
+    }
+
+    /// RK4 over `[0, duration]` in `steps` steps from `state`.
+    fn roll(&self, duration: f64, steps: usize, state: PlaneState<f64>) -> PlaneState<f64> {
+        let h = duration / steps as f64;
+        let mut rk = Rk4::new(state);
+        let mut k_start = self.rates(0.0);
+        for i in 0..steps {
+            let k_mid = self.rates(h * (i as f64 + 0.5));
+            let k_end = self.rates(h * (i + 1) as f64);
+            rk.advance(&k_start, &k_mid, &k_end, h);
+            k_start = k_end;
+        }
+        rk.state
+    }
+}
+
+/// The true system over `[t0, t1]` seconds of a unit whose true `phi` runs at `phi_rate` from 0 at
+/// its start, from `state` with offset `offset` at `t0`: the new state, its `phi` and offset.
+fn advance(
+    unit: &Unit,
+    deviation: &Deviation,
+    radius: f64,
+    (t0, t1): (f64, f64),
+    state: PlaneState<f64>,
+    offset: [f64; 3],
+) -> (PlaneState<f64>, [f64; 3]) {
+    let phi_rate = PHI_RATE * (1.0 + deviation.gain).max(0.0);
+    let (phi0, phi1) = (phi_rate * t0, phi_rate * t1);
+    let mut state = state;
+    let pieces = unit.pieces(phi0, phi1);
+    let mut time = t0;
+    let h_max = 4.0 * PI / STEPS_PER_STEP as f64;
+    let count = pieces.len();
+    for (k, (curve, base, from, to)) in pieces.iter().enumerate() {
+        let end = if k + 1 == count { t1 } else if phi_rate > 0.0 { to / phi_rate } else { t1 };
+        let duration = end - time;
+        if duration <= 0.0 {
+            continue;
+        }
+        let offset0 = add(offset, scale(deviation.walk, time - t0));
+        let motion = TickMotion { curve, base: *base, phi0: *from, phi_rate, offset0, deviation, radius };
+        let steps = ((to - from) / h_max).ceil().max(1.0) as usize;
+        state = motion.roll(duration, steps, state);
+        time = end;
+    }
+    (state, add(offset, scale(deviation.walk, t1 - t0)))
+}
+
+/// The true body point at `phi` of a unit under `deviation` with the offset `offset`.
+fn true_point(unit: &Unit, deviation: &Deviation, phi: f64, offset: [f64; 3], radius: f64) -> [f64; 3] {
+    let mut point = unit.point(phi);
+    if let Some(m) = &deviation.turn {
+        point = apply(m, point);
+    }
+    if offset == [0.0; 3] {
+        return point;
+    }
+    let u = add(point, offset);
+    scale(u, radius / dot(u, u).sqrt())
+}
+
+/// The standard normals of one run, in the fixed order the execution takes them.
+struct Draws {
+    rng: ChaCha8Rng,
+}
+
+impl Draws {
+    fn new(seed: u64, run: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(run);
+        Self { rng }
+    }
+
+    fn normal(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.rng)
+    }
+}
+
+/// The measured state: the true one with the measurement noise.
+fn measure(true_state: &ContactState, sigma: f64, radius: f64, draws: &mut Draws) -> ContactState {
+    let mut e = [0.0; 5];
+    for x in e.iter_mut() {
+        *x = sigma * draws.normal();
+    }
+    ContactState {
+        u_o: true_state.u_o + e[0],
+        v_o: true_state.v_o + e[1],
+        u_a: true_state.u_a + radius * e[2],
+        v_a: true_state.v_a + radius * e[3],
+        psi: true_state.psi + e[4],
+    }
+}
+
+/// The units of a plan, with the stage and repetition of each.
+fn units_of(plan: &CompositePlan) -> Vec<(Unit, usize, usize)> {
+    let mut out = Vec::new();
+    for (stage, motion) in plan.motions().iter().enumerate() {
+        match motion {
+            Motion::Geodesic(g) => out.push((Unit::Geodesic(*g), stage, 0)),
+            Motion::Steps(step, n) => out.extend((0..*n).map(|k| (Unit::Step(*step), stage, k))),
+        }
+    }
+    out
+}
+
+/// The units queued: `(unit, plan index, stage, repetition)`.
+type Queue = std::collections::VecDeque<(Unit, usize, usize, usize)>;
+
+/// The planner from `from` to the goal, keeping the parking steps that remain where it can
+/// (`remaining > 0`), else with the fewest steps that work; timed.
+fn replan(request: &ExecutionRequest, from: ContactState, remaining: usize) -> (Result<CompositePlan, PlanError>, f64) {
+    let clock = Instant::now();
+    let ask = |n| plan_between(&BetweenRequest { start: from, n, ..request.plan });
+    let mut found = if remaining > 0 { ask(Steps::Given(remaining)) } else { Err(invalid("n", String::new())) };
+    if found.is_err() {
+        found = ask(Steps::Auto);
+    }
+    (found, clock.elapsed().as_secs_f64())
+}
+
+fn steps_left(queue: &Queue, skip: usize) -> usize {
+    queue.iter().skip(skip).filter(|(u, ..)| matches!(u, Unit::Step(_))).count()
+}
+
+/// Executes `request` as the run `run` of its seed's streams. The first plan is made from the
+/// (measured) start; its failure is the error returned.
+pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanError> {
+    validate(request)?;
+    let (radius, goal) = (request.plan.radius, request.plan.goal);
+    let d = request.disturbance;
+    let mut draws = Draws::new(d.seed, run);
+    let start = request.plan.start;
+    let mut truth = start;
+    let mut time = 0.0;
+    let mut out = Execution {
+        samples: vec![Sample { time, unit: 0, phi: 0.0, state: truth, noise: [0.0; 3] }],
+        measurements: Vec::new(),
+        plans: Vec::new(),
+        units: Vec::new(),
+        final_error: [0.0; 5],
+        stop: Stop::PlanDone,
+    };
+    let measured = measure(&truth, d.measurement, radius, &mut draws);
+    out.measurements.push((time, measured));
+    let (first, seconds) = replan(request, measured, 0);
+    let first = first?;
+    out.plans.push(PlanRecord { time, plan: first, seconds });
+    let mut queue: Queue = units_of(&first).into_iter().map(|(u, s, k)| (u, 0, s, k)).collect();
+    let max_steps = request.max_steps.unwrap_or(queue.len() + EXTRA_STEPS);
+    let dt = 1.0 / request.rate;
+    let mut walk = [0.0; 3];
+    // Where the commanded curve of the next unit starts differs from the true contact point by
+    // the measurement's error (and, open loop, by what the disturbances did).
+    let mut believed = measured;
+    let stop = loop {
+        if request.feedback != Feedback::None && between_residual(&believed, &goal, radius) <= request.tolerance {
+            break Stop::Tolerance;
+        }
+        let Some((unit, plan, stage, repetition)) = queue.pop_front() else {
+            if request.feedback == Feedback::None {
+                break Stop::PlanDone;
+            }
+            break Stop::Tolerance; // a plan of no stages: the measured state is the goal
+        };
+        if out.units.len() == max_steps {
+            break Stop::MaxSteps;
+        }
+        let gain = d.speed_gain * draws.normal();
+        let heading = d.heading * draws.normal();
+        let slip = d.slip * draws.normal();
+        let start_point = unit.point(0.0);
+        let normal = scale(start_point, -1.0 / radius);
+        let turn = (heading != 0.0).then(|| rotation(normal, heading));
+        let deviation = Deviation { gain, turn, slip, walk };
+        // The offset between the true contact point and where the commanded curve starts.
+        let point = truth.body(radius);
+        let commanded = true_point(&unit, &deviation, 0.0, [0.0; 3], radius);
+        let mut offset = [0, 1, 2].map(|i| point[i] - commanded[i]);
+        let index = out.units.len();
+        out.units.push(UnitRecord { plan, stage, repetition, start_time: time, speed_gain: gain, heading, slip });
+        let duration = unit.length() / PHI_RATE;
+        let ticks = (duration / dt - 1e-9).ceil().max(1.0) as usize;
+        let mut plane = truth.plane();
+        for k in 0..ticks {
+            let (t0, t1) = (k as f64 * dt, if k + 1 == ticks { duration } else { (k + 1) as f64 * dt });
+            for w in walk.iter_mut() {
+                *w += d.noise * radius * draws.normal();
+            }
+            let deviation = Deviation { walk, ..deviation };
+            let (next, moved) = advance(&unit, &deviation, radius, (t0, t1), plane, offset);
+            plane = next;
+            offset = moved;
+            let phi = PHI_RATE * (1.0 + gain).max(0.0) * t1;
+            let body = true_point(&unit, &deviation, phi, offset, radius);
+            let (u_o, v_o) = chart_coordinates(&body, radius);
+            truth = ContactState { u_o, v_o, u_a: plane.u_a, v_a: plane.v_a, psi: plane.psi };
+            out.samples.push(Sample { time: time + t1, unit: index, phi, state: truth, noise: walk });
+            if request.feedback == Feedback::Rate && k + 1 < ticks {
+                // Replan from the state predicted at the unit's end: the commanded rest of the
+                // unit from the measured state (the measured contact point's offset kept).
+                let seen = measure(&truth, d.measurement, radius, &mut draws);
+                out.measurements.push((time + t1, seen));
+                let still = Deviation { gain: 0.0, turn: None, slip: 0.0, walk: [0.0; 3] };
+                let phi_cmd = PHI_RATE * t1;
+                let on_curve = unit.point(phi_cmd);
+                let seen_point = seen.body(radius);
+                let gap = [0, 1, 2].map(|i| seen_point[i] - on_curve[i]);
+                let (end_plane, end_gap) = advance(&unit, &still, radius, (t1, duration), seen.plane(), gap);
+                let end_point = true_point(&unit, &still, unit.length(), end_gap, radius);
+                let (u_o, v_o) = chart_coordinates(&end_point, radius);
+                let predicted = ContactState { u_o, v_o, u_a: end_plane.u_a, v_a: end_plane.v_a, psi: end_plane.psi };
+                let (found, seconds) = replan(request, predicted, steps_left(&queue, 0));
+                if let Ok(p) = found {
+                    let index = out.plans.len();
+                    out.plans.push(PlanRecord { time: time + t1, plan: p, seconds });
+                    queue = units_of(&p).into_iter().map(|(u, s, k)| (u, index, s, k)).collect();
+                }
+            }
+        }
+        time += duration;
+        believed = measure(&truth, d.measurement, radius, &mut draws);
+        out.measurements.push((time, believed));
+        if request.feedback != Feedback::None && between_residual(&believed, &goal, radius) > request.tolerance {
+            if out.units.len() == max_steps {
+                break Stop::MaxSteps;
+            }
+            let (found, seconds) = replan(request, believed, steps_left(&queue, 0));
+            match found {
+                Ok(p) => {
+                    let index = out.plans.len();
+                    out.plans.push(PlanRecord { time, plan: p, seconds });
+                    queue = units_of(&p).into_iter().map(|(u, s, k)| (u, index, s, k)).collect();
+                }
+                Err(e) => break Stop::ReplanFailed(e.to_string()),
+            }
+        }
+    };
+    out.stop = stop;
+    let e = [truth.u_o - goal.u_o, truth.v_o - goal.v_o, truth.u_a - goal.u_a, truth.v_a - goal.v_a, truth.psi - goal.psi];
+    out.final_error = [e[0], e[1], e[2], e[3], crate::planner::wrap_angle(e[4])];
+    Ok(out)
+}
+
+/// What a Monte Carlo run keeps of its execution.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    pub final_error: [f64; 5],
+    pub stop: Stop,
+    pub steps: usize,
+    pub plans: usize,
+    pub planning_seconds: f64,
+    /// The simulated time.
+    pub duration: f64,
+}
+
+/// `runs` executions of `request`, run `k` on stream `k` of the seed, in parallel; the first
+/// plan's failure (the same in every run without measurement noise) is each run's own error.
+pub fn monte_carlo(request: &ExecutionRequest, runs: usize) -> Vec<Result<RunSummary, PlanError>> {
+    (0..runs as u64)
+        .into_par_iter()
+        .map(|run| {
+            execute(request, run).map(|e| RunSummary {
+                final_error: e.final_error,
+                stop: e.stop.clone(),
+                steps: e.units.len(),
+                plans: e.plans.len(),
+                planning_seconds: e.plans.iter().map(|p| p.seconds).sum(),
+                duration: e.samples.last().map_or(0.0, |s| s.time),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curves::Method;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn request(start: ContactState, disturbance: Disturbance, feedback: Feedback) -> ExecutionRequest {
+        let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };
+        ExecutionRequest {
+            plan: BetweenRequest { method: Method::Viviani, radius: 0.2, n: Steps::Auto, start, goal, max_polar_angle: FRAC_PI_2 },
+            disturbance,
+            feedback,
+            rate: 100.0,
+            tolerance: 1e-6,
+            max_steps: None,
+        }
+    }
+
+    fn off_pole() -> ContactState {
+        ContactState { u_o: 0.3, v_o: -0.2, u_a: -0.1, v_a: 0.05, psi: 0.4 }
+    }
+
+    fn miss(e: &[f64; 5]) -> f64 {
+        e.iter().fold(0.0, |m, x| m.max(x.abs()))
+    }
+
+    #[test]
+    fn without_disturbance_every_mode_reaches_the_goal() {
+        for feedback in [Feedback::None, Feedback::Step, Feedback::Rate] {
+            let run = execute(&request(off_pole(), Disturbance::none(), feedback), 0).unwrap();
+            assert!(miss(&run.final_error) < 1e-8, "{feedback:?}: {:?} ({:?})", run.final_error, run.stop);
+            assert_eq!(run.units.len(), units_of(&run.plans[0].plan).len(), "{feedback:?}");
+        }
+    }
+
+    #[test]
+    fn the_draws_come_from_the_seed_and_the_run() {
+        let d = Disturbance { speed_gain: 0.05, heading: 0.02, slip: 0.02, noise: 0.01, measurement: 1e-4, seed: 7 };
+        let r = request(off_pole(), d, Feedback::Step);
+        let (a, b) = (execute(&r, 3).unwrap(), execute(&r, 3).unwrap());
+        assert_eq!(a.final_error, b.final_error);
+        assert_ne!(a.final_error, execute(&r, 4).unwrap().final_error);
+        let other = ExecutionRequest { disturbance: Disturbance { seed: 8, ..d }, ..r };
+        assert_ne!(a.final_error, execute(&other, 3).unwrap().final_error);
+        let many = monte_carlo(&r, 5);
+        assert_eq!(many[3].as_ref().unwrap().final_error, a.final_error);
+    }
+
+    #[test]
+    fn a_heading_error_turns_a_step_from_the_pole_by_the_drawn_angle() {
+        let pole = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.0, v_a: 0.0, psi: 0.2 };
+        let plain = execute(&request(pole, Disturbance::none(), Feedback::None), 0).unwrap();
+        let turned = execute(&request(pole, Disturbance { heading: 0.05, seed: 11, ..Disturbance::none() }, Feedback::None), 0).unwrap();
+        let end = |e: &Execution| e.samples.iter().rev().find(|s| s.unit == 0).unwrap().state;
+        let delta = turned.units[0].heading;
+        assert!(delta != 0.0);
+        let (p, q) = (end(&plain), end(&turned));
+        let (s, c) = delta.sin_cos();
+        let rotated = [c * p.u_a - s * p.v_a, s * p.u_a + c * p.v_a];
+        assert!((rotated[0] - q.u_a).abs() < 1e-12 && (rotated[1] - q.v_a).abs() < 1e-12, "{rotated:?} vs {q:?}");
+        assert!((p.psi - q.psi).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_arguments_are_named() {
+        let base = request(off_pole(), Disturbance::none(), Feedback::Step);
+        for (r, name) in [
+            (ExecutionRequest { rate: 0.0, ..base }, "rate"),
+            (ExecutionRequest { tolerance: f64::NAN, ..base }, "tolerance"),
+            (ExecutionRequest { max_steps: Some(0), ..base }, "max_steps"),
+            (ExecutionRequest { disturbance: Disturbance { slip: -1.0, ..Disturbance::none() }, ..base }, "slip"),
+        ] {
+            match execute(&r, 0) {
+                Err(PlanError::InvalidArgument { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}
