@@ -406,6 +406,7 @@ fn execute<'py>(
             d.set_item("time", p.time)?;
             d.set_item("seconds", p.seconds)?;
             d.set_item("start", state_tuple(&p.plan.request.start))?;
+            d.set_item("max_polar_angle", p.plan.request.max_polar_angle)?;
             d.set_item("n", match p.plan.request.n {
                 planner::Steps::Given(n) => Some(n),
                 planner::Steps::Auto => None,
@@ -430,6 +431,7 @@ fn execute<'py>(
     ] {
         out.set_item(key, values.into_pyarray(py))?;
     }
+    out.set_item("steps", run.steps)?;
     out.set_item("final_error", run.final_error.to_vec().into_pyarray(py))?;
     out.set_item("stop", run.stop.name())?;
     out.set_item("stop_detail", match &run.stop {

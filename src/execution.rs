@@ -6,8 +6,10 @@
 //! # Time, units and ticks
 //!
 //! A plan is executed unit by unit: a geodesic stage is one unit, and each repetition of the
-//! parking step is one (both called movement steps here, and counted by `max_steps`). A unit
-//! runs its commanded body curve at the constant rate [`PHI_RATE`] of its parameter `phi`: a
+//! parking step is one (both called movement steps here, measured after, and counted by
+//! `max_steps`). A measured contact point within `tolerance` of the pole is planned from the pole,
+//! so that the geodesics that correct a speed gain's overshoot at the end of a parking step do not
+//! chase the pole (each ends 5 % of its length beyond it). A unit runs its commanded body curve at the constant rate [`PHI_RATE`] of its parameter `phi`: a
 //! movement step (`phi` in `[0, 4 pi]`) lasts one second, a geodesic stage its arc angle over
 //! `4 pi` seconds. Control ticks of `1 / rate` seconds start afresh with every unit (its last
 //! tick is cut at the unit's end).
@@ -41,12 +43,12 @@ use crate::curves::{MovementStep, Piece};
 use crate::geodesic::{ContactState, Geodesic, GeodesicCurve};
 use crate::integration::Rk4;
 use crate::kinematics::{chart_coordinates, contact_rates, BodyCurve, CurvePoint, HalfAngle, PlaneState};
-use crate::planner::{between_residual, plan_between, BetweenRequest, CompositePlan, Motion, PlanError, Steps};
+use crate::planner::{between_residual, plan_between, wrap_angle, BetweenRequest, CompositePlan, Motion, PlanError, Steps};
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::time::Instant;
 
 /// The rate of a unit's curve parameter `phi`, per second: a movement step lasts a second.
@@ -54,7 +56,7 @@ pub const PHI_RATE: f64 = 4.0 * PI;
 /// The RK4 steps of the true system per movement step (at least one per tick).
 pub const STEPS_PER_STEP: usize = 512;
 /// Units that the feedback modes may run beyond the first plan's when `max_steps` is not given.
-pub const EXTRA_STEPS: usize = 32;
+pub const EXTRA_STEPS: usize = 48;
 
 /// The standard deviations of the disturbances and the seed of their draws (module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,7 +110,7 @@ pub struct ExecutionRequest {
     pub rate: f64,
     /// Stop once the measured state is within this of the goal ([`between_residual`]).
     pub tolerance: f64,
-    /// Stop after this many units; `None`: the first plan's units and [`EXTRA_STEPS`] more.
+    /// Stop after this many movement steps; `None`: the first plan's and [`EXTRA_STEPS`] more.
     pub max_steps: Option<usize>,
 }
 
@@ -117,7 +119,7 @@ pub struct ExecutionRequest {
 pub enum Stop {
     /// The measured state came within `tolerance` of the goal.
     Tolerance,
-    /// `max_steps` units ran.
+    /// `max_steps` movement steps ran.
     MaxSteps,
     /// Open loop: the first plan ran to its end.
     PlanDone,
@@ -181,6 +183,8 @@ pub struct Execution {
     pub measurements: Vec<(f64, ContactState)>,
     pub plans: Vec<PlanRecord>,
     pub units: Vec<UnitRecord>,
+    /// Movement steps run (module doc).
+    pub steps: usize,
     /// The true state minus the goal at the end (`psi` wrapped to `(-pi, pi]`).
     pub final_error: [f64; 5],
     pub stop: Stop,
@@ -194,7 +198,9 @@ fn invalid(name: &'static str, reason: String) -> PlanError {
 fn validate(request: &ExecutionRequest) -> Result<(), PlanError> {
     let d = &request.disturbance;
     for (name, value) in
-        [("speed_gain", d.speed_gain), ("heading", d.heading), ("slip", d.slip), ("noise", d.noise), ("measurement", d.measurement)]
+        [("speed_gain", d.speed_gain), ("heading", d.heading), ("slip", d.slip), ("noise", d.noise)]
+            .into_iter()
+            .chain([("measurement", d.measurement)])
     {
         if !(value.is_finite() && value >= 0.0) {
             return Err(invalid(name, format!("must be a finite number >= 0, not {value}")));
@@ -470,16 +476,51 @@ fn units_of(plan: &CompositePlan) -> Vec<(Unit, usize, usize)> {
 /// The units queued: `(unit, plan index, stage, repetition)`.
 type Queue = std::collections::VecDeque<(Unit, usize, usize, usize)>;
 
-/// The planner from `from` to the goal, keeping the parking steps that remain where it can
-/// (`remaining > 0`), else with the fewest steps that work; timed.
+/// The planner from `from` to the goal, timed: keeping the parking steps that remain where it can
+/// (`remaining > 0`), else with the fewest steps that work and the smallest curves: the parking
+/// stage's polar limit starts at the contact points' polar angles plus twice the square root of
+/// the residual (a closed curve of polar extent `g` turns `psi` by about `g^2`, its solid angle)
+/// and doubles up to `pi / 2`. A correction maneuver then shrinks with the error it corrects,
+/// and with it the disturbance proportional to its motion.
 fn replan(request: &ExecutionRequest, from: ContactState, remaining: usize) -> (Result<CompositePlan, PlanError>, f64) {
     let clock = Instant::now();
-    let ask = |n| plan_between(&BetweenRequest { start: from, n, ..request.plan });
-    let mut found = if remaining > 0 { ask(Steps::Given(remaining)) } else { Err(invalid("n", String::new())) };
-    if found.is_err() {
-        found = ask(Steps::Auto);
+    let ask = |n, max_polar_angle| plan_between(&BetweenRequest { start: from, n, max_polar_angle, ..request.plan });
+    if remaining > 0 {
+        if let Ok(p) = ask(Steps::Given(remaining), FRAC_PI_2) {
+            return (Ok(p), clock.elapsed().as_secs_f64());
+        }
     }
-    (found, clock.elapsed().as_secs_f64())
+    let goal = request.plan.goal;
+    let floor = from.polar_angle().max(goal.polar_angle());
+    let mut limit = (floor + 2.0 * between_residual(&from, &goal, request.plan.radius).sqrt()).min(FRAC_PI_2);
+    let found = loop {
+        let found = ask(Steps::Auto, limit);
+        if found.is_ok() || limit >= FRAC_PI_2 {
+            break found;
+        }
+        limit = (2.0 * limit).min(FRAC_PI_2);
+    };
+    (found.map(|p| without_tiny_parking(p, resolution(request))), clock.elapsed().as_secs_f64())
+}
+
+/// What the execution does not chase: differences within the tolerance, or within three standard
+/// deviations of the measurement.
+fn resolution(request: &ExecutionRequest) -> f64 {
+    request.tolerance.max(3.0 * request.disturbance.measurement)
+}
+
+/// The plan without its parking stage where that stage's target (over `R`) and `psi_des` are
+/// within `threshold`: a correction smaller than the execution resolves; the residual then
+/// bounds the miss by them.
+fn without_tiny_parking(mut plan: CompositePlan, threshold: f64) -> CompositePlan {
+    if let Some(p) = plan.parking {
+        let size = (p.request.target[0].hypot(p.request.target[1]) / plan.request.radius).max(wrap_angle(p.request.psi).abs());
+        if size <= threshold {
+            plan.parking = None;
+            plan.residual = plan.residual.max(size);
+        }
+    }
+    plan
 }
 
 fn steps_left(queue: &Queue, skip: usize) -> usize {
@@ -501,6 +542,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
         measurements: Vec::new(),
         plans: Vec::new(),
         units: Vec::new(),
+        steps: 0,
         final_error: [0.0; 5],
         stop: Stop::PlanDone,
     };
@@ -526,9 +568,6 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             }
             break Stop::Tolerance; // a plan of no stages: the measured state is the goal
         };
-        if out.units.len() == max_steps {
-            break Stop::MaxSteps;
-        }
         let gain = d.speed_gain * draws.normal();
         let heading = d.heading * draws.normal();
         let slip = d.slip * draws.normal();
@@ -573,6 +612,10 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
                 let end_point = true_point(&unit, &still, unit.length(), end_gap, radius);
                 let (u_o, v_o) = chart_coordinates(&end_point, radius);
                 let predicted = ContactState { u_o, v_o, u_a: end_plane.u_a, v_a: end_plane.v_a, psi: end_plane.psi };
+                if between_residual(&predicted, &goal, radius) <= request.tolerance {
+                    queue.clear(); // the unit's end is the goal: nothing after it
+                    continue;
+                }
                 let (found, seconds) = replan(request, predicted, steps_left(&queue, 0));
                 if let Ok(p) = found {
                     let index = out.plans.len();
@@ -582,13 +625,18 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             }
         }
         time += duration;
+        out.steps += 1;
         believed = measure(&truth, d.measurement, radius, &mut draws);
         out.measurements.push((time, believed));
         if request.feedback != Feedback::None && between_residual(&believed, &goal, radius) > request.tolerance {
-            if out.units.len() == max_steps {
+            if out.steps == max_steps {
                 break Stop::MaxSteps;
             }
-            let (found, seconds) = replan(request, believed, steps_left(&queue, 0));
+            let mut from = believed;
+            if from.polar_angle() <= resolution(request) {
+                (from.u_o, from.v_o) = (0.0, 0.0);
+            }
+            let (found, seconds) = replan(request, from, steps_left(&queue, 0));
             match found {
                 Ok(p) => {
                     let index = out.plans.len();
@@ -601,7 +649,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
     };
     out.stop = stop;
     let e = [truth.u_o - goal.u_o, truth.v_o - goal.v_o, truth.u_a - goal.u_a, truth.v_a - goal.v_a, truth.psi - goal.psi];
-    out.final_error = [e[0], e[1], e[2], e[3], crate::planner::wrap_angle(e[4])];
+    out.final_error = [e[0], e[1], e[2], e[3], wrap_angle(e[4])];
     Ok(out)
 }
 
@@ -626,7 +674,7 @@ pub fn monte_carlo(request: &ExecutionRequest, runs: usize) -> Vec<Result<RunSum
             execute(request, run).map(|e| RunSummary {
                 final_error: e.final_error,
                 stop: e.stop.clone(),
-                steps: e.units.len(),
+                steps: e.steps,
                 plans: e.plans.len(),
                 planning_seconds: e.plans.iter().map(|p| p.seconds).sum(),
                 duration: e.samples.last().map_or(0.0, |s| s.time),
@@ -639,12 +687,11 @@ pub fn monte_carlo(request: &ExecutionRequest, runs: usize) -> Vec<Result<RunSum
 mod tests {
     use super::*;
     use crate::curves::Method;
-    use std::f64::consts::FRAC_PI_2;
 
     fn request(start: ContactState, disturbance: Disturbance, feedback: Feedback) -> ExecutionRequest {
         let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };
         ExecutionRequest {
-            plan: BetweenRequest { method: Method::Viviani, radius: 0.2, n: Steps::Auto, start, goal, max_polar_angle: FRAC_PI_2 },
+            plan: BetweenRequest { method: Method::Viviani, radius: 0.2, n: Steps::Auto, start, goal, max_polar_angle: PI / 2.0 },
             disturbance,
             feedback,
             rate: 100.0,
@@ -667,6 +714,7 @@ mod tests {
             let run = execute(&request(off_pole(), Disturbance::none(), feedback), 0).unwrap();
             assert!(miss(&run.final_error) < 1e-8, "{feedback:?}: {:?} ({:?})", run.final_error, run.stop);
             assert_eq!(run.units.len(), units_of(&run.plans[0].plan).len(), "{feedback:?}");
+            assert_eq!(run.steps, run.units.len(), "{feedback:?}");
         }
     }
 
@@ -687,7 +735,8 @@ mod tests {
     fn a_heading_error_turns_a_step_from_the_pole_by_the_drawn_angle() {
         let pole = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.0, v_a: 0.0, psi: 0.2 };
         let plain = execute(&request(pole, Disturbance::none(), Feedback::None), 0).unwrap();
-        let turned = execute(&request(pole, Disturbance { heading: 0.05, seed: 11, ..Disturbance::none() }, Feedback::None), 0).unwrap();
+        let heading = Disturbance { heading: 0.05, seed: 11, ..Disturbance::none() };
+        let turned = execute(&request(pole, heading, Feedback::None), 0).unwrap();
         let end = |e: &Execution| e.samples.iter().rev().find(|s| s.unit == 0).unwrap().state;
         let delta = turned.units[0].heading;
         assert!(delta != 0.0);

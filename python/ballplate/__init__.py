@@ -8,6 +8,7 @@ the contact point is steered on the body along two circles or a generalized Vivi
 from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between
+from .execution import FEEDBACKS, PHI_RATE, Disturbance, Execution, MonteCarlo, execute, monte_carlo
 from .parallel import get_num_threads, set_num_threads
 from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
 from .reach import ReachableSet, reachable, reachable_mask
@@ -21,9 +22,14 @@ __all__ = [
     "CompositeTrajectory",
     "ContactState",
     "Continuity",
+    "Disturbance",
+    "Execution",
+    "FEEDBACKS",
     "Geodesic",
     "InfeasibleTarget",
     "MAX_N",
+    "MonteCarlo",
+    "PHI_RATE",
     "Plan",
     "PlanBatch",
     "ReachableSet",
@@ -35,7 +41,9 @@ __all__ = [
     "Trajectory",
     "animate",
     "circle_step",
+    "execute",
     "get_num_threads",
+    "monte_carlo",
     "plan",
     "plan_between",
     "plan_many",

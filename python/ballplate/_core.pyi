@@ -78,3 +78,29 @@ def set_num_threads(threads: int) -> None: ...
 def get_num_threads() -> int: ...
 def check_memory(name: str, bytes: int) -> None: ...
 def simd() -> str: ...
+
+PHI_RATE: float
+
+def execute(
+    method_name: str,
+    start: tuple[float, float, float, float, float],
+    goal: tuple[float, float, float, float, float],
+    radius: float,
+    disturbance: tuple[float, float, float, float, float, int],
+    feedback: str,
+    rate: float,
+    tolerance: float,
+    max_steps: int | None,
+) -> dict[str, object]: ...
+def monte_carlo(
+    method_name: str,
+    start: tuple[float, float, float, float, float],
+    goal: tuple[float, float, float, float, float],
+    radius: float,
+    disturbance: tuple[float, float, float, float, float, int],
+    feedback: str,
+    rate: float,
+    tolerance: float,
+    max_steps: int | None,
+    runs: int,
+) -> dict[str, object]: ...

@@ -241,6 +241,12 @@ def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n
     steps = _steps(n)
     limit = _polar_limit(max_polar_angle)
     found = _core.plan_between(method, tuple(start), tuple(goal), steps, radius, limit)
+    return _composite(found, method, radius, start, goal, None if max_polar_angle is None else limit)
+
+
+def _composite(found: dict, method: str, radius: float, start: ContactState, goal: ContactState,
+               max_polar_angle: float | None) -> CompositePlan:  # fmt: skip
+    """The :class:`CompositePlan` of the core's answer ``found`` for the checked arguments."""
     junctions = [ContactState(*state) for state in found["junctions"]]
     stages: list[Geodesic | Plan] = []
     if found["first"]:
@@ -248,11 +254,10 @@ def plan_between(start, goal, *, method: str = "viviani", radius: float = 1.0, n
     if found["parking"] is not None:
         parking = dict(found["parking"])
         target, psi = tuple(parking.pop("target")), parking.pop("psi")
-        stages.append(Plan(method=method, radius=radius, target=target, psi=psi,
-                           max_polar_angle=None if max_polar_angle is None else limit, **parking))  # fmt: skip
+        stages.append(Plan(method=method, radius=radius, target=target, psi=psi, max_polar_angle=max_polar_angle, **parking))
     if found["last"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     return CompositePlan(
         method=method, radius=radius, start=start, goal=goal, stages=tuple(stages),
-        starts=tuple(junctions[: len(stages)]), residual=found["residual"], max_polar_angle=None if max_polar_angle is None else limit,
+        starts=tuple(junctions[: len(stages)]), residual=found["residual"], max_polar_angle=max_polar_angle,
     )  # fmt: skip

@@ -74,6 +74,43 @@ def _cmd_plan_between(args: argparse.Namespace) -> None:
                   f"({start.u_a:.9g}, {start.v_a:.9g}, {start.psi:.9g})")  # fmt: skip
 
 
+def _cmd_execute(args: argparse.Namespace) -> None:
+    import os
+    import secrets
+
+    from .execution import Disturbance, execute, monte_carlo
+
+    seed = secrets.randbits(64) if args.seed is None else args.seed  # one seed for both modes
+    disturbance = Disturbance(speed_gain=args.gain, heading=args.heading, slip=args.slip, noise=args.noise,
+                              measurement=args.measurement, seed=seed)  # fmt: skip
+    shared = dict(method=args.method, radius=args.radius, rate=args.rate, tolerance=args.tolerance, max_steps=args.max_steps)
+    modes = ("none", args.feedback)
+    results = [monte_carlo(args.start, args.goal, disturbance, args.runs, feedback=f, **shared) for f in modes]
+    one = execute(args.start, args.goal, disturbance=disturbance, feedback=args.feedback, **shared)
+    from . import plot  # needs matplotlib, the plot extra
+
+    os.makedirs(args.out, exist_ok=True)
+    figures = {}
+    for name, draw in (("execution", lambda ax: plot.execution(one, ax=ax)),
+                       ("final_errors", lambda ax: plot.final_errors(results, ax=ax))):  # fmt: skip
+        ax = draw(plot._axes(None))
+        figures[name] = os.path.join(args.out, f"{name}.png")
+        ax.figure.savefig(figures[name], dpi=120, bbox_inches="tight")
+        plot._pyplot().close(ax.figure)
+    summary = {
+        "start": list(args.start), "goal": list(args.goal), "method": args.method, "radius": args.radius,
+        "disturbance": dict(disturbance.__dict__), "rate": one.rate, "tolerance": args.tolerance,
+        "open_loop": results[0].to_dict(), "closed_loop": results[1].to_dict(),
+        "execution": {"feedback": one.feedback, "stop": one.stop, "steps": one.steps, "plans": len(one.plans),
+                      "position_error": one.position_error, "planning_time": one.planning_time}, "figures": figures,
+    }  # fmt: skip
+    with open(os.path.join(args.out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    medians = [r.to_dict()["median_position_error"] for r in results]
+    print(f"{args.runs} runs each: median final position error / R open loop {medians[0]:.2e}, "
+          f"feedback {args.feedback} {medians[1]:.2e}; wrote {args.out}")  # fmt: skip
+
+
 def _cmd_trajectory(args: argparse.Namespace) -> None:
     trajectory = _plan_from(args).trajectory(args.duration, args.timing)
     rows = trajectory.to_csv(args.out, args.rate)
@@ -248,6 +285,24 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=_steps, default="auto", help="movement steps of the parking stage, or auto (default)")
     p.add_argument("--json", action="store_true", help="print CompositePlan.to_dict() as JSON")
     p.set_defaults(run=_cmd_plan_between)
+
+    p = commands.add_parser("execute", help="execute plans under disturbances, open and closed loop (figures, JSON)")
+    p.add_argument("--start", nargs=5, type=float, metavar=state, required=True, help="start state")
+    p.add_argument("--goal", nargs=5, type=float, metavar=state, required=True, help="goal state")
+    p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    for flag, text in (("--gain", "speed gain"), ("--heading", "heading error [rad]"), ("--slip", "slip fraction"),
+                       ("--noise", "random walk of the body velocity [R/s per tick]"),
+                       ("--measurement", "measurement noise")):  # fmt: skip
+        p.add_argument(flag, type=float, default=0.0, help=f"standard deviation of the {text}")
+    p.add_argument("--seed", type=int, default=None, help="seed of the draws (default: a random one, in the JSON)")
+    p.add_argument("--feedback", choices=("step", "rate", "none"), default="step", help="the closed loop to compare")
+    p.add_argument("--rate", type=float, default=None, help="control ticks per second (default 100)")
+    p.add_argument("--tolerance", type=float, default=1e-6, help="stop within this of the goal")
+    p.add_argument("--max-steps", type=int, default=None, help="stop after this many movement steps")
+    p.add_argument("--runs", type=int, default=100, help="Monte Carlo runs of each mode")
+    p.add_argument("--out", required=True, help="directory for execution.png, final_errors.png, summary.json")
+    p.set_defaults(run=_cmd_execute)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz or .zarr")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")

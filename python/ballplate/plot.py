@@ -473,3 +473,75 @@ def reachable(method: str, radius: float = 1.0, ns=(1, 2, 4, 8), max_polar_angle
     ax.set_ylim(bottom=0.0)
     ax.legend(loc="upper right", fontsize=8)
     return ax
+
+
+def execution(execution, ax=None):
+    """The planned and the true plane paths of an :class:`~ballplate.Execution`.
+
+    Parameters
+    ----------
+    execution : Execution
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With the first plan's plane path (dashed), the later plans' (faint, at most 50 of them),
+        the true path (solid), the measured states (dots), the start and the goal marked.
+    """
+    from .execution import Execution
+
+    if not isinstance(execution, Execution):
+        raise TypeError(f"execution: must be an Execution, not {type(execution).__name__}")
+    ax = _axes(ax)
+    for k, plan in enumerate(execution.plans[: 51]):
+        if not plan.stages:
+            continue
+        sim = simulate(plan, 128)
+        style = dict(color="0.35", linestyle="--", linewidth=1.0, label="first plan") if k == 0 else dict(
+            color="tab:orange", linewidth=0.6, alpha=0.35, label="replans" if k == 1 else None)  # fmt: skip
+        ax.plot(sim.u_a, sim.v_a, **style)
+    true = execution.states
+    ax.plot(true.u_a, true.v_a, color="tab:blue", linewidth=1.4, label=f"true ({execution.feedback})")
+    ax.plot(execution.measured.u_a, execution.measured.v_a, ".", color="tab:blue", markersize=3, label="measured")
+    ax.plot(execution.start.u_a, execution.start.v_a, "ko", markersize=4, label="start")
+    ax.plot(execution.goal.u_a, execution.goal.v_a, "k*", markersize=9, label="goal")
+    ax.set(xlabel="$u_a$ [m]", ylabel="$v_a$ [m]", aspect="equal")
+    ax.grid(True, linewidth=0.3)
+    ax.legend(fontsize="small")
+    return ax
+
+
+def final_errors(results, ax=None):
+    """The distributions of the final position errors of Monte Carlo results side by side
+    (open against closed loop, for instance), on a log scale.
+
+    Parameters
+    ----------
+    results : MonteCarlo or sequence of MonteCarlo
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        One box per result (whiskers at the 5th and 95th percentiles) over its runs' points,
+        labelled by the feedback mode and the median.
+    """
+    from .execution import MonteCarlo
+
+    results = (results,) if isinstance(results, MonteCarlo) else tuple(results)
+    if not results or not all(isinstance(r, MonteCarlo) for r in results):
+        raise TypeError("results: must be a MonteCarlo or a non-empty sequence of MonteCarlo")
+    ax = _axes(ax)
+    floor = np.finfo(float).tiny
+    errors = [np.maximum(r.position_errors, floor) for r in results]
+    ax.boxplot(errors, whis=(5, 95), showfliers=False)
+    for k, e in enumerate(errors, start=1):
+        jitter = k + 0.08 * np.sin(np.arange(e.size) * 2.399)  # a fixed spread, no randomness
+        ax.plot(jitter, e, ".", color="tab:blue", alpha=0.4, markersize=3)
+    labels = [f"{r.feedback}\nmedian {np.median(e):.1e}" for r, e in zip(results, errors)]
+    ax.set_xticks(range(1, len(results) + 1), labels)
+    ax.set_yscale("log")
+    ax.set(ylabel="final position error / R")
+    ax.grid(True, axis="y", linewidth=0.3)
+    return ax
