@@ -19,6 +19,8 @@ from .planning import ContactState
 FEEDBACKS = ("none", "step", "rate")
 #: The rate of a unit's curve parameter ``phi`` in simulated time: a movement step lasts a second.
 PHI_RATE = _core.PHI_RATE
+#: The largest control rate :func:`execute` takes, ticks per second.
+MAX_RATE = 1e4
 _SEED_LIMIT = 2**64
 
 
@@ -266,6 +268,8 @@ def _arguments(start, goal, method, radius, disturbance, feedback, rate, toleran
         raise TypeError(f"disturbance: must be a Disturbance or None, not {type(disturbance).__name__}")
     feedback = _checks.choice(feedback, "feedback", FEEDBACKS)
     rate = 100.0 if rate is None else _checks.positive(rate, "rate")
+    if rate > MAX_RATE:
+        raise ValueError(f"rate: must be at most {MAX_RATE:g} ticks per second, not {rate}")
     tolerance = _checks.positive(tolerance, "tolerance")
     max_steps = None if max_steps is None else _checks.count(max_steps, "max_steps")
     return method, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps
@@ -299,7 +303,7 @@ def execute(start, goal, *, method: str = "viviani", radius: float = 1.0, distur
         state predicted at the step's end (the commanded rest of the step rolled from the
         measured state); the next steps are that plan's.
     rate : float, optional
-        Control ticks per second (default 100): the noise's random walk and, with
+        Control ticks per second, at most ``MAX_RATE`` (default 100): the noise's random walk and, with
         ``feedback="rate"``, the replanning. Ticks start afresh with every movement step.
     tolerance : float
         The feedback modes stop once the measured state is within this of the goal: positions
