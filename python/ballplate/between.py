@@ -260,18 +260,24 @@ def plan_between(
     steps = _steps(n)
     limit = _polar_limit(max_polar_angle)
     found = _core.plan_between(method, _floats(start), _floats(goal), steps, radius, limit)
+    return _composite(found, method, radius, start, goal, None if max_polar_angle is None else limit)
+
+
+def _composite(
+    found: _core._BetweenFields, method: str, radius: float, start: ContactState, goal: ContactState,
+    max_polar_angle: float | None,
+) -> CompositePlan:  # fmt: skip
+    """The :class:`CompositePlan` of the core's answer ``found`` for the checked arguments."""
     junctions = [ContactState(*state) for state in found["junctions"]]
     stages: list[Geodesic | Plan] = []
     if found["first"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     parking = found["parking"]
     if parking is not None:  # n, the step, target (a tuple), psi, residual, max_polar_angle_reached
-        stages.append(Plan._from_core(method=method, radius=radius, max_polar_angle=None if max_polar_angle is None else limit,
-                                      **parking))  # fmt: skip
+        stages.append(Plan._from_core(method=method, radius=radius, max_polar_angle=max_polar_angle, **parking))
     if found["last"]:
         stages.append(Geodesic(radius, junctions[len(stages)], junctions[len(stages) + 1]))
     return CompositePlan(
         method=method, radius=radius, start=start, goal=goal, stages=tuple(stages),
-        starts=tuple(junctions[: len(stages)]), residual=found["residual"],
-        max_polar_angle=None if max_polar_angle is None else limit,
+        starts=tuple(junctions[: len(stages)]), residual=found["residual"], max_polar_angle=max_polar_angle,
     )  # fmt: skip
