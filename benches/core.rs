@@ -5,8 +5,8 @@
 use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
 use ballplate::integration::{roll_pair_table, RollPair, Scheme};
 use ballplate::kinematics::PlaneState;
-use ballplate::numbers::Dual2;
 use ballplate::maps::viviani_steps;
+use ballplate::numbers::Dual2;
 use ballplate::planner::{plan, Request, SOLVE_STEPS};
 use ballplate::viviani::{integrate_step, solve_shape, step_grid};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -71,7 +71,9 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| roll_pair_table(black_box(&table), RollPair::new(PlaneState::origin())))
     });
     g.bench_function("step_dual_extrapolated_64", |bench| {
-        bench.iter(|| integrate_step(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach, Scheme::Extrapolated))
+        bench.iter(|| {
+            integrate_step(Dual2::variable(black_box(alpha), 0), Dual2::variable(beta, 1), &approach, Scheme::Extrapolated)
+        })
     });
     g.bench_function("solve_shape_paper", |bench| {
         bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve, std::f64::consts::FRAC_PI_2).unwrap())

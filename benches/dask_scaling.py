@@ -65,19 +65,33 @@ def median_time(fn, repeats: int):
 def map_direct(method: str, grid: int, chunk: int):
     """The core on each chunk of the map, one after the other, in this process."""
     method, radius, a_axis, b_axis = lattice(method, R, grid, SOLVE_STEPS, True, cell_bytes=0)
-    blocks = [[_map_block(a_axis[i:i + chunk], b_axis[j:j + chunk], method=method, radius=radius,
-                          steps=SOLVE_STEPS, extrapolate=True)
-               for j in range(0, grid, chunk)] for i in range(0, grid, chunk)]
+    blocks = [
+        [
+            _map_block(
+                a_axis[i : i + chunk],
+                b_axis[j : j + chunk],
+                method=method,
+                radius=radius,
+                steps=SOLVE_STEPS,
+                extrapolate=True,
+            )
+            for j in range(0, grid, chunk)
+        ]
+        for i in range(0, grid, chunk)
+    ]
     return np.block(blocks)
 
 
 def plans_direct():
     targets, psis, ns = rows(PLANS)
     block = np.vstack((targets.T, psis, ns))
-    return np.concatenate([
-        _plan_block(block[:, i:i + PLAN_CHUNK], method="viviani", radius=R, max_polar_angle=None, auto=False)
-        for i in range(0, PLANS, PLAN_CHUNK)
-    ], axis=1)
+    return np.concatenate(
+        [
+            _plan_block(block[:, i : i + PLAN_CHUNK], method="viviani", radius=R, max_polar_angle=None, auto=False)
+            for i in range(0, PLANS, PLAN_CHUNK)
+        ],
+        axis=1,
+    )
 
 
 def plans_dask(client: Client):
@@ -94,10 +108,16 @@ def map_dask(client: Client, method: str, grid: int, chunk: int):
 WORK = {
     # name: (chunks, direct, on a client)
     "plans": (PLANS // PLAN_CHUNK, plans_direct, plans_dask),
-    "map": ((MAP_GRID // MAP_CHUNK) ** 2, lambda: map_direct("viviani", MAP_GRID, MAP_CHUNK),
-            lambda c: map_dask(c, "viviani", MAP_GRID, MAP_CHUNK)),
-    "tiny": ((TINY_GRID // TINY_CHUNK) ** 2, lambda: map_direct("circles", TINY_GRID, TINY_CHUNK),
-             lambda c: map_dask(c, "circles", TINY_GRID, TINY_CHUNK)),
+    "map": (
+        (MAP_GRID // MAP_CHUNK) ** 2,
+        lambda: map_direct("viviani", MAP_GRID, MAP_CHUNK),
+        lambda c: map_dask(c, "viviani", MAP_GRID, MAP_CHUNK),
+    ),
+    "tiny": (
+        (TINY_GRID // TINY_CHUNK) ** 2,
+        lambda: map_direct("circles", TINY_GRID, TINY_CHUNK),
+        lambda c: map_dask(c, "circles", TINY_GRID, TINY_CHUNK),
+    ),
 }
 
 
@@ -116,14 +136,18 @@ def main() -> int:
         with bd.local_cluster(workers) as cluster, Client(cluster) as client:
             on[workers] = {name: median_time(lambda: fn(client), repeats) for name, (_, _, fn) in WORK.items()}
     failed = False
-    print(f"{'work':<6} {'chunks':>6} {'direct':>10} {'1 worker':>10} {'2 workers':>10} {'scaling':>8}"
-          f" {'overhead/chunk':>15}")
+    print(
+        f"{'work':<6} {'chunks':>6} {'direct':>10} {'1 worker':>10} {'2 workers':>10} {'scaling':>8}"
+        f" {'overhead/chunk':>15}"
+    )
     for name, (chunks, _, _) in WORK.items():
         (t0, out0), (t1, out1), (t2, out2) = direct[name], on[1][name], on[2][name]
         same = np.array_equal(bits(out0), bits(out1)) and np.array_equal(bits(out0), bits(out2))
         scaling = t1 / t2
-        print(f"{name:<6} {chunks:>6} {t0 * 1e3:>8.1f}ms {t1 * 1e3:>8.1f}ms {t2 * 1e3:>8.1f}ms {scaling:>7.2f}x "
-              f"{(t1 - t0) / chunks * 1e3:>12.2f} ms" + ("" if same else "  RESULTS DIFFER"))
+        print(
+            f"{name:<6} {chunks:>6} {t0 * 1e3:>8.1f}ms {t1 * 1e3:>8.1f}ms {t2 * 1e3:>8.1f}ms {scaling:>7.2f}x "
+            f"{(t1 - t0) / chunks * 1e3:>12.2f} ms" + ("" if same else "  RESULTS DIFFER")
+        )
         failed |= not same or (name != "tiny" and scaling < SCALING)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     print(f"scaling target: >= {SCALING}x for plans and map: {'FAILED' if failed else 'ok'}")

@@ -213,8 +213,10 @@ def main() -> int:
         blas = [(i.get("internal_api"), i.get("architecture")) for i in threadpool_info()]
     except ImportError:
         blas = "threadpoolctl not installed"
-    print(f"cores: {os.cpu_count()}, numba threads: {__import__('numba').get_num_threads()}, "
-          f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE')}, BLAS: {blas}")
+    print(
+        f"cores: {os.cpu_count()}, numba threads: {__import__('numba').get_num_threads()}, "
+        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE')}, BLAS: {blas}"
+    )
 
     # ---- map
     centres = (np.arange(GRID) + 0.5) / GRID
@@ -227,8 +229,10 @@ def main() -> int:
     ref_h, ref_eta = ballplate.viviani_step(a, b, R, steps=4096, extrapolate=False)
     sample = np.random.default_rng(5).choice(np.flatnonzero(interior), 12, replace=False)
     ref_check = max(
-        max(abs(math.hypot(*step_scipy(a[i], b[i], rtol=1e-13, atol=1e-15)[:2]) - ref_h[i]) / R,
-            abs(step_scipy(a[i], b[i], rtol=1e-13, atol=1e-15)[2] - ref_eta[i]))
+        max(
+            abs(math.hypot(*step_scipy(a[i], b[i], rtol=1e-13, atol=1e-15)[:2]) - ref_h[i]) / R,
+            abs(step_scipy(a[i], b[i], rtol=1e-13, atol=1e-15)[2] - ref_eta[i]),
+        )
         for i in sample
     )
     print(f"  reference: RK4 at 4096 steps; vs DOP853 rtol 1e-13 on 12 interior cells: {ref_check:.1e}")
@@ -250,8 +254,10 @@ def main() -> int:
         good = err_h <= MAP_TOLERANCE and err_eta <= MAP_TOLERANCE and bool(np.isfinite(h).all())
         ok &= good
         map_t[name] = t
-        print(f"  {name:<10} median {t * 1e3:9.2f} ms   interior max |dh/R| {err_h:.1e}  |deta| {err_eta:.1e}  "
-              f"{'ok' if good else 'FAIL'}")
+        print(
+            f"  {name:<10} median {t * 1e3:9.2f} ms   interior max |dh/R| {err_h:.1e}  |deta| {err_eta:.1e}  "
+            f"{'ok' if good else 'FAIL'}"
+        )
         out[f"map_{name}_s"] = t
         out[f"map_{name}_err"] = [err_h, err_eta]
 

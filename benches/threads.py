@@ -39,7 +39,7 @@ def plan_all(jobs) -> float:
 
 def batch_time(pool: concurrent.futures.ThreadPoolExecutor, threads: int) -> float:
     # Contiguous shares, each with the batch's mix of methods (every other plan is a circle plan).
-    shares = [BATCH[i * len(BATCH) // threads:(i + 1) * len(BATCH) // threads] for i in range(threads)]
+    shares = [BATCH[i * len(BATCH) // threads : (i + 1) * len(BATCH) // threads] for i in range(threads)]
     start = time.perf_counter()
     residual = max(pool.map(plan_all, shares))
     elapsed = time.perf_counter() - start
@@ -59,7 +59,9 @@ def main() -> int:
     args = parser.parse_args()
     times = {k: median_time(k, args.repeats) for k in (1, 2)}
     ratio = times[1] / times[2]
-    print(f"{len(BATCH)} plans, median of {args.repeats}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(
+        f"{len(BATCH)} plans, median of {args.repeats}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
     for k, t in times.items():
         print(f"  {k} thread{'s' if k > 1 else ' '}: {t * 1e3:8.2f} ms   {t / len(BATCH) * 1e6:7.1f} us a plan")
     print(f"  ratio 1 / 2 threads: {ratio:.2f} (target >= {TARGET_RATIO})")

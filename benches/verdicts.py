@@ -42,7 +42,9 @@ def far_targets(rng, count):
     distance = rng.uniform(3.3 * n, 60.0) * R
     direction = rng.uniform(-math.pi, math.pi, count)
     psi = rng.uniform(-math.pi, math.pi, count)
-    return [((d * math.cos(t), d * math.sin(t)), p, int(k)) for d, t, p, k in zip(distance, direction, psi, n, strict=True)]
+    return [
+        ((d * math.cos(t), d * math.sin(t)), p, int(k)) for d, t, p, k in zip(distance, direction, psi, n, strict=True)
+    ]
 
 
 def feasible_targets(method, rng, count):
@@ -69,8 +71,10 @@ def main() -> int:
     ok = True
     for method in ("viviani", "circles"):
         ballplate.plan((0.2, 0.3), math.pi / 6, 4, method=method, radius=R)  # warm-up: tables
-        feasible = [timed(lambda r=r: ballplate.plan(r[0], r[1], r[2], method=method, radius=R))[0]
-                    for r in feasible_targets(method, rng, count // 4)]
+        feasible = [
+            timed(lambda r=r: ballplate.plan(r[0], r[1], r[2], method=method, radius=R))[0]
+            for r in feasible_targets(method, rng, count // 4)
+        ]
         far, refused = [], 0
         for target, psi, n in far_targets(rng, count):
             t, out = timed(lambda: ballplate.plan(target, psi, n, method=method, radius=R))
@@ -79,16 +83,20 @@ def main() -> int:
         med_far, med_feasible = statistics.median(far), statistics.median(feasible)
         good = refused == count and med_far < 1e-3 and med_far <= med_feasible
         ok &= good
-        print(f"{method}: median far target {med_far * 1e3:.3f} ms ({refused}/{count} refused, each naming the "
-              f"smallest n), median feasible plan {med_feasible * 1e3:.3f} ms ({len(feasible)} plans): "
-              f"ratio {med_far / med_feasible:.2f}  {'ok' if good else 'FAIL'}")
+        print(
+            f"{method}: median far target {med_far * 1e3:.3f} ms ({refused}/{count} refused, each naming the "
+            f"smallest n), median feasible plan {med_feasible * 1e3:.3f} ms ({len(feasible)} plans): "
+            f"ratio {med_far / med_feasible:.2f}  {'ok' if good else 'FAIL'}"
+        )
         for target, psi, n in ISSUE_REQUESTS:
             times = [timed(lambda: ballplate.plan(target, psi, n, method=method, radius=R)) for _ in range(21)]
             out = times[0][1]
             message = str(out).split("; ")[-1] if isinstance(out, Exception) else f"feasible: n = {out.n}"
-            print(f"  plan({target}, {psi}, {n}, radius={R}):"
-                  f" median {statistics.median(t for t, _ in times) * 1e3:.3f} ms"
-                  f" ({message})")
+            print(
+                f"  plan({target}, {psi}, {n}, radius={R}):"
+                f" median {statistics.median(t for t, _ in times) * 1e3:.3f} ms"
+                f" ({message})"
+            )
     print("ALL CHECKS PASS" if ok else "SOME CHECKS FAIL")
     return 0 if ok else 1
 

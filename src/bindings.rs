@@ -87,15 +87,11 @@ fn simd() -> &'static str {
 }
 
 fn method(name: &str) -> PyResult<Method> {
-    Method::parse(name).ok_or_else(|| {
-        PyValueError::new_err(format!("method: must be 'circles' or 'viviani', not {name:?}"))
-    })
+    Method::parse(name).ok_or_else(|| PyValueError::new_err(format!("method: must be 'circles' or 'viviani', not {name:?}")))
 }
 
 fn slice<'a>(array: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    array
-        .as_slice()
-        .map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
+    array.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
 }
 
 fn check_lengths(a: &[f64], b: &[f64]) -> PyResult<()> {
@@ -174,9 +170,7 @@ fn plan_many<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let method = method(method_name)?;
     let (rows, columns) = (targets.shape()[0], targets.shape()[1]);
-    let targets = targets
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("targets: must be a contiguous float64 array"))?;
+    let targets = targets.as_slice().map_err(|_| PyValueError::new_err("targets: must be a contiguous float64 array"))?;
     let psis = slice(&psis, "psis")?;
     let n = n.as_slice().map_err(|_| PyValueError::new_err("n: must be a contiguous int64 array"))?;
     if columns != 2 || psis.len() != rows || n.len() != rows || chunk == 0 {
@@ -241,9 +235,8 @@ fn reachable<'py>(
 ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
     let (method, n) = (method(method_name)?, step_count(n)?);
     let psi = slice(&psi, "psi")?;
-    let (branches, bounds) = guarded(py, || {
-        planner::reachable_bounds(&feasibility::Image::new(method, max_polar_angle), n, psi)
-    })?;
+    let (branches, bounds) =
+        guarded(py, || planner::reachable_bounds(&feasibility::Image::new(method, max_polar_angle), n, psi))?;
     let rows = branches.len();
     let side = |k: usize| bounds.iter().flat_map(|row| row.iter().map(move |b| b[k])).collect::<Vec<f64>>();
     Ok((
@@ -408,10 +401,13 @@ fn execute<'py>(
             d.set_item("seconds", p.seconds)?;
             d.set_item("start", state_tuple(&p.plan.request.start))?;
             d.set_item("max_polar_angle", p.plan.request.max_polar_angle)?;
-            d.set_item("n", match p.plan.request.n {
-                planner::Steps::Given(n) => Some(n),
-                planner::Steps::Auto => None,
-            })?;
+            d.set_item(
+                "n",
+                match p.plan.request.n {
+                    planner::Steps::Given(n) => Some(n),
+                    planner::Steps::Auto => None,
+                },
+            )?;
             Ok(d)
         })
         .collect::<PyResult<Vec<_>>>()?;
@@ -435,10 +431,13 @@ fn execute<'py>(
     out.set_item("steps", run.steps)?;
     out.set_item("final_error", run.final_error.to_vec().into_pyarray(py))?;
     out.set_item("stop", run.stop.name())?;
-    out.set_item("stop_detail", match &run.stop {
-        execution::Stop::ReplanFailed(reason) => reason.clone(),
-        _ => String::new(),
-    })?;
+    out.set_item(
+        "stop_detail",
+        match &run.stop {
+            execution::Stop::ReplanFailed(reason) => reason.clone(),
+            _ => String::new(),
+        },
+    )?;
     Ok(out)
 }
 
@@ -487,12 +486,14 @@ fn simulate_between<'py>(
     last: Option<(f64, f64)>,
     samples_per_step: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let geodesic = |point: Option<(f64, f64)>, way| point.and_then(|(u, v)| Geodesic::new(u, v, way, radius)).map(planner::Motion::Geodesic);
+    let geodesic =
+        |point: Option<(f64, f64)>, way| point.and_then(|(u, v)| Geodesic::new(u, v, way, radius)).map(planner::Motion::Geodesic);
     let steps = match parking {
         Some((name, a, b, theta, n)) => Some(planner::Motion::Steps(movement_step(&name, a, b, theta, radius)?, n)),
         None => None,
     };
-    let motions: Vec<planner::Motion> = [geodesic(first, Way::ToPole), steps, geodesic(last, Way::FromPole)].into_iter().flatten().collect();
+    let motions: Vec<planner::Motion> =
+        [geodesic(first, Way::ToPole), steps, geodesic(last, Way::FromPole)].into_iter().flatten().collect();
     let start = contact_state(start);
     let sim = guarded(py, || planner::simulate_motions(&start, &motions, samples_per_step))?.map_err(too_large)?;
     simulation_dict(py, sim)
@@ -511,12 +512,19 @@ fn geodesic_states<'py>(
     phi: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let way = if to_pole { Way::ToPole } else { Way::FromPole };
-    let g = Geodesic::new(u_o, v_o, way, radius).ok_or_else(|| PyValueError::new_err("(u_o, v_o): a geodesic stage needs a point other than the pole"))?;
+    let g = Geodesic::new(u_o, v_o, way, radius)
+        .ok_or_else(|| PyValueError::new_err("(u_o, v_o): a geodesic stage needs a point other than the pole"))?;
     let start = PlaneState { u_a: start.0, v_a: start.1, psi: start.2 };
     let states: Vec<ContactState> = slice(&phi, "phi")?.iter().map(|&p| g.state_at(start, p)).collect();
     let out = PyDict::new(py);
     let column = |f: fn(&ContactState) -> f64| states.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
-    for (key, f) in [("u_o", (|s| s.u_o) as fn(&ContactState) -> f64), ("v_o", |s| s.v_o), ("u_a", |s| s.u_a), ("v_a", |s| s.v_a), ("psi", |s| s.psi)] {
+    for (key, f) in [
+        ("u_o", (|s| s.u_o) as fn(&ContactState) -> f64),
+        ("v_o", |s| s.v_o),
+        ("u_a", |s| s.u_a),
+        ("v_a", |s| s.v_a),
+        ("psi", |s| s.psi),
+    ] {
         out.set_item(key, column(f))?;
     }
     let body: Vec<f64> = states.iter().flat_map(|s| s.body(radius)).collect();
@@ -551,7 +559,9 @@ fn simulation_dict(py: Python<'_>, sim: planner::Simulation) -> PyResult<Bound<'
     let rows = sim.body.len();
     let body: Vec<f64> = sim.body.into_iter().flatten().collect();
     out.set_item("body", PyArray1::from_vec(py, body).reshape([rows, 3])?)?;
-    for (key, values) in [("phi", sim.phi), ("u_o", sim.u_o), ("v_o", sim.v_o), ("u_a", sim.u_a), ("v_a", sim.v_a), ("psi", sim.psi)] {
+    for (key, values) in
+        [("phi", sim.phi), ("u_o", sim.u_o), ("v_o", sim.v_o), ("u_a", sim.u_a), ("v_a", sim.v_a), ("psi", sim.psi)]
+    {
         out.set_item(key, values.into_pyarray(py))?;
     }
     let stage: Vec<i64> = sim.stage.iter().map(|&k| k as i64).collect();
@@ -644,9 +654,7 @@ fn movement_steps<'py>(
     let method = method(method_name)?;
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
     if steps < 1 || (extrapolate && !steps.is_multiple_of(2)) {
-        return Err(PyValueError::new_err(format!(
-            "steps: must be an integer >= 1, and even when extrapolating, not {steps}"
-        )));
+        return Err(PyValueError::new_err(format!("steps: must be an integer >= 1, and even when extrapolating, not {steps}")));
     }
     check_lengths(a, b)?;
     let scheme = if extrapolate { Scheme::Extrapolated } else { Scheme::Rk4 };

@@ -137,9 +137,10 @@ mod tests {
         for (a, b) in [(0.0846, 0.0751), (0.03, 0.12), (0.13, 0.01)] {
             let step = circle_step(a, b, 0.2).unwrap();
             let body = MovementStep { method: Method::Circles, a, b, radius: 0.2, theta: 0.0 };
-            let end = body.segments().iter().fold(PlaneState::origin(), |s, seg| {
-                roll(&seg.piece, &PhiGrid::new(0.0, seg.length, 4000), 0.2, s, |_, _| {})
-            });
+            let end = body
+                .segments()
+                .iter()
+                .fold(PlaneState::origin(), |s, seg| roll(&seg.piece, &PhiGrid::new(0.0, seg.length, 4000), 0.2, s, |_, _| {}));
             assert!((end.u_a - step.chord.x).abs() < 1e-10 && (end.v_a - step.chord.y).abs() < 1e-10);
             assert!((end.psi - step.eta).abs() < 1e-10);
             assert!((step.chord.norm() - step_length(a, b, 0.2)).abs() < 1e-14, "(10)");

@@ -93,11 +93,7 @@ impl<T: Real> BodyCurve<T> for Viviani<T> {
         self.heading.turn(CurvePoint {
             // (33)
             point: [root * s * 2.0, dm * sin, -d + dm * cos],
-            tangent: [
-                root * c + s * (-(d * 2.0) + r) * dd / root,
-                dd * sin + dm * cos,
-                dd * (cos - 1.0) - dm * sin,
-            ],
+            tangent: [root * c + s * (-(d * 2.0) + r) * dd / root, dd * sin + dm * cos, dd * (cos - 1.0) - dm * sin],
         })
     }
 }
@@ -203,14 +199,8 @@ impl Piece {
     #[inline(always)]
     pub fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
         match *self {
-            Piece::Circle(c) => {
-                Circle { a: T::from(c.a), sigma: c.sigma, radius: c.radius, heading: c.heading }
-                    .at(angle)
-            }
-            Piece::Viviani(v) => {
-                Viviani { a: T::from(v.a), b: T::from(v.b), radius: v.radius, heading: v.heading }
-                    .at(angle)
-            }
+            Piece::Circle(c) => Circle { a: T::from(c.a), sigma: c.sigma, radius: c.radius, heading: c.heading }.at(angle),
+            Piece::Viviani(v) => Viviani { a: T::from(v.a), b: T::from(v.b), radius: v.radius, heading: v.heading }.at(angle),
         }
     }
 }
@@ -261,11 +251,7 @@ impl MovementStep {
         let radius = self.radius;
         match self.method {
             Method::Circles => vec![
-                Segment {
-                    start: 0.0,
-                    length: 2.0 * PI,
-                    piece: Piece::Circle(Circle { a: self.a, sigma: 1.0, radius, heading }),
-                },
+                Segment { start: 0.0, length: 2.0 * PI, piece: Piece::Circle(Circle { a: self.a, sigma: 1.0, radius, heading }) },
                 Segment {
                     start: 2.0 * PI,
                     length: 2.0 * PI,
@@ -284,10 +270,7 @@ impl MovementStep {
     pub fn locate(&self, phi: f64) -> (Segment, f64) {
         let segments = self.segments();
         let last = *segments.last().expect("a step has at least one segment");
-        let segment = segments
-            .into_iter()
-            .find(|s| phi < s.start + s.length)
-            .unwrap_or(last);
+        let segment = segments.into_iter().find(|s| phi < s.start + s.length).unwrap_or(last);
         (segment, phi - segment.start)
     }
 
@@ -300,9 +283,7 @@ impl MovementStep {
     /// The largest polar angle (from the south pole) of a body point of the step.
     pub fn max_polar_angle(&self) -> f64 {
         match self.method {
-            Method::Circles => {
-                circle_max_polar_angle(self.a, self.radius).max(circle_max_polar_angle(self.b, self.radius))
-            }
+            Method::Circles => circle_max_polar_angle(self.a, self.radius).max(circle_max_polar_angle(self.b, self.radius)),
             Method::Viviani => viviani_max_polar_angle(self.a, self.b, self.radius),
         }
     }
@@ -310,9 +291,7 @@ impl MovementStep {
     /// Whether the shape lies in the region where the method is defined.
     pub fn admissible(&self) -> bool {
         match self.method {
-            Method::Circles => {
-                circle_admissible(self.a, self.radius) && circle_admissible(self.b, self.radius)
-            }
+            Method::Circles => circle_admissible(self.a, self.radius) && circle_admissible(self.b, self.radius),
             Method::Viviani => viviani_admissible(self.a, self.b, self.radius),
         }
     }

@@ -197,10 +197,9 @@ fn invalid(name: &'static str, reason: String) -> PlanError {
 
 fn validate(request: &ExecutionRequest) -> Result<(), PlanError> {
     let d = &request.disturbance;
-    for (name, value) in
-        [("speed_gain", d.speed_gain), ("heading", d.heading), ("slip", d.slip), ("noise", d.noise)]
-            .into_iter()
-            .chain([("measurement", d.measurement)])
+    for (name, value) in [("speed_gain", d.speed_gain), ("heading", d.heading), ("slip", d.slip), ("noise", d.noise)]
+        .into_iter()
+        .chain([("measurement", d.measurement)])
     {
         if !(value.is_finite() && value >= 0.0) {
             return Err(invalid(name, format!("must be a finite number >= 0, not {value}")));
@@ -402,7 +401,13 @@ fn advance(
     let h_max = 4.0 * PI / STEPS_PER_STEP as f64;
     let count = pieces.len();
     for (k, (curve, base, from, to)) in pieces.iter().enumerate() {
-        let end = if k + 1 == count { t1 } else if phi_rate > 0.0 { to / phi_rate } else { t1 };
+        let end = if k + 1 == count {
+            t1
+        } else if phi_rate > 0.0 {
+            to / phi_rate
+        } else {
+            t1
+        };
         let duration = end - time;
         if duration <= 0.0 {
             continue;

@@ -164,14 +164,7 @@ impl Geodesic {
         let (x, y) = (-u_o.sin() * v_o.cos(), v_o.sin()); // sin g (cos l, sin l)
         let sin = x.hypot(y);
         // A stage shorter than this (in radians of arc) is of zero length: left out.
-        (sin > 1e-12).then(|| Self {
-            u_o,
-            v_o,
-            way,
-            radius,
-            polar: polar_angle(u_o, v_o),
-            azimuth: [x / sin, y / sin],
-        })
+        (sin > 1e-12).then(|| Self { u_o, v_o, way, radius, polar: polar_angle(u_o, v_o), azimuth: [x / sin, y / sin] })
     }
 
     /// The same arc run the other way (rolling it retraces the plane segment: (3)-(5) have no drift).
@@ -301,7 +294,8 @@ mod tests {
 
     /// Points across the chart, near the pole and near the rim, in every quadrant.
     fn body_points() -> Vec<(f64, f64)> {
-        let mut points = vec![(0.3, 0.2), (-0.7, 0.4), (1.2, -0.9), (-0.05, -1.3), (1e-4, 2e-4), (0.0, 0.8), (-0.9, 0.0), (1.45, 1.4)];
+        let mut points =
+            vec![(0.3, 0.2), (-0.7, 0.4), (1.2, -0.9), (-0.05, -1.3), (1e-4, 2e-4), (0.0, 0.8), (-0.9, 0.0), (1.45, 1.4)];
         points.extend((0..12).map(|k| {
             let a = 0.37 + 1.9 * k as f64;
             (1.4 * a.sin(), 1.3 * (1.7 * a).cos())

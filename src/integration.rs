@@ -23,9 +23,7 @@ impl PhiGrid {
     pub fn new(start: f64, length: f64, steps: usize) -> Self {
         assert!(steps >= 1, "an RK4 grid needs at least one step");
         let step = length / steps as f64;
-        let angles = (0..=2 * steps)
-            .map(|i| HalfAngle::new(start + 0.5 * step * i as f64))
-            .collect();
+        let angles = (0..=2 * steps).map(|i| HalfAngle::new(start + 0.5 * step * i as f64)).collect();
         Self { start, step, angles }
     }
 
@@ -87,10 +85,7 @@ impl<T: Real> Increment<T> {
         let sixth = h / 6.0;
         let dpsi = (start.psi + mid.psi * 4.0 + end.psi) * sixth;
         Self {
-            displacement: [
-                (v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * sixth,
-                (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * sixth,
-            ],
+            displacement: [(v1[0] + (v2[0] + v3[0]) * 2.0 + v4[0]) * sixth, (v1[1] + (v2[1] + v3[1]) * 2.0 + v4[1]) * sixth],
             dpsi,
             turn: Turn::small(dpsi),
         }
@@ -282,7 +277,13 @@ fn increments<const L: usize>(rates: &[ContactRates<f64>], count: usize, stride:
 
 /// `rates[stride step + offset]` for the `L` steps from `first` (the last repeated past `count`).
 #[inline(always)]
-fn gather<const L: usize>(rates: &[ContactRates<f64>], first: usize, count: usize, stride: usize, offset: usize) -> ContactRates<Lanes<L>> {
+fn gather<const L: usize>(
+    rates: &[ContactRates<f64>],
+    first: usize,
+    count: usize,
+    stride: usize,
+    offset: usize,
+) -> ContactRates<Lanes<L>> {
     let rate = |k: usize| &rates[stride * (first + k).min(count - 1) + offset];
     ContactRates {
         plane: [Lanes::from_fn(|k| rate(k).plane[0]), Lanes::from_fn(|k| rate(k).plane[1])],
@@ -400,7 +401,13 @@ pub enum Scheme {
 
 /// The end of integrating `curve` over `grid` from `start` by `scheme`.
 #[inline(always)]
-pub fn roll_to_end<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>, scheme: Scheme) -> PlaneState<T> {
+pub fn roll_to_end<T: Real, C: BodyCurve<T>>(
+    curve: &C,
+    grid: &PhiGrid,
+    radius: f64,
+    start: PlaneState<T>,
+    scheme: Scheme,
+) -> PlaneState<T> {
     match scheme {
         Scheme::Rk4 => roll(curve, grid, radius, start, |_, _| {}),
         Scheme::Extrapolated => roll_extrapolated(curve, grid, radius, start),
@@ -410,7 +417,12 @@ pub fn roll_to_end<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: 
 
 /// RK4 on `grid` from `start`, Richardson-extrapolated with RK4 on half as many steps.
 #[inline(always)]
-pub fn roll_extrapolated<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f64, start: PlaneState<T>) -> PlaneState<T> {
+pub fn roll_extrapolated<T: Real, C: BodyCurve<T>>(
+    curve: &C,
+    grid: &PhiGrid,
+    radius: f64,
+    start: PlaneState<T>,
+) -> PlaneState<T> {
     roll_pair(curve, grid, radius, RollPair::new(start)).extrapolate()
 }
 
@@ -445,7 +457,11 @@ pub fn avx2() -> bool {
 
 /// The lanes [`on_best_lanes`] runs on: "avx2" or "baseline".
 pub fn lane_path() -> &'static str {
-    if avx2() { "avx2" } else { "baseline" }
+    if avx2() {
+        "avx2"
+    } else {
+        "baseline"
+    }
 }
 
 /// Runs `work` compiled for AVX2 where [`avx2`] says so, else for the SSE2 baseline. Every lane is

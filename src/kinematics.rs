@@ -151,8 +151,7 @@ impl<T: Real> Turn<T> {
             return Self::of(angle);
         }
         let x = angle * angle;
-        let sin = angle
-            + angle * x * ((((x * (1.0 / 362_880.0) - 1.0 / 5040.0) * x + 1.0 / 120.0) * x) - 1.0 / 6.0);
+        let sin = angle + angle * x * ((((x * (1.0 / 362_880.0) - 1.0 / 5040.0) * x + 1.0 / 120.0) * x) - 1.0 / 6.0);
         let cos = (((((x * (-1.0 / 3_628_800.0) + 1.0 / 40_320.0) * x - 1.0 / 720.0) * x + 1.0 / 24.0) * x - 0.5) * x) + 1.0;
         Self { cos, sin }
     }
@@ -160,10 +159,7 @@ impl<T: Real> Turn<T> {
     /// This rotation followed by `other`: the angles add.
     #[inline(always)]
     pub fn then(self, other: Self) -> Self {
-        Self {
-            cos: self.cos * other.cos - self.sin * other.sin,
-            sin: self.sin * other.cos + self.cos * other.sin,
-        }
+        Self { cos: self.cos * other.cos - self.sin * other.sin, sin: self.sin * other.cos + self.cos * other.sin }
     }
 
     /// `R_z(-psi) v` for this rotation's `psi`: (40)-(41) from the velocity at `psi = 0`.

@@ -16,11 +16,7 @@ use rayon::prelude::*;
 /// `(h, eta)` per cell for `a[i], b[i]` by `cell(a, b)`, NaN where `cell` returns `None`.
 fn sweep(a: &[f64], b: &[f64], cell: impl Fn(f64, f64) -> Option<(f64, f64)> + Sync) -> (Vec<f64>, Vec<f64>) {
     assert_eq!(a.len(), b.len(), "a and b must have the same length");
-    a.par_iter()
-        .zip(b.par_iter())
-        .with_min_len(1024)
-        .map(|(&a, &b)| cell(a, b).unwrap_or((f64::NAN, f64::NAN)))
-        .unzip()
+    a.par_iter().zip(b.par_iter()).with_min_len(1024).map(|(&a, &b)| cell(a, b).unwrap_or((f64::NAN, f64::NAN))).unzip()
 }
 
 /// (10)-(11) for every cell: `h(a, b)` (a length) and `eta(a, b)` of a two-circle step.

@@ -211,10 +211,7 @@ impl Mul for Dual2 {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        Self {
-            re: self.re * o.re,
-            eps: [self.eps[0] * o.re + self.re * o.eps[0], self.eps[1] * o.re + self.re * o.eps[1]],
-        }
+        Self { re: self.re * o.re, eps: [self.eps[0] * o.re + self.re * o.eps[0], self.eps[1] * o.re + self.re * o.eps[1]] }
     }
 }
 

@@ -3,8 +3,8 @@
 
 use crate::curves::{viviani_admissible, Heading, LanePiece, Method, MovementStep, Viviani};
 use crate::integration::{
-    roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, roll_romberg, romberg, step_table, PhiGrid,
-    RollPair, Scheme, StepTable,
+    roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, roll_romberg, romberg, step_table, PhiGrid, RollPair,
+    Scheme, StepTable,
 };
 use crate::kinematics::{contact_rates, plane_velocity, BodyCurve, HalfAngle, PlaneState, Turn, SMALL_ANGLE};
 use crate::maps::viviani_steps;
@@ -127,7 +127,8 @@ fn lanes_equal_the_scalar_path() {
     let four = |k: usize| cells[k.min(cells.len() - 1)];
     let alpha = Lanes::<4>(std::array::from_fn(|k| four(k).0));
     let beta = Lanes::<4>(std::array::from_fn(|k| four(k).1));
-    let (lanes, lanes_x) = (integrate_step(alpha, beta, &grid, Scheme::Rk4), integrate_step(alpha, beta, &grid, Scheme::Extrapolated));
+    let (lanes, lanes_x) =
+        (integrate_step(alpha, beta, &grid, Scheme::Rk4), integrate_step(alpha, beta, &grid, Scheme::Extrapolated));
     for k in 0..4 {
         let (a, b) = four(k);
         let (s, x) = (integrate_step(a, b, &grid, Scheme::Rk4), integrate_step(a, b, &grid, Scheme::Extrapolated));
@@ -179,7 +180,9 @@ fn dual2_matches_num_dual() {
     let theirs = integrate_step(
         DualSVec64::<2>::from_re(x).derivative(0),
         DualSVec64::<2>::from_re(y).derivative(1),
-        &grid, Scheme::Extrapolated);
+        &grid,
+        Scheme::Extrapolated,
+    );
     let e = theirs.eta.eps.unwrap_generic(nalgebra::U2, nalgebra::U1);
     assert!((ours.eta.re - theirs.eta.re).abs() < 1e-15);
     assert!((ours.eta.eps[0] - e[0]).abs() < 1e-12 && (ours.eta.eps[1] - e[1]).abs() < 1e-12);
@@ -220,7 +223,8 @@ fn solve_shape_solves_across_the_region() {
                 continue;
             }
             let step = integrate_step(a, b, &grid, Scheme::Romberg);
-            let sol = solve_shape(step.length(), step.eta, &grid, std::f64::consts::FRAC_PI_2).expect("a goal from the image is reachable");
+            let sol = solve_shape(step.length(), step.eta, &grid, std::f64::consts::FRAC_PI_2)
+                .expect("a goal from the image is reachable");
             let check = integrate_step(sol.shape[0], sol.shape[1], &grid, Scheme::Romberg);
             assert!((check.length() - step.length()).abs() <= 1e-12 && (check.eta - step.eta).abs() <= 1e-12);
             solved += 1;
@@ -257,7 +261,8 @@ fn romberg_cancels_the_h5_term() {
         (s.chord[0] - reference.chord[0]).abs().max((s.chord[1] - reference.chord[1]).abs())
     };
     let grid = step_grid(256);
-    let (two, three) = (miss(integrate_step(a, b, &grid, Scheme::Extrapolated)), miss(integrate_step(a, b, &grid, Scheme::Romberg)));
+    let (two, three) =
+        (miss(integrate_step(a, b, &grid, Scheme::Extrapolated)), miss(integrate_step(a, b, &grid, Scheme::Romberg)));
     assert!(three < 2e-11 && three < two / 5.0, "two levels {two:e}, three {three:e}");
     // The tabled three levels (the solve's f64 check) are the same integration.
     let piece = MovementStep { method: Method::Viviani, a, b, radius: 1.0, theta: 0.0 }.segments()[0].piece;

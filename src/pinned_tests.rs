@@ -30,8 +30,10 @@ fn paper_plan_bits(method: Method) -> [u64; 6] {
 #[test]
 fn paper_plans_are_bit_identical() {
     // a, b, theta, h_step, eta_step, residual.
-    let viviani = [0x3fc322c7e40afd15, 0x3f7d5d259c280cd4, 0xbfc316697769cdc0, 0x3fb753180ca3a67e, 0x3fc0c152382d735a, 0x3d96329c51b23e48];
-    let circles = [0x3fb5a978592ea6bc, 0x3fb3367fb6175bd9, 0xbffa4164d5774100, 0x3fb753180ca3a678, 0x3fc0c152382d7360, 0x3d41d701024c5142];
+    let viviani =
+        [0x3fc322c7e40afd15, 0x3f7d5d259c280cd4, 0xbfc316697769cdc0, 0x3fb753180ca3a67e, 0x3fc0c152382d735a, 0x3d96329c51b23e48];
+    let circles =
+        [0x3fb5a978592ea6bc, 0x3fb3367fb6175bd9, 0xbffa4164d5774100, 0x3fb753180ca3a678, 0x3fc0c152382d7360, 0x3d41d701024c5142];
     assert_eq!(paper_plan_bits(Method::Viviani), viviani);
     assert_eq!(paper_plan_bits(Method::Circles), circles);
 }
@@ -39,7 +41,8 @@ fn paper_plans_are_bit_identical() {
 #[test]
 fn map_is_bit_identical() {
     let (a, b) = grid();
-    let pinned = [(Scheme::Rk4, 0xdf64f15be582cfbd, 0x898992671e307330), (Scheme::Extrapolated, 0x345216a43985e3b5, 0x51093821ff188a89)];
+    let pinned =
+        [(Scheme::Rk4, 0xdf64f15be582cfbd, 0x898992671e307330), (Scheme::Extrapolated, 0x345216a43985e3b5, 0x51093821ff188a89)];
     for (scheme, h_pin, eta_pin) in pinned {
         let (h, eta) = viviani_steps(&a, &b, 0.2, 128, scheme).unwrap();
         assert_eq!(h.iter().filter(|v| v.is_finite()).count(), 1610, "admissible cells");

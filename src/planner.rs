@@ -160,7 +160,11 @@ pub struct Plan {
 /// Wraps an angle to `(-pi, pi]`.
 pub fn wrap_angle(angle: f64) -> f64 {
     let wrapped = angle.rem_euclid(TAU);
-    if wrapped > PI { wrapped - TAU } else { wrapped }
+    if wrapped > PI {
+        wrapped - TAU
+    } else {
+        wrapped
+    }
 }
 
 /// (16)-(17): the sum `sum_{k<n} R_z(-k eta)` that turns one step's displacement into the n-step
@@ -257,12 +261,7 @@ fn solve_requirement(request: &Request, req: Requirement, grid: &PhiGrid) -> Opt
         }
         Method::Viviani => {
             let sol = solve_shape(req.h / radius, req.eta, grid, limit)?;
-            Some(Shape {
-                a: sol.shape[0] * radius,
-                b: sol.shape[1] * radius,
-                chord: sol.chord * radius,
-                eta: sol.eta,
-            })
+            Some(Shape { a: sol.shape[0] * radius, b: sol.shape[1] * radius, chord: sol.chord * radius, eta: sol.eta })
         }
     }
 }
@@ -319,9 +318,8 @@ pub fn plan(request: &Request) -> Result<Plan, PlanError> {
             Steps::Given(n) => Some(n),
             Steps::Auto => None,
         };
-        let smallest_n = fewest_steps(request, h_des, &image)
-            .filter(|&m| Some(m) != given)
-            .find(|&m| reaches(request, m, &image, grid));
+        let smallest_n =
+            fewest_steps(request, h_des, &image).filter(|&m| Some(m) != given).find(|&m| reaches(request, m, &image, grid));
         let r = request.radius;
         let mut detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / r, wrap_angle(request.psi));
         if request.max_polar_angle < FRAC_PI_2 {
@@ -363,7 +361,7 @@ fn attempt(request: &Request, n: usize, image: &Image, grid: &PhiGrid) -> Option
         .find_map(|shape| {
             let (gain, turn) = composition(n, shape.eta);
             let total = turn * shape.chord * gain; // d^(0), (16)
-            // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
+                                                   // (14): theta turns d^(0) onto the target; atan2 keeps the sign that (19) loses.
             let theta = wrap_angle(target.y.atan2(target.x) - total.y.atan2(total.x));
             let step = MovementStep { method: request.method, a: shape.a, b: shape.b, radius: request.radius, theta };
             let residual = closure_residual(&verified_end(&step, n, PlaneState::origin())?.end, request);
@@ -384,15 +382,7 @@ impl Plan {
     /// No motion: the request's target is the origin and its `psi_des` is 0 mod 2 pi.
     fn empty(request: &Request) -> Plan {
         let step = MovementStep { method: request.method, a: f64::NAN, b: f64::NAN, radius: request.radius, theta: f64::NAN };
-        Plan {
-            request: *request,
-            n: 0,
-            step,
-            max_polar_angle_reached: 0.0,
-            h_step: f64::NAN,
-            eta_step: f64::NAN,
-            residual: 0.0,
-        }
+        Plan { request: *request, n: 0, step, max_polar_angle_reached: 0.0, h_step: f64::NAN, eta_step: f64::NAN, residual: 0.0 }
     }
 }
 
@@ -442,14 +432,10 @@ pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Op
             built = segment_grids(&segments, steps);
             &built
         };
-        let tables: Vec<StepTable> = grids
-            .iter()
-            .zip(&segments)
-            .map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3))
-            .collect();
-        let levels = (0..n).fold(vec![Rk4::new(start); 3], |levels, _| {
-            tables.iter().fold(levels, |l, table| roll_levels_table(table, l))
-        });
+        let tables: Vec<StepTable> =
+            grids.iter().zip(&segments).map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3)).collect();
+        let levels =
+            (0..n).fold(vec![Rk4::new(start); 3], |levels, _| tables.iter().fold(levels, |l, table| roll_levels_table(table, l)));
         let [fine, mid, coarse] = [0, 1, 2].map(|k| levels[k].state);
         let extrapolate = |f: PlaneState<f64>, c: PlaneState<f64>| PlaneState {
             u_a: f.u_a + (f.u_a - c.u_a) / 15.0,
@@ -553,7 +539,9 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
         .iter()
         .map(|motion| match motion {
             Motion::Steps(_, 0) => 0,
-            Motion::Steps(step, n) => segment_steps(&step.segments(), samples_per_step).iter().map(|&s| s as u128).sum::<u128>() * *n as u128,
+            Motion::Steps(step, n) => {
+                segment_steps(&step.segments(), samples_per_step).iter().map(|&s| s as u128).sum::<u128>() * *n as u128
+            }
             Motion::Geodesic(_) => samples_per_step as u128,
         })
         .sum::<u128>();
@@ -677,10 +665,7 @@ impl CompositePlan {
     /// The stages' motions, in order.
     pub fn motions(&self) -> Vec<Motion> {
         let parking = self.parking.map(|p| Motion::Steps(p.step, p.n));
-        [self.first.map(Motion::Geodesic), parking, self.last.map(Motion::Geodesic)]
-            .into_iter()
-            .flatten()
-            .collect()
+        [self.first.map(Motion::Geodesic), parking, self.last.map(Motion::Geodesic)].into_iter().flatten().collect()
     }
 }
 
@@ -707,10 +692,20 @@ fn validate_between(request: &BetweenRequest) -> Result<(), PlanError> {
             );
         }
         if s.polar_angle() > limit {
-            return invalid(name, format!("the contact point's polar angle {:.6} exceeds max_polar_angle = {limit:.6}", s.polar_angle()));
+            return invalid(
+                name,
+                format!("the contact point's polar angle {:.6} exceeds max_polar_angle = {limit:.6}", s.polar_angle()),
+            );
         }
     }
-    validate(&Request { method: request.method, radius: request.radius, n: request.n, target: [0.0; 2], psi: 0.0, max_polar_angle: limit })
+    validate(&Request {
+        method: request.method,
+        radius: request.radius,
+        n: request.n,
+        target: [0.0; 2],
+        psi: 0.0,
+        max_polar_angle: limit,
+    })
 }
 
 /// Plans `request`: the geodesic from the start's contact point to the pole and the one from the
@@ -732,11 +727,22 @@ pub fn plan_between(request: &BetweenRequest) -> Result<CompositePlan, PlanError
     let parking = if trivial {
         None
     } else {
-        let parking = Request { method: request.method, radius, n: request.n, target, psi: relative.psi, max_polar_angle: request.max_polar_angle };
-        let stage = |detail: String| format!("the parking stage to ({:.6}, {:.6}) with psi_des = {:.6}: {detail}", target[0], target[1], relative.psi);
+        let parking = Request {
+            method: request.method,
+            radius,
+            n: request.n,
+            target,
+            psi: relative.psi,
+            max_polar_angle: request.max_polar_angle,
+        };
+        let stage = |detail: String| {
+            format!("the parking stage to ({:.6}, {:.6}) with psi_des = {:.6}: {detail}", target[0], target[1], relative.psi)
+        };
         let found = plan(&parking).map_err(|e| match e {
             PlanError::Infeasible { n, smallest_n, detail } => PlanError::Infeasible { n, smallest_n, detail: stage(detail) },
-            PlanError::TurnOnTheSpot { .. } => PlanError::Infeasible { n: request.n, smallest_n: None, detail: stage(e.to_string()) },
+            PlanError::TurnOnTheSpot { .. } => {
+                PlanError::Infeasible { n: request.n, smallest_n: None, detail: stage(e.to_string()) }
+            }
             other => other,
         })?;
         Some(found)
@@ -758,10 +764,7 @@ pub fn plan_between(request: &BetweenRequest) -> Result<CompositePlan, PlanError
 /// `max(|u_ca - goal| / R, |u_o - goal|, |v_o - goal|, |psi - psi_goal| mod 2 pi)`.
 pub fn between_residual(end: &ContactState, goal: &ContactState, radius: f64) -> f64 {
     let plane = (end.u_a - goal.u_a).hypot(end.v_a - goal.v_a) / radius;
-    plane
-        .max((end.u_o - goal.u_o).abs())
-        .max((end.v_o - goal.v_o).abs())
-        .max(wrap_angle(end.psi - goal.psi).abs())
+    plane.max((end.u_o - goal.u_o).abs()).max((end.v_o - goal.v_o).abs()).max(wrap_angle(end.psi - goal.psi).abs())
 }
 
 /// RK4 steps of the first verification level of a geodesic stage.
@@ -946,7 +949,13 @@ mod tests {
             // The simulation of the stages ends at the goal, and each stage starts where the last ended.
             let sim = simulate_motions(&start, &composite.motions(), 2048).unwrap();
             let last = sim.phi.len() - 1;
-            let end = ContactState { u_o: sim.u_o[last], v_o: sim.v_o[last], u_a: sim.u_a[last], v_a: sim.v_a[last], psi: sim.psi[last] };
+            let end = ContactState {
+                u_o: sim.u_o[last],
+                v_o: sim.v_o[last],
+                u_a: sim.u_a[last],
+                v_a: sim.v_a[last],
+                psi: sim.psi[last],
+            };
             assert!(between_residual(&end, &goal, 0.2) < 1e-8, "{end:?}");
             // The planned junctions are where the simulation passes from stage to stage.
             let junctions = composite.junctions();

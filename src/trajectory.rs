@@ -141,13 +141,7 @@ impl Maneuver {
         let [du, dv] = plane_velocity(&rates.plane, psi);
         let body = point.point.map(|c| c.re);
         let (u_o, v_o) = chart_coordinates(&body, self.radius);
-        PathPoint {
-            state,
-            body,
-            u_o,
-            v_o,
-            derivatives: [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]],
-        }
+        PathPoint { state, body, u_o, v_o, derivatives: [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]] }
     }
 
     /// [`Maneuver::at`] over many `(piece, phi)` pairs, in parallel.
@@ -260,7 +254,13 @@ mod tests {
         // The 64-step circle plan of tests/test_reliability.py (target (15, 14), psi 3): its
         // circles pass within 0.14 R of the chart's pole, and its verification needs finer levels than
         // the first (4096 RK4 steps a step or more).
-        let step = MovementStep { method: Method::Circles, a: 0.13188906138527065, b: 0.13016846379805233, radius: 0.2, theta: -0.12276687956543597 };
+        let step = MovementStep {
+            method: Method::Circles,
+            a: 0.13188906138527065,
+            b: 0.13016846379805233,
+            radius: 0.2,
+            theta: -0.12276687956543597,
+        };
         let maneuver = Maneuver::new(&step, 64).unwrap();
         assert!(maneuver.resolution() >= 1 << 12, "{}", maneuver.resolution());
         assert!(maneuver.stored_nodes() <= 64 * (STORED_NODES + 2 * 2), "{}", maneuver.stored_nodes());

@@ -33,7 +33,11 @@ def viviani(a: float, b: float, radius: float, theta: float):
     def curve(phi):
         d = a - b * np.sin(phi / 2)
         point = np.array(
-            [2 * np.sqrt(d * (radius - d)) * np.sin(phi / 2), (d - radius) * np.sin(phi), -d + (d - radius) * np.cos(phi)]
+            [
+                2 * np.sqrt(d * (radius - d)) * np.sin(phi / 2),
+                (d - radius) * np.sin(phi),
+                -d + (d - radius) * np.cos(phi),
+            ]
         )
         return _turn(theta, point)
 
@@ -78,7 +82,9 @@ def solve(method: str, a: float, b: float, radius: float, theta: float, n: int, 
     for _ in range(n):
         for curve, length in pieces(method, a, b, radius, theta):
             rates = _rates(curve, radius)
-            sol = solve_ivp(rates, (0.0, length), state, method="DOP853", rtol=RTOL, atol=ATOL * radius, dense_output=dense)
+            sol = solve_ivp(
+                rates, (0.0, length), state, method="DOP853", rtol=RTOL, atol=ATOL * radius, dense_output=dense
+            )
             state = sol.y[:, -1]
             solutions.append(sol)
     return solutions

@@ -76,7 +76,11 @@ def test_a_tighter_limit_needs_more_steps(method):
         # The two requests of issue 8, then a turn too large for one step of either method.
         (method, *request)
         for method in ("circles", "viviani")
-        for request in [((20.0, 0.0), 0.3, 1), ((0.2, 0.3), 3.0, 2 if method == "viviani" else 1), ((0.5, -0.4), -2.0, 1)]
+        for request in [
+            ((20.0, 0.0), 0.3, 1),
+            ((0.2, 0.3), 3.0, 2 if method == "viviani" else 1),
+            ((0.5, -0.4), -2.0, 1),
+        ]
     ],
 )
 def test_an_infeasible_request_names_the_smallest_n(method, target, psi, n):

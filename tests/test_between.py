@@ -22,7 +22,6 @@ from ballplate import ContactState, Geodesic, InfeasibleTarget, Plan, plan_betwe
 matplotlib.use("Agg")
 
 
-
 def _state(polar: float, azimuth: float, u_a: float, v_a: float, psi: float) -> ContactState:
     """The state whose contact point has this polar angle and azimuth about the south pole: with
     ``c / R = (sin g cos l, sin g sin l, -cos g)`` and (2), ``v_o = asin(sin g sin l)`` and
@@ -105,12 +104,17 @@ def test_the_paper_example_from_pole_to_pole_is_the_paper_plan():
 
 def test_the_first_stage_ends_where_the_independent_integration_of_its_arc_ends():
     """The closed form of a geodesic stage (the junction after it) against DOP853 along the arc."""
-    for radius, start in [(0.2, ContactState(0.5, -0.4, 0.1, 0.2, 1.0)), (3.0, ContactState(-1.2, 0.3, -1.0, 2.0, -2.5))]:
+    for radius, start in [
+        (0.2, ContactState(0.5, -0.4, 0.1, 0.2, 1.0)),
+        (3.0, ContactState(-1.2, 0.3, -1.0, 2.0, -2.5)),
+    ]:
         goal = ContactState(0.0, 0.0, 0.4 * radius, -0.3 * radius, 0.5)
         composite = plan_between(start, goal, method="circles", radius=radius, n="auto")
         first = composite.stages[0]
         assert isinstance(first, Geodesic) and first.toward_pole
-        curve = independent.great_circle(independent.chart_point(start.u_o, start.v_o, radius), np.array([0, 0, -radius]))
+        curve = independent.great_circle(
+            independent.chart_point(start.u_o, start.v_o, radius), np.array([0, 0, -radius])
+        )
         u_a, v_a, psi = independent.roll_from([start.u_a, start.v_a, start.psi], [curve], radius)
         end = composite.starts[1]
         assert math.hypot(end.u_a - u_a, end.v_a - v_a) / radius < 1e-10 and abs(end.psi - psi) < 1e-10

@@ -24,7 +24,21 @@ def test_paper_prints_both_plans_beside_the_paper():
 
 
 def test_plan_json_is_the_plan():
-    out = run("plan", "--method", "viviani", "--target", "0.2", "0.3", "--psi", str(math.pi / 6), "--n", "4", "--radius", "0.2", "--json")
+    out = run(
+        "plan",
+        "--method",
+        "viviani",
+        "--target",
+        "0.2",
+        "0.3",
+        "--psi",
+        str(math.pi / 6),
+        "--n",
+        "4",
+        "--radius",
+        "0.2",
+        "--json",
+    )
     assert out.returncode == 0, out.stderr
     plan = json.loads(out.stdout)
     assert plan["method"] == "viviani" and plan["n"] == 4

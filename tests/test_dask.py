@@ -110,8 +110,9 @@ def test_plan_many_equals_plan_bit_for_bit(client):
     assert batch.a.chunks == ((50, 50, 20),)
     assert_same_batch(batch.compute(), expected)
     # dask input keeps its chunks of rows; one n for every row
-    lazy = bd.plan_many(da.from_array(targets, chunks=(35, 2)), da.from_array(psis, chunks=35), 3,
-                        method="circles", radius=RADIUS)
+    lazy = bd.plan_many(
+        da.from_array(targets, chunks=(35, 2)), da.from_array(psis, chunks=35), 3, method="circles", radius=RADIUS
+    )
     assert lazy.ok.chunks == ((35, 35, 35, 15),)
     got = lazy.compute()
     assert_same_batch(got, planned_row_by_row(targets, psis, np.full(len(psis), 3), "circles"))
@@ -122,8 +123,9 @@ def test_plan_many_to_zarr(client, tmp_path):
     targets, psis, ns = random_rows(60, seed=2)
     path = bd.plan_many(targets, psis, ns, method="viviani", radius=RADIUS, chunks=16).to_zarr(tmp_path / "plans.zarr")
     group = zarr.open_group(path, mode="r")
-    assert_same_batch({name: group[name][...] for name in group.array_keys()},
-                      planned_row_by_row(targets, psis, ns, "viviani"))
+    assert_same_batch(
+        {name: group[name][...] for name in group.array_keys()}, planned_row_by_row(targets, psis, ns, "viviani")
+    )
 
 
 @pytest.mark.parametrize(
@@ -174,9 +176,25 @@ def test_cli_map_dask_errors_are_one_line(args, text, tmp_path, capsys):
 def test_cli_map_on_a_local_cluster_shows_progress(tmp_path):
     out = tmp_path / "map.zarr"
     run = subprocess.run(
-        [sys.executable, "-m", "ballplate.cli", "map", "--method", "circles", "--grid", "64", "--chunks", "16",
-         "--out", str(out), "--scheduler", "local"],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "ballplate.cli",
+            "map",
+            "--method",
+            "circles",
+            "--grid",
+            "64",
+            "--chunks",
+            "16",
+            "--out",
+            str(out),
+            "--scheduler",
+            "local",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert run.returncode == 0, run.stderr
     assert "16 chunks" in run.stdout and "100%" in run.stdout
@@ -187,11 +205,15 @@ def test_cli_map_on_a_local_cluster_shows_progress(tmp_path):
 def test_to_zarr_progress_without_a_cluster(tmp_path):
     """No distributed client: Dask's threads, and dask.diagnostics' progress bar."""
     out = tmp_path / "map.zarr"
-    code = f"import ballplate.dask as bd; bd.step_map('circles', 0.2, 16, chunks=8).to_zarr({str(out)!r}, progress=True)"
+    code = (
+        f"import ballplate.dask as bd; bd.step_map('circles', 0.2, 16, chunks=8).to_zarr({str(out)!r}, progress=True)"
+    )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert "100% Completed" in run.stdout
-    np.testing.assert_array_equal(bits(zarr.open_group(out, mode="r")["h"][...]), bits(ballplate.step_map("circles", 0.2, 16).h))
+    np.testing.assert_array_equal(
+        bits(zarr.open_group(out, mode="r")["h"][...]), bits(ballplate.step_map("circles", 0.2, 16).h)
+    )
 
 
 def test_a_killed_worker_still_gives_the_complete_identical_result(client):

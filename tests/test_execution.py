@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 import ballplate
-from ballplate import Disturbance, execute, monte_carlo, plot
-
 import independent
+from ballplate import Disturbance, execute, monte_carlo, plot
 
 RADIUS = 0.2
 #: The paper's example as a goal: target (0.2, 0.3), psi_des = pi/6, contact point at the pole.
@@ -75,7 +74,7 @@ def test_without_disturbance_the_goal_is_reached_along_the_plans_simulation(feed
             expected = np.array(tuple(stage.states(min(phi, stage.polar_angle)))).ravel()
         else:
             nodes = np.flatnonzero(sim.stage == stage_index)
-            node = nodes[int(round((4 * math.pi * repetition + phi) / (4 * math.pi / samples)))]
+            node = nodes[round((4 * math.pi * repetition + phi) / (4 * math.pi / samples))]
             expected = np.array([sim.u_o[node], sim.v_o[node], sim.u_a[node], sim.v_a[node], sim.psi[node]])
         got = truth[row]
         assert np.abs(got[2:4] - expected[2:4]).max() / RADIUS < 1e-9, (row, got, expected)
@@ -309,7 +308,7 @@ def test_plots_return_their_axes(tmp_path):
     ax = plot.execution(run)
     assert len(ax.lines) >= 4
     results = [monte_carlo(OFF_POLE, GOAL, d, runs=4, feedback=f, radius=RADIUS) for f in ("none", "step")]
-    fig, axes = plt.subplots()
+    _, axes = plt.subplots()
     assert plot.final_errors(results, ax=axes) is axes
     assert [t.get_text().split("\n")[0] for t in axes.get_xticklabels()] == ["none", "step"]
     with pytest.raises(TypeError, match="execution"):

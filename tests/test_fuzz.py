@@ -52,7 +52,9 @@ DTYPES = [np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint64, 
 special_floats = st.sampled_from([0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7976931348623157e308,
                                   math.inf, -math.inf, math.nan, 0.2, -0.2, 1.0, 4.0])  # fmt: skip
 floats = st.floats(allow_nan=True, allow_infinity=True) | special_floats
-huge_ints = st.sampled_from([2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, 10**30, -(2**63), -(10**30), 10**400, -(10**400)])
+huge_ints = st.sampled_from(
+    [2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, 10**30, -(2**63), -(10**30), 10**400, -(10**400)]
+)
 huge_ints |= st.integers(min_value=2**1024)  # beyond float64
 # Arbitrary integers, but not the sizes that fit in memory and take gigabytes of it (a simulation of
 # 10**7 samples a step is a valid request; the suite runs beside others on a 24 GB machine).
@@ -132,7 +134,10 @@ def test_every_array_numpy_converts_is_accepted():
         got = ballplate.viviani_step(_layout(a, how), _layout(b, how), 0.2)
         assert all(np.array_equal(x, y) for x, y in zip(got, expected, strict=True)), how
     assert np.array_equal(ballplate.viviani_step(a.tolist(), b.tolist(), 0.2)[0], expected[0])
-    assert ballplate.viviani_step(np.array(0.15), np.float32(0.01), 0.2)[0] == ballplate.viviani_step(0.15, float(np.float32(0.01)), 0.2)[0]
+    assert (
+        ballplate.viviani_step(np.array(0.15), np.float32(0.01), 0.2)[0]
+        == ballplate.viviani_step(0.15, float(np.float32(0.01)), 0.2)[0]
+    )
     p = ballplate.plan(np.array([0.2, 0.3], dtype=">f8"), np.float32(0.5), np.int64(4), radius=np.array(0.2))
     assert p.residual <= 1e-8 and p.target == (0.2, 0.3)
 
@@ -151,7 +156,9 @@ targets = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
 @example((1e308, 1e308), 0.5, 4, "viviani", 0.2)
 @given(maybe(targets), maybe(st.floats(-7, 7)), maybe(st.integers(1, 8)), maybe(methods, 8), maybe(st.floats(0.2, 2)))
 def test_plan(target, psi, n, method, radius):
-    p = outcome(lambda: ballplate.plan(target, psi, n, method=method, radius=radius), "target", "psi", "n", "method", "radius")
+    p = outcome(
+        lambda: ballplate.plan(target, psi, n, method=method, radius=radius), "target", "psi", "n", "method", "radius"
+    )
     if p is not REFUSED:
         assert p.residual <= 1e-8
         # The empty plan (target at the origin, psi = 0 mod 2 pi) has no step: NaN shape.

@@ -70,7 +70,9 @@ def test_progress_is_reported_chunk_by_chunk(monkeypatch):
     monkeypatch.setattr(ballplate.planning, "CHUNK_ROWS", 16)
     calls = []
     targets = np.tile([0.1, 0.05], (40, 1))
-    batch = ballplate.plan_many(targets, np.full(40, 0.2), 2, radius=0.2, progress=lambda done, total: calls.append((done, total)))
+    batch = ballplate.plan_many(
+        targets, np.full(40, 0.2), 2, radius=0.2, progress=lambda done, total: calls.append((done, total))
+    )
     assert calls == [(16, 40), (32, 40), (40, 40)] and batch.ok.all()
     empty = ballplate.plan_many(np.zeros((0, 2)), np.zeros(0), "auto")
     assert len(empty) == 0 and empty.a.shape == (0,)
@@ -96,8 +98,11 @@ def test_invalid_rows_are_marked_and_bad_arrays_raise():
 
 def test_plan_many_command_keeps_every_row(tmp_path, capsys):
     source = tmp_path / "targets.csv"
-    rows = [dict(id="a", x="0.2", y="0.3", psi=str(math.pi / 6)), dict(id="b", x="20", y="0", psi="0.3"),
-            dict(id="c", x="0.05", y="0.0", psi="0.1")]
+    rows = [
+        dict(id="a", x="0.2", y="0.3", psi=str(math.pi / 6)),
+        dict(id="b", x="20", y="0", psi="0.3"),
+        dict(id="c", x="0.05", y="0.0", psi="0.1"),
+    ]
     with open(source, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["id", "x", "y", "psi"])
         writer.writeheader()

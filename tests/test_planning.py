@@ -23,7 +23,11 @@ def test_paper_example_matches_the_reference_values(method, reference):
     assert p.b == pytest.approx(ref["b"], abs=1e-8)
     assert p.theta == pytest.approx(ref["theta"], abs=1e-8)
     # The paper's four printed digits.
-    assert (round(p.a, 4), round(p.b, 4), round(p.theta, 4)) == (ref["paper"]["a"], ref["paper"]["b"], ref["paper"]["theta"])
+    assert (round(p.a, 4), round(p.b, 4), round(p.theta, 4)) == (
+        ref["paper"]["a"],
+        ref["paper"]["b"],
+        ref["paper"]["theta"],
+    )
     assert p.residual < 1e-9
 
 

@@ -35,14 +35,18 @@ def run_python(code: str, env: dict | None = None, **kwargs) -> subprocess.Compl
 
 # -- threads -----------------------------------------------------------------------------------
 
+
 def _jobs():
     """Work for every entry point that computes: plans, steps over arrays, a map, a trajectory."""
     a, b = np.meshgrid(np.linspace(0.105, 0.19, 23), np.linspace(-0.045, 0.045, 17), indexing="ij")
     trajectory = PAPER["circles"].trajectory(8.0, "quintic")
     t = np.linspace(0.0, 8.0, 3001)
     return [
-        lambda: [ballplate.plan((0.2, 0.3 - 0.01 * k), math.pi / 6, 4, method=m, radius=0.2).a
-                 for k in range(3) for m in ("circles", "viviani")],
+        lambda: [
+            ballplate.plan((0.2, 0.3 - 0.01 * k), math.pi / 6, 4, method=m, radius=0.2).a
+            for k in range(3)
+            for m in ("circles", "viviani")
+        ],
         lambda: ballplate.viviani_step(a, b, 0.2),
         lambda: ballplate.step_map("viviani", 0.2, 48).h,
         lambda: ballplate.circle_step(a * 0.5, b + 0.06, 0.2),
@@ -52,8 +56,11 @@ def _jobs():
 
 
 def _bits(result) -> bytes:
-    return np.concatenate([np.ravel(np.asarray(x, dtype=np.float64)) for x in np.atleast_1d(result)]).tobytes() \
-        if isinstance(result, tuple) else np.asarray(result, dtype=np.float64).tobytes()
+    return (
+        np.concatenate([np.ravel(np.asarray(x, dtype=np.float64)) for x in np.atleast_1d(result)]).tobytes()
+        if isinstance(result, tuple)
+        else np.asarray(result, dtype=np.float64).tobytes()
+    )
 
 
 def test_four_threads_at_once_give_the_serial_results_to_the_bit():
@@ -112,6 +119,7 @@ def test_rayon_num_threads_sizes_the_pool():
 
 
 # -- interrupts --------------------------------------------------------------------------------
+
 
 def _interrupt_latency(call: str, prepare: str = "") -> float:
     """Seconds from SIGINT to KeyboardInterrupt in a subprocess 1 s into the core's work of ``call``.
@@ -217,15 +225,15 @@ def test_outputs_too_large_for_memory_are_refused_with_their_size(call, name):
 
 
 def test_a_huge_grid_is_refused_before_its_axes_are_made():
-    """grid = 2**31 passes as a count, but its axes alone are 17 GB each, which numpy would fill
+    """Grid = 2**31 passes as a count, but its axes alone are 17 GB each, which numpy would fill
     before a check of the map's cells: the refusal comes first, with no memory spent (and so for
     a velocity plot's samples)."""
     out = run_python("""
         import matplotlib; matplotlib.use("Agg")
         import ballplate
         from ballplate import plot
-        for call in (lambda: ballplate.step_map("viviani", 0.2, grid=2**31), lambda: plot.admissible_region(0.2, grid=2**31),
-                     lambda: plot.step_maps(0.2, grid=2**31),
+        for call in (lambda: ballplate.step_map("viviani", 0.2, grid=2**31),
+                     lambda: plot.admissible_region(0.2, grid=2**31), lambda: plot.step_maps(0.2, grid=2**31),
                      lambda: plot.velocity(ballplate.plan((0.2, 0.3), 0.5, 4).trajectory(8.0), samples=2**40)):
             try:
                 call()

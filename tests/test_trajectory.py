@@ -244,7 +244,7 @@ def test_viviani_junctions_are_where_steps_meet():
     state = tr.state(tr.junctions)
     assert np.abs(state.body(EXAMPLE["radius"]) - [0, 0, -EXAMPLE["radius"]]).max() < 1e-9
     sim = ballplate.simulate(tr.plan, samples_per_step=1024)
-    nodes = np.column_stack([sim.u_a, sim.v_a])[1024 :: 1024][:-1]
+    nodes = np.column_stack([sim.u_a, sim.v_a])[1024::1024][:-1]
     assert np.abs(np.column_stack([state.u_a, state.v_a]) - nodes).max() < 1e-9
 
 
@@ -366,7 +366,9 @@ def test_sample_and_csv_are_the_trajectory_at_the_rate(tmp_path):
     t = table[:, 0]
     assert np.allclose(np.diff(t), 1 / 250, rtol=0, atol=1e-12) and t[-1] == DURATION
     column = {name: table[:, i] for i, name in enumerate(CSV_COLUMNS)}
-    for k, (u, v) in enumerate([("u_a", "v_a"), ("du_a", "dv_a"), ("d2u_a", "d2v_a"), ("d3u_a", "d3v_a"), ("d4u_a", "d4v_a")]):
+    for k, (u, v) in enumerate(
+        [("u_a", "v_a"), ("du_a", "dv_a"), ("d2u_a", "d2v_a"), ("d3u_a", "d3v_a"), ("d4u_a", "d4v_a")]
+    ):
         assert np.array_equal(np.column_stack([column[u], column[v]]), tr.evaluate(t, k))
     state = tr.state(t)
     assert np.array_equal(column["psi"], state.psi)

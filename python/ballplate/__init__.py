@@ -18,7 +18,9 @@ from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Traje
 __version__ = "0.1.0"
 
 __all__ = [
+    "FEEDBACKS",
     "MAX_N",
+    "PHI_RATE",
     "SOLVE_STEPS",
     "TIMINGS",
     "CompositePlan",
@@ -27,11 +29,9 @@ __all__ = [
     "Continuity",
     "Disturbance",
     "Execution",
-    "FEEDBACKS",
     "Geodesic",
     "InfeasibleTarget",
     "MonteCarlo",
-    "PHI_RATE",
     "Plan",
     "PlanBatch",
     "ReachableSet",

@@ -1,7 +1,7 @@
 """Type stubs of the Rust extension ``ballplate._core``."""
 
 from collections.abc import Callable
-from typing import TypedDict
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -55,7 +55,6 @@ class _States(TypedDict):
 class _Simulation(_States):
     phi: _Floats
     stage: npt.NDArray[np.int64]
-
 
 __all__ = [
     "MAX_N",
@@ -125,7 +124,12 @@ def simulate_between(
     samples_per_step: int,
 ) -> _Simulation: ...
 def geodesic_states(
-    u_o: float, v_o: float, to_pole: bool, radius: float, start: tuple[float, float, float], phi: npt.NDArray[np.float64]
+    u_o: float,
+    v_o: float,
+    to_pole: bool,
+    radius: float,
+    start: tuple[float, float, float],
+    phi: npt.NDArray[np.float64],
 ) -> _States: ...
 def simulate(
     method_name: str, a: float, b: float, theta: float, radius: float, n: int, samples_per_step: int
@@ -144,7 +148,11 @@ def path_points(
     phi: npt.NDArray[np.float64],
 ) -> dict[str, _Floats]: ...
 def movement_steps(
-    method_name: str, a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float, steps: int,
+    method_name: str,
+    a: npt.NDArray[np.float64],
+    b: npt.NDArray[np.float64],
+    radius: float,
+    steps: int,
     extrapolate: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def viviani_admissible(
@@ -167,7 +175,7 @@ def execute(
     rate: float,
     tolerance: float,
     max_steps: int | None,
-) -> dict[str, object]: ...
+) -> dict[str, Any]: ...
 def monte_carlo(
     method_name: str,
     start: tuple[float, float, float, float, float],
@@ -179,4 +187,4 @@ def monte_carlo(
     tolerance: float,
     max_steps: int | None,
     runs: int,
-) -> dict[str, object]: ...
+) -> dict[str, Any]: ...

@@ -68,7 +68,9 @@ def _writer(path: Path, fps: int) -> AbstractMovieWriter:
     raise ValueError(f"path: must end in .gif or .mp4, not {path.name!r}")
 
 
-def animate(plan: Plan, path: str | os.PathLike[str], fps: int = 30, *, frames_per_step: int = 40, dpi: int = 80) -> Path:
+def animate(
+    plan: Plan, path: str | os.PathLike[str], fps: int = 30, *, frames_per_step: int = 40, dpi: int = 80
+) -> Path:
     """Write an animation of the hemisphere rolling along ``plan``, the contact trace growing.
 
     Parameters

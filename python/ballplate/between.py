@@ -16,6 +16,7 @@ from .planning import ContactState, Plan, _polar_limit, _steps
 if TYPE_CHECKING:
     from .trajectory import CompositeTrajectory
 
+
 def contact_state(value: object, name: str) -> ContactState:
     """``value`` as a :class:`ContactState` of five finite floats; errors name ``name``."""
     if isinstance(value, ContactState):
@@ -79,7 +80,9 @@ class Geodesic:
         if not np.isfinite(phi).all() or (phi < 0).any() or (phi > self.polar_angle).any():
             raise ValueError("phi: must be finite and within [0, polar_angle]")
         s = self.start
-        out = _core.geodesic_states(*self.point, self.toward_pole, self.radius, (float(s.u_a), float(s.v_a), float(s.psi)), phi)
+        out = _core.geodesic_states(
+            *self.point, self.toward_pole, self.radius, (float(s.u_a), float(s.v_a), float(s.psi)), phi
+        )
         return ContactState(out["u_o"], out["v_o"], out["u_a"], out["v_a"], out["psi"])
 
     def to_dict(self) -> dict[str, Any]:

@@ -37,7 +37,10 @@ def _shared_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", choices=("viviani", "circles"), default="viviani")
     parser.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     parser.add_argument(
-        "--max-polar-angle", type=float, default=None, help="keep every body point within this angle of the south pole [rad]"
+        "--max-polar-angle",
+        type=float,
+        default=None,
+        help="keep every body point within this angle of the south pole [rad]",
     )
 
 
@@ -49,7 +52,9 @@ def _plan_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _plan_from(args: argparse.Namespace) -> Plan:
-    return plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=args.max_polar_angle)
+    return plan(
+        args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=args.max_polar_angle
+    )
 
 
 def _cmd_plan(args: argparse.Namespace) -> None:
@@ -89,20 +94,23 @@ def _cmd_execute(args: argparse.Namespace) -> None:
     seed = secrets.randbits(64) if args.seed is None else args.seed  # one seed for both modes
     disturbance = Disturbance(speed_gain=args.gain, heading=args.heading, slip=args.slip, noise=args.noise,
                               measurement=args.measurement, seed=seed)  # fmt: skip
-    shared = dict(method=args.method, radius=args.radius, rate=args.rate, tolerance=args.tolerance, max_steps=args.max_steps)
+    shared = dict(
+        method=args.method, radius=args.radius, rate=args.rate, tolerance=args.tolerance, max_steps=args.max_steps
+    )
     modes = ("none", args.feedback)
     results = [monte_carlo(args.start, args.goal, disturbance, args.runs, feedback=f, **shared) for f in modes]
     one = execute(args.start, args.goal, disturbance=disturbance, feedback=args.feedback, **shared)
     from . import plot  # needs matplotlib, the plot extra
 
     os.makedirs(args.out, exist_ok=True)
-    figures = {}
-    for name, draw in (("execution", lambda ax: plot.execution(one, ax=ax)),
-                       ("final_errors", lambda ax: plot.final_errors(results, ax=ax))):  # fmt: skip
-        ax = draw(plot._axes(None))
-        figures[name] = os.path.join(args.out, f"{name}.png")
-        ax.figure.savefig(figures[name], dpi=120, bbox_inches="tight")
-        plot._pyplot().close(ax.figure)
+    pyplot = plot._pyplot()
+    figures = {name: os.path.join(args.out, f"{name}.png") for name in ("execution", "final_errors")}
+    drawn = [pyplot.figure() for _ in figures]
+    plot.execution(one, ax=drawn[0].add_subplot())
+    plot.final_errors(results, ax=drawn[1].add_subplot())
+    for figure, path in zip(drawn, figures.values(), strict=True):
+        figure.savefig(path, dpi=120, bbox_inches="tight")
+        pyplot.close(figure)
     summary = {
         "start": list(args.start), "goal": list(args.goal), "method": args.method, "radius": args.radius,
         "disturbance": dict(disturbance.__dict__), "rate": one.rate, "tolerance": args.tolerance,
@@ -121,10 +129,14 @@ def _cmd_trajectory(args: argparse.Namespace) -> None:
     trajectory = _plan_from(args).trajectory(args.duration, args.timing)
     rows = trajectory.to_csv(args.out, args.rate)
     continuity = trajectory.continuity()
-    print(f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: "
-          f"{rows} rows at {args.rate:g} Hz to {args.out}")
-    print(f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; "
-          "largest relative jump by order:")
+    print(
+        f"{args.method} plan, {args.timing} timing over {trajectory.duration:g} s: "
+        f"{rows} rows at {args.rate:g} Hz to {args.out}"
+    )
+    print(
+        f"  continuous through order {continuity.order} at {len(trajectory.junctions)} junctions; "
+        "largest relative jump by order:"
+    )
     print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
 
 
@@ -146,7 +158,18 @@ def _cmd_animate(args: argparse.Namespace) -> None:
 
 
 #: The plan columns that ``plan-many`` adds to every input row.
-PLAN_COLUMNS = ("a", "b", "theta", "n_steps", "h_step", "eta_step", "residual", "max_polar_angle_reached", "ok", "reason")
+PLAN_COLUMNS = (
+    "a",
+    "b",
+    "theta",
+    "n_steps",
+    "h_step",
+    "eta_step",
+    "residual",
+    "max_polar_angle_reached",
+    "ok",
+    "reason",
+)
 
 
 def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
@@ -173,7 +196,9 @@ def _numbers(rows: list[dict[str, str]], column: str, kind: type[float] | type[i
         return np.array([kind(row[column]) for row in rows], dtype=kind)
     except (TypeError, ValueError):
         bad = next(i for i, row in enumerate(rows) if not _parses(kind, row[column]))
-        raise ValueError(f"targets: {path} row {bad + 1}, column {column}: {rows[bad][column]!r} is not a number") from None
+        raise ValueError(
+            f"targets: {path} row {bad + 1}, column {column}: {rows[bad][column]!r} is not a number"
+        ) from None
 
 
 def _parses(kind: Callable[[str], object], text: str) -> bool:
@@ -215,15 +240,27 @@ def _cmd_plan_many(args: argparse.Namespace) -> None:
     progress, close = _progress_bar(len(rows))
     try:
         batch = plan_many(
-            targets.reshape(-1, 2), psis, n, method=args.method, radius=args.radius,
-            max_polar_angle=args.max_polar_angle, progress=progress,
+            targets.reshape(-1, 2),
+            psis,
+            n,
+            method=args.method,
+            radius=args.radius,
+            max_polar_angle=args.max_polar_angle,
+            progress=progress,
         )
     finally:
         close()
     values: dict[str, np.ndarray | tuple[str, ...]] = {
-        "a": batch.a, "b": batch.b, "theta": batch.theta, "n_steps": batch.n, "h_step": batch.h_step,
-        "eta_step": batch.eta_step, "residual": batch.residual,
-        "max_polar_angle_reached": batch.max_polar_angle_reached, "ok": batch.ok, "reason": batch.reason,
+        "a": batch.a,
+        "b": batch.b,
+        "theta": batch.theta,
+        "n_steps": batch.n,
+        "h_step": batch.h_step,
+        "eta_step": batch.eta_step,
+        "residual": batch.residual,
+        "max_polar_angle_reached": batch.max_polar_angle_reached,
+        "ok": batch.ok,
+        "reason": batch.reason,
     }
     out_columns = columns + [c for c in PLAN_COLUMNS if c not in columns]
     try:
@@ -231,7 +268,10 @@ def _cmd_plan_many(args: argparse.Namespace) -> None:
             writer = csv.DictWriter(f, fieldnames=out_columns)
             writer.writeheader()
             for i, row in enumerate(rows):
-                plan_row = {c: (repr(float(v[i])) if isinstance(v, np.ndarray) and v.dtype.kind == "f" else v[i]) for c, v in values.items()}
+                plan_row = {
+                    c: (repr(float(v[i])) if isinstance(v, np.ndarray) and v.dtype.kind == "f" else v[i])
+                    for c, v in values.items()
+                }
                 plan_row["ok"] = str(bool(batch.ok[i])).lower()
                 writer.writerow({**row, **plan_row})
     except OSError as error:
@@ -253,7 +293,9 @@ def _cmd_map(args: argparse.Namespace) -> None:
     except OSError as error:
         raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
     cells = int(np.isfinite(m.h).sum())
-    print(f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid, {cells} admissible cells -> {args.out}")
+    print(
+        f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid, {cells} admissible cells -> {args.out}"
+    )
 
 
 def _map_on_dask(args: argparse.Namespace) -> None:
@@ -261,8 +303,10 @@ def _map_on_dask(args: argparse.Namespace) -> None:
 
     m = bd.step_map(args.method, args.radius, args.grid, args.chunks)
     with bd.connect(args.scheduler or "local") as client:
-        print(f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid in {m.h.npartitions} chunks "
-              f"on {len(client.scheduler_info()['workers'])} workers ({args.scheduler or 'local'}) -> {args.out}")
+        print(
+            f"{m.method} step map, R = {m.radius:g}, {args.grid} x {args.grid} grid in {m.h.npartitions} chunks "
+            f"on {len(client.scheduler_info()['workers'])} workers ({args.scheduler or 'local'}) -> {args.out}"
+        )
         try:
             m.to_zarr(args.out, overwrite=True, progress=True)
         except OSError as error:
@@ -317,9 +361,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
     p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     p.add_argument("--grid", type=int, default=256, help="cells along each axis")
-    p.add_argument("--out", required=True, help="output: numpy .npz, or a .zarr directory computed on Dask (a, b, h, eta)")
-    p.add_argument("--scheduler", default=None, help="for .zarr: 'local' (default: a LocalCluster of this machine's cores) or tcp://HOST:8786")
-    p.add_argument("--chunks", type=int, default=4096, help="for .zarr: cells per chunk along each axis (one task each)")
+    p.add_argument(
+        "--out", required=True, help="output: numpy .npz, or a .zarr directory computed on Dask (a, b, h, eta)"
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        help="for .zarr: 'local' (default: a LocalCluster of this machine's cores) or tcp://HOST:8786",
+    )
+    p.add_argument(
+        "--chunks", type=int, default=4096, help="for .zarr: cells per chunk along each axis (one task each)"
+    )
     p.set_defaults(run=_cmd_map)
 
     p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")

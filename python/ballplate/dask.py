@@ -46,7 +46,13 @@ __all__ = ["LazyPlanBatch", "LazyStepMap", "connect", "plan_many", "step_map"]
 PLAN_CHUNK: int = 1024
 
 
-def _store(path: str | os.PathLike[str], arrays: dict[str, da.Array], attrs: dict[str, str | float], overwrite: bool, progress: bool) -> str:
+def _store(
+    path: str | os.PathLike[str],
+    arrays: dict[str, da.Array],
+    attrs: dict[str, str | float],
+    overwrite: bool,
+    progress: bool,
+) -> str:
     """Write ``arrays`` into the zarr group ``path`` in one pass: tasks shared by several arrays
     (one core call gives both ``h`` and ``eta``) run once. With ``progress``, a text progress bar
     (distributed's on a client, else dask.diagnostics')."""
@@ -151,8 +157,19 @@ def step_map(
     rows, cols = _chunk_side(chunks)
     a_axis, b_axis = da.from_array(a_axis, chunks=rows), da.from_array(b_axis, chunks=cols)
     values = da.blockwise(
-        _map_block, "kij", a_axis, "i", b_axis, "j", new_axes={"k": 2}, dtype=float, align_arrays=False,
-        method=method, radius=radius, steps=steps, extrapolate=bool(extrapolate),
+        _map_block,
+        "kij",
+        a_axis,
+        "i",
+        b_axis,
+        "j",
+        new_axes={"k": 2},
+        dtype=float,
+        align_arrays=False,
+        method=method,
+        radius=radius,
+        steps=steps,
+        extrapolate=bool(extrapolate),
     )
     shape, blocks = (grid, grid), (a_axis.chunks[0], b_axis.chunks[0])
     a = da.broadcast_to(a_axis[:, None], shape, chunks=blocks)
@@ -193,7 +210,9 @@ class LazyPlanBatch:
 _COLUMNS = ("a", "b", "theta", "n", "residual", "ok")
 
 
-def _plan_block(rows: np.ndarray, *, method: str, radius: float, max_polar_angle: float | None, auto: bool) -> np.ndarray:
+def _plan_block(
+    rows: np.ndarray, *, method: str, radius: float, max_polar_angle: float | None, auto: bool
+) -> np.ndarray:
     """The batch's columns stacked ``(6, m)`` as floats (``n`` and ``ok`` exactly) for one chunk of
     ``rows`` ``(4, m)``: ``x, y, psi`` and ``n`` (exact in float64 up to 2**53, past any valid
     ``n``); one call of the core's batch planner, :func:`ballplate.plan_many`."""
@@ -256,7 +275,9 @@ def plan_many(
     radius = _checks.positive(radius, "radius")
     planning._polar_limit(max_polar_angle)
     chunks = _checks.count(chunks, "chunks")
-    points: np.ndarray | da.Array = targets if isinstance(targets, da.Array) else _checks.float_array(targets, "targets")
+    points: np.ndarray | da.Array = (
+        targets if isinstance(targets, da.Array) else _checks.float_array(targets, "targets")
+    )
     if points.ndim != 2 or points.shape[1] != 2:
         raise ValueError(f"targets: must have shape (N, 2), not {points.shape}")
     count = points.shape[0]
@@ -275,8 +296,14 @@ def plan_many(
     else:
         rows = da.from_array(np.vstack(columns).astype(float), chunks=(4, chunks))
     stacked = da.map_blocks(
-        _plan_block, rows, chunks=((len(_COLUMNS),), rows.chunks[1]), dtype=float,
-        method=method, radius=radius, max_polar_angle=max_polar_angle, auto=auto,
+        _plan_block,
+        rows,
+        chunks=((len(_COLUMNS),), rows.chunks[1]),
+        dtype=float,
+        method=method,
+        radius=radius,
+        max_polar_angle=max_polar_angle,
+        auto=auto,
     )
     out = dict(zip(_COLUMNS, stacked, strict=True))
     out["n"], out["ok"] = out["n"].astype(np.int64), out["ok"].astype(bool)
@@ -319,7 +346,11 @@ def local_cluster(n_workers: int | None = None, **kwargs: Any) -> LocalCluster:
     ``LocalCluster``."""
     n_workers = CPU_COUNT if n_workers is None else _checks.count(n_workers, "n_workers")
     options = dict(
-        n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address=None, env={"RAYON_NUM_THREADS": "1"},
+        n_workers=n_workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        env={"RAYON_NUM_THREADS": "1"},
     )
     return LocalCluster(**{**options, **kwargs})

@@ -8,11 +8,13 @@ import math
 import operator
 import secrets
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _checks, _core
-from .between import CompositePlan, _composite, contact_state
+from .between import CompositePlan, _composite, _floats, contact_state
 from .planning import ContactState
 
 #: The feedback modes of :func:`execute`.
@@ -69,7 +71,7 @@ class Disturbance:
     measurement: float = 0.0
     seed: int | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("speed_gain", "heading", "slip", "noise", "measurement"):
             value = _checks.real(getattr(self, name), name)
             if value < 0:
@@ -86,7 +88,7 @@ class Disturbance:
                 raise ValueError(f"seed: must be an integer in [0, 2**64), not {seed}")
             object.__setattr__(self, "seed", seed)
 
-    def _core(self, seed: int) -> tuple:
+    def _core(self, seed: int) -> tuple[float, float, float, float, float, int]:
         return (self.speed_gain, self.heading, self.slip, self.noise, self.measurement, seed)
 
     def _seed(self) -> int:
@@ -229,14 +231,15 @@ class MonteCarlo:
     @property
     def position_errors(self) -> np.ndarray:
         """Each run's final distance from the goal on the plane, over ``R``."""
-        return np.hypot(self.final_errors[:, 2], self.final_errors[:, 3]) / self.radius
+        errors: np.ndarray = np.hypot(self.final_errors[:, 2], self.final_errors[:, 3]) / self.radius
+        return errors
 
     @property
     def time_per_plan(self) -> float:
         """Wall-clock seconds of planning per plan made, over all runs."""
         return float(self.planning_times.sum() / self.plans.sum())
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary.
 
         Returns
@@ -252,13 +255,23 @@ class MonteCarlo:
             "runs": len(errors),
             "median_position_error": float(np.median(errors)),
             "p90_position_error": float(np.percentile(errors, 90)),
-            "stops": {str(r): int(c) for r, c in zip(reasons, counts)},
+            "stops": {str(r): int(c) for r, c in zip(reasons, counts, strict=True)},
             "mean_steps": float(self.steps.mean()),
             "seconds_per_plan": self.time_per_plan,
         }
 
 
-def _arguments(start, goal, method, radius, disturbance, feedback, rate, tolerance, max_steps) -> tuple:
+def _arguments(
+    start: object,
+    goal: object,
+    method: str,
+    radius: float,
+    disturbance: Disturbance | None,
+    feedback: str,
+    rate: float | None,
+    tolerance: float,
+    max_steps: int | None,
+) -> tuple[str, ContactState, ContactState, float, Disturbance, str, float, float, int | None]:
     method = _checks.method(method)
     start, goal = contact_state(start, "start"), contact_state(goal, "goal")
     radius = _checks.positive(radius, "radius")
@@ -275,9 +288,18 @@ def _arguments(start, goal, method, radius, disturbance, feedback, rate, toleran
     return method, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps
 
 
-def execute(start, goal, *, method: str = "viviani", radius: float = 1.0, disturbance: Disturbance | None = None,
-            feedback: str = "step", rate: float | None = None, tolerance: float = 1e-6,
-            max_steps: int | None = None) -> Execution:  # fmt: skip
+def execute(
+    start: ContactState | npt.ArrayLike,
+    goal: ContactState | npt.ArrayLike,
+    *,
+    method: str = "viviani",
+    radius: float = 1.0,
+    disturbance: Disturbance | None = None,
+    feedback: str = "step",
+    rate: float | None = None,
+    tolerance: float = 1e-6,
+    max_steps: int | None = None,
+) -> Execution:
     """Execute plans from the contact state ``start`` to ``goal`` under ``disturbance``.
 
     The true system is rolled through (3)-(5) movement step by movement step (a geodesic stage,
@@ -325,11 +347,11 @@ def execute(start, goal, *, method: str = "viviani", radius: float = 1.0, distur
     method, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps = _arguments(
         start, goal, method, radius, disturbance, feedback, rate, tolerance, max_steps)  # fmt: skip
     seed = disturbance._seed()
-    out = _core.execute(method, tuple(start), tuple(goal), radius, disturbance._core(seed), feedback, rate, tolerance,
-                        max_steps)  # fmt: skip
+    out = _core.execute(method, _floats(start), _floats(goal), radius, disturbance._core(seed), feedback, rate,
+                        tolerance, max_steps)  # fmt: skip
     limits = [None if p["max_polar_angle"] >= math.pi / 2 else p["max_polar_angle"] for p in out["plans"]]
     plans = tuple(_composite(p, method, radius, ContactState(*p["start"]), goal, limit)
-                  for p, limit in zip(out["plans"], limits))  # fmt: skip
+                  for p, limit in zip(out["plans"], limits, strict=True))  # fmt: skip
     states = ContactState(*out["states"].T)
     return Execution(
         method=method, radius=radius, start=start, goal=goal, disturbance=disturbance, seed=seed, feedback=feedback,
@@ -343,9 +365,19 @@ def execute(start, goal, *, method: str = "viviani", radius: float = 1.0, distur
     )  # fmt: skip
 
 
-def monte_carlo(start, goal, disturbance: Disturbance, runs: int = 100, *, feedback: str = "step",
-                method: str = "viviani", radius: float = 1.0, rate: float | None = None, tolerance: float = 1e-6,
-                max_steps: int | None = None) -> MonteCarlo:  # fmt: skip
+def monte_carlo(
+    start: ContactState | npt.ArrayLike,
+    goal: ContactState | npt.ArrayLike,
+    disturbance: Disturbance,
+    runs: int = 100,
+    *,
+    feedback: str = "step",
+    method: str = "viviani",
+    radius: float = 1.0,
+    rate: float | None = None,
+    tolerance: float = 1e-6,
+    max_steps: int | None = None,
+) -> MonteCarlo:
     """``runs`` executions of :func:`execute` in parallel in the core (the interpreter released).
 
     Run ``k`` draws from stream ``k`` of the seed, so the results do not depend on the number of
@@ -378,7 +410,7 @@ def monte_carlo(start, goal, disturbance: Disturbance, runs: int = 100, *, feedb
     method, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps = _arguments(
         start, goal, method, radius, disturbance, feedback, rate, tolerance, max_steps)  # fmt: skip
     seed = disturbance._seed()
-    out = _core.monte_carlo(method, tuple(start), tuple(goal), radius, disturbance._core(seed), feedback, rate,
+    out = _core.monte_carlo(method, _floats(start), _floats(goal), radius, disturbance._core(seed), feedback, rate,
                             tolerance, max_steps, runs)  # fmt: skip
     return MonteCarlo(
         feedback=feedback, disturbance=disturbance, seed=seed, radius=radius, final_errors=out["final_errors"],

@@ -322,8 +322,14 @@ def plan(
     radius = _checks.positive(radius, "radius")
     limit = _polar_limit(max_polar_angle)
     found = _core.plan(method, target, psi, steps, radius, limit)
-    return Plan._from_core(method=method, radius=radius, target=target, psi=psi,
-                           max_polar_angle=None if max_polar_angle is None else limit, **found)
+    return Plan._from_core(
+        method=method,
+        radius=radius,
+        target=target,
+        psi=psi,
+        max_polar_angle=None if max_polar_angle is None else limit,
+        **found,
+    )
 
 
 def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulation:

@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
     from .between import CompositePlan
+    from .execution import Execution, MonteCarlo
     from .planning import Simulation
     from .trajectory import Trajectory
 
@@ -503,7 +504,7 @@ def reachable(
     return ax
 
 
-def execution(execution, ax=None):
+def execution(execution: Execution, ax: Axes | None = None) -> Axes:
     """The planned and the true plane paths of an :class:`~ballplate.Execution`.
 
     Parameters
@@ -522,12 +523,13 @@ def execution(execution, ax=None):
     if not isinstance(execution, Execution):
         raise TypeError(f"execution: must be an Execution, not {type(execution).__name__}")
     ax = _axes(ax)
-    for k, plan in enumerate(execution.plans[: 51]):
+    for k, plan in enumerate(execution.plans[:51]):
         if not plan.stages:
             continue
         sim = simulate(plan, 128)
-        style = dict(color="0.35", linestyle="--", linewidth=1.0, label="first plan") if k == 0 else dict(
-            color="tab:orange", linewidth=0.6, alpha=0.35, label="replans" if k == 1 else None)  # fmt: skip
+        first = dict(color="0.35", linestyle="--", linewidth=1.0, label="first plan")
+        replan = dict(color="tab:orange", linewidth=0.6, alpha=0.35, label="replans" if k == 1 else None)
+        style: dict[str, Any] = first if k == 0 else replan
         ax.plot(sim.u_a, sim.v_a, **style)
     true = execution.states
     ax.plot(true.u_a, true.v_a, color="tab:blue", linewidth=1.4, label=f"true ({execution.feedback})")
@@ -540,7 +542,7 @@ def execution(execution, ax=None):
     return ax
 
 
-def final_errors(results, ax=None):
+def final_errors(results: Sequence[MonteCarlo], ax: Axes | None = None) -> Axes:
     """The distributions of the final position errors of Monte Carlo results side by side
     (open against closed loop, for instance), on a log scale.
 
@@ -567,7 +569,7 @@ def final_errors(results, ax=None):
     for k, e in enumerate(errors, start=1):
         jitter = k + 0.08 * np.sin(np.arange(e.size) * 2.399)  # a fixed spread, no randomness
         ax.plot(jitter, e, ".", color="tab:blue", alpha=0.4, markersize=3)
-    labels = [f"{r.feedback}\nmedian {np.median(e):.1e}" for r, e in zip(results, errors)]
+    labels = [f"{r.feedback}\nmedian {np.median(e):.1e}" for r, e in zip(results, errors, strict=True)]
     ax.set_xticks(range(1, len(results) + 1), labels)
     ax.set_yscale("log")
     ax.set(ylabel="final position error / R")

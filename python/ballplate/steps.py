@@ -39,7 +39,9 @@ def _scalar_or_array(values: npt.NDArray[_Scalar], shape: tuple[int, ...]) -> _S
     return values
 
 
-def circle_step(a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0) -> tuple[float | npt.NDArray[np.float64], float | npt.NDArray[np.float64]]:
+def circle_step(
+    a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0
+) -> tuple[float | npt.NDArray[np.float64], float | npt.NDArray[np.float64]]:
     """``(h, eta)`` of a two-circle step with radii ``a`` (left) and ``b`` (right), (10)-(11).
 
     Broadcasts over arrays. NaN where a circle leaves the lower hemisphere (``a, b`` outside
