@@ -360,7 +360,7 @@ fn execution_request(
 fn states_array<'py>(py: Python<'py>, states: impl Iterator<Item = ContactState>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = states.flat_map(|s| [s.u_o, s.v_o, s.u_a, s.v_a, s.psi]).collect();
     let rows = flat.len() / 5;
-    Ok(PyArray1::from_vec(py, flat).reshape([rows, 5])?)
+    PyArray1::from_vec(py, flat).reshape([rows, 5])
 }
 
 /// Executes the plans from `start` to `goal` under the disturbance (run 0 of its seed): the true

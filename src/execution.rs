@@ -61,11 +61,17 @@ pub const EXTRA_STEPS: usize = 48;
 /// The standard deviations of the disturbances and the seed of their draws (module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disturbance {
+    /// Relative error of how far along its curve a movement step runs, per step.
     pub speed_gain: f64,
+    /// Turn of a step's body curve about the contact normal, in radians, per step.
     pub heading: f64,
+    /// Fraction of the plane displacement lost, per step.
     pub slip: f64,
+    /// Random walk of the contact point's body velocity, per control tick.
     pub noise: f64,
+    /// Noise on each coordinate of the measured state, per measurement.
     pub measurement: f64,
+    /// The seed of the draws; run `k` draws from stream `k`.
     pub seed: u64,
 }
 
@@ -88,6 +94,7 @@ pub enum Feedback {
 }
 
 impl Feedback {
+    /// The mode of its Python name ("none", "step" or "rate").
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "none" => Some(Feedback::None),
@@ -104,7 +111,9 @@ pub struct ExecutionRequest {
     /// The plans' method, radius, start and goal (its `n` is ignored: every plan takes the
     /// remaining parking steps, or the fewest that work).
     pub plan: BetweenRequest,
+    /// What disturbs the true system.
     pub disturbance: Disturbance,
+    /// How the measured state is used.
     pub feedback: Feedback,
     /// Control ticks per second.
     pub rate: f64,
@@ -128,6 +137,7 @@ pub enum Stop {
 }
 
 impl Stop {
+    /// The reason's Python name.
     pub fn name(&self) -> &'static str {
         match self {
             Stop::Tolerance => "tolerance",
@@ -141,11 +151,13 @@ impl Stop {
 /// One recorded state of the true system, at the end of a control tick (and at time 0).
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
+    /// Seconds since the start.
     pub time: f64,
     /// The unit being run (index into [`Execution::units`]; 0 at time 0).
     pub unit: usize,
     /// The true `phi` of the unit's curve.
     pub phi: f64,
+    /// The true contact state.
     pub state: ContactState,
     /// The random walk `w` of the body velocity in the tick.
     pub noise: [f64; 3],
@@ -157,17 +169,24 @@ pub struct UnitRecord {
     /// The plan (index into [`Execution::plans`]), its stage, and the repetition of the parking
     /// step (0 for a geodesic).
     pub plan: usize,
+    /// The stage of that plan.
     pub stage: usize,
+    /// The repetition of the parking step (0 for a geodesic).
     pub repetition: usize,
+    /// Seconds since the start when the unit began.
     pub start_time: f64,
+    /// The speed gain drawn for the unit.
     pub speed_gain: f64,
+    /// The heading error drawn for the unit, in radians.
     pub heading: f64,
+    /// The slip drawn for the unit.
     pub slip: f64,
 }
 
 /// A plan made during the execution.
 #[derive(Clone, Copy, Debug)]
 pub struct PlanRecord {
+    /// Seconds since the start when the plan was made.
     pub time: f64,
     /// Planned from `plan.request.start`: the measured state, or (`Feedback::Rate` inside a
     /// unit) the state predicted at the current unit's end.
@@ -179,14 +198,19 @@ pub struct PlanRecord {
 /// An execution: the true states at every tick, the measured states, the plans and the units.
 #[derive(Clone, Debug)]
 pub struct Execution {
+    /// The true system at every tick.
     pub samples: Vec<Sample>,
+    /// The measured states, with their times.
     pub measurements: Vec<(f64, ContactState)>,
+    /// Every plan made, the first first.
     pub plans: Vec<PlanRecord>,
+    /// Every unit that ran.
     pub units: Vec<UnitRecord>,
     /// Movement steps run (module doc).
     pub steps: usize,
     /// The true state minus the goal at the end (`psi` wrapped to `(-pi, pi]`).
     pub final_error: [f64; 5],
+    /// Why it stopped.
     pub stop: Stop,
 }
 
@@ -661,10 +685,15 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
 /// What a Monte Carlo run keeps of its execution.
 #[derive(Clone, Debug)]
 pub struct RunSummary {
+    /// The true state minus the goal at the end.
     pub final_error: [f64; 5],
+    /// Why it stopped.
     pub stop: Stop,
+    /// Movement steps run.
     pub steps: usize,
+    /// Plans made.
     pub plans: usize,
+    /// The wall-clock time of all its planning, seconds.
     pub planning_seconds: f64,
     /// The simulated time.
     pub duration: f64,
