@@ -3,8 +3,8 @@ calling the core directly on the same chunks in this process.
 
 Work (R = 0.2):
   - plans: a fixed batch of Viviani plans (targets in [-0.6, 0.6]^2, angles in [-1.2, 1.2],
-    n from 1 to 6, some rows infeasible), in chunks of rows;
-  - map: the Viviani step map of a 768 x 768 grid in 192 x 192 chunks;
+    n from 1 to 6, some rows infeasible), 16,000 rows in chunks of 1,000;
+  - map: the Viviani step map of a 1536 x 1536 grid in 384 x 384 chunks;
   - tiny: the circle map of a 256 x 256 grid in 16 x 16 chunks (256 chunks of almost no work),
     which isolates the fixed cost of a task.
 
@@ -41,8 +41,8 @@ from ballplate.dask import _map_block, _plan_block
 from ballplate.steps import lattice
 
 R = 0.2
-PLANS, PLAN_CHUNK = 4000, 250
-MAP_GRID, MAP_CHUNK = 768, 192
+PLANS, PLAN_CHUNK = 16000, 1000
+MAP_GRID, MAP_CHUNK = 1536, 384
 TINY_GRID, TINY_CHUNK = 256, 16
 SCALING = 1.7
 

@@ -1,7 +1,8 @@
 """Thread scaling: a fixed batch of independent plans from 1 and from 2 Python threads at once.
 
-The batch is 96 Viviani and circle plans around the paper's example (R = 0.2, n = 4), five times
-over (480 plans). Each thread
+The batch is 96 Viviani and circle plans around the paper's example (R = 0.2, n = 4), 25 times
+over (2,400 plans, about 0.2 s on one thread: a batch of 480 took 45 ms, and its 2-thread time
+was dominated by the start of each run, 1.3-1.4x where longer batches give 1.8x). Each thread
 count plans the whole batch, split into contiguous equal shares, one per thread (a ThreadPoolExecutor, as a user
 would, started and warmed before the clock runs, so that thread start-up is not timed); the
 timing is the median of repeated runs after a warm-up. The ratio 1-thread time /
@@ -30,7 +31,7 @@ BATCH = [
     ((0.2 + 0.01 * (k % 8), 0.3 - 0.012 * (k // 8)), math.pi / 6 + 0.02 * k, 4, method)
     for k in range(48)
     for method in ("viviani", "circles")
-] * 5
+] * 25
 
 
 def plan_all(jobs) -> float:
