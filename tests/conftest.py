@@ -1,3 +1,4 @@
+import importlib.util
 import json
 import os
 import pathlib
@@ -12,6 +13,9 @@ import pytest
 import ballplate
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
+
+# The dask extra needs zarr 3, which needs Python >= 3.11: without it there are no Dask tests.
+collect_ignore = [] if importlib.util.find_spec("zarr") else ["test_dask.py"]
 
 
 def pytest_report_header(config):
