@@ -23,7 +23,7 @@ goal = ballplate.ContactState(u_o=0.0, v_o=0.0, u_a=0.2, v_a=0.3, psi=math.pi / 
 disturbance = ballplate.Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=1)
 
 fig, axes = plt.subplots(1, 3, figsize=(12, 4), layout="constrained")
-for ax, feedback in zip(axes, ("none", "step"), strict=True):
+for ax, feedback in zip(axes[:2], ("none", "step"), strict=True):
     run = ballplate.execute(start, goal, radius=0.2, disturbance=disturbance, feedback=feedback)
     plot.execution(run, ax=ax)
     ax.set_title(f"feedback={feedback!r}: error {run.position_error:.1e} R ({run.stop})", fontsize="medium")
