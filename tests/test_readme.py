@@ -5,6 +5,7 @@ test copies ``tests/`` elsewhere) it is the package's long description, the same
 """
 
 import importlib.metadata
+import importlib.util
 import pathlib
 import re
 
@@ -21,5 +22,7 @@ def test_readme_has_python_examples():
 
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
 def test_readme_example_runs(index, tmp_path, monkeypatch):
+    if "ballplate.dask" in BLOCKS[index] and importlib.util.find_spec("zarr") is None:
+        pytest.skip("the dask extra needs Python >= 3.11 (zarr 3)")
     monkeypatch.chdir(tmp_path)
     exec(compile(BLOCKS[index], f"README.md block {index}", "exec"), {})
