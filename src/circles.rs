@@ -70,6 +70,9 @@ pub fn step_length(a: f64, b: f64, radius: f64) -> f64 {
 /// by bisection to machine precision; of several roots the one with the smaller larger radius (the
 /// smaller contact area) is returned.
 pub fn solve_radii(h: f64, eta: f64, radius: f64, max_polar_angle: f64) -> Option<(f64, f64)> {
+    if !(max_polar_angle > 0.0) {
+        return None; // no circle of positive radius keeps within a non-positive (or NaN) angle
+    }
     let shift = eta / (2.0 * PI); // s_b = s_a + shift
     let floor = if max_polar_angle >= FRAC_PI_2 { FRAC_1_SQRT_2 } else { (max_polar_angle / 2.0).cos() };
     let lo = floor.max(floor - shift);
@@ -85,9 +88,14 @@ pub fn solve_radii(h: f64, eta: f64, radius: f64, max_polar_angle: f64) -> Optio
     for pair in nodes.windows(2) {
         let (mut left, mut right) = (pair[0], pair[1]);
         let (mut f_left, f_right) = (residual(left), residual(right));
-        if f_left == 0.0 || f_left.signum() != f_right.signum() {
-            while right - left > f64::EPSILON * right {
+        let bracketed = f_left == 0.0 || f_left.signum() != f_right.signum();
+        if bracketed && !(f_left.is_nan() || f_right.is_nan()) {
+            while right - left > f64::EPSILON * right.abs() {
                 let mid = 0.5 * (left + right);
+                // Adjacent doubles: where the relative test cannot end it (ends near 0), stop.
+                if !(left < mid && mid < right) {
+                    break;
+                }
                 let f_mid = residual(mid);
                 if f_mid.signum() == f_left.signum() && f_mid != 0.0 {
                     (left, f_left) = (mid, f_mid);
@@ -167,5 +175,11 @@ mod tests {
         let (a, b) = solve_radii(0.3, 0.05, 1.0, 0.8).unwrap();
         assert!(a <= 0.4_f64.sin() && b <= 0.4_f64.sin());
         assert!(solve_radii(1.0, 0.05, 1.0, 0.8).is_none(), "beyond the polar limit");
+        // A non-positive or NaN limit admits no circle (a limit of -2 pi once made the scan's
+        // nodes negative and the bisection endless).
+        for limit in [0.0, -1.0, -2.0 * PI, -1e300, f64::NAN] {
+            assert!(solve_radii(0.3, 0.05, 1.0, limit).is_none(), "{limit}");
+        }
+        assert!(solve_radii(f64::NAN, 0.05, 1.0, 0.8).is_none());
     }
 }

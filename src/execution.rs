@@ -521,7 +521,8 @@ fn replan(request: &ExecutionRequest, from: ContactState, remaining: usize) -> (
     }
     let goal = request.plan.goal;
     let floor = from.polar_angle().max(goal.polar_angle());
-    let mut limit = (floor + 2.0 * between_residual(&from, &goal, request.plan.radius).sqrt()).min(FRAC_PI_2);
+    // At least 1e-6 rad, so that the doubling below reaches pi / 2 from a start and goal at the pole.
+    let mut limit = (floor + 2.0 * between_residual(&from, &goal, request.plan.radius).sqrt()).clamp(1e-6, FRAC_PI_2);
     let found = loop {
         let found = ask(Steps::Auto, limit);
         if found.is_ok() || limit >= FRAC_PI_2 {

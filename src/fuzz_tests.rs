@@ -1,7 +1,8 @@
 //! Property tests over the core's public functions with arbitrary numbers: nothing panics (inside
 //! each function's documented domain of indices and lengths), every plan returned closes within
 //! [`MAX_RESIDUAL`] under a second, independent re-simulation (plain RK4 at a fine fixed
-//! resolution), and outputs too large for memory are refused. Budgets are fixed (`cases`) for CI.
+//! resolution), and outputs too large for memory are refused. Budgets are fixed for CI: `cases`
+//! per test and a minute per case.
 
 use crate::budget;
 use crate::circles::{circle_step, solve_radii};
@@ -40,8 +41,10 @@ fn method() -> impl Strategy<Value = Method> {
     prop::sample::select(vec![Method::Circles, Method::Viviani])
 }
 
+/// `cases` cases, each in a subprocess given at most a minute: a case that hangs fails with its
+/// input (once a polar limit of -2 pi made `solve_radii` loop forever and CI time out).
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig { cases, timeout: 60_000, failure_persistence: None, ..ProptestConfig::default() }
 }
 
 /// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's

@@ -31,12 +31,11 @@ def _state(polar: float, azimuth: float, u_a: float, v_a: float, psi: float) -> 
     return ContactState(u_o, v_o, u_a, v_a, psi)
 
 
-#: Polar angles of random states, as fractions of the limit: the pole itself, or at least 1e-6 rad
-#: from it (the limit is at least 1 rad). Geodesics shorter
-#: than that (a found case: 6e-9 rad) are not checked independently: the DOP853 check of
-#: tests/independent.py missed such a plan by 0.96 where the plan's own RK4 simulation closes it
-#: to 1e-9; which of the two is at fault there is not settled (see the closing note of 2026-12-15).
-polar_fractions = st.just(0.0) | st.floats(1e-6, 1.0)
+#: Polar angles of random states, as fractions of the limit (at least 1 rad): the pole itself,
+#: anywhere, and tiny ones, on both sides of 1e-12 rad, below which a geodesic is left out. A plan
+#: from 6e-9 rad once missed the independent check by 0.96: `ContactState.polar_angle` rounded such
+#: an angle to 0, and with it the stage's direction (`Geodesic.toward_pole`).
+polar_fractions = st.just(0.0) | st.floats(0.0, 1.0) | st.floats(1e-14, 1e-6)
 
 
 def states(radius: float, limit: float):
@@ -262,3 +261,19 @@ def test_contact_state_body_is_the_chart():
     assert np.allclose(s.body(2.0), independent.chart_point(0.3, -0.2, 2.0), rtol=0, atol=1e-15)
     assert tuple(s) == (0.3, -0.2, 1.0, 2.0, 0.5)
     assert abs(s.polar_angle - math.acos(math.cos(0.3) * math.cos(-0.2))) < 1e-15
+
+
+@pytest.mark.parametrize("u_o, v_o", [(6.06e-9, 0.0), (0.0, -3e-12), (2e-9, 2e-9), (1e-300, 0.0)])
+def test_a_polar_angle_near_the_pole_keeps_its_digits(u_o, v_o):
+    """The angle from the pole of a point a few nanoradians off it is the length of its chart
+    coordinates (to first order the chart is flat there), not 0 as arccos of a rounded cosine."""
+    state = ContactState(u_o, v_o, 0.0, 0.0, 0.0)
+    assert state.polar_angle == pytest.approx(math.hypot(u_o, v_o), rel=1e-12)
+    stage = plan_between(state, ContactState(-1.0, 0.0, 0.0, 0.0, 1.0), radius=0.2).stages[0]
+    if math.hypot(u_o, v_o) > 1e-12:  # a shorter geodesic is left out
+        assert isinstance(stage, Geodesic) and stage.toward_pole
+        assert stage.polar_angle == pytest.approx(math.hypot(u_o, v_o), rel=1e-12)
+    # Array states agree with scalar ones.
+    many = ContactState(np.array([u_o, 0.5]), np.array([v_o, 0.2]), 0.0, 0.0, 0.0)
+    assert many.polar_angle[0] == state.polar_angle
+    assert many.polar_angle[1] == pytest.approx(math.acos(math.cos(0.5) * math.cos(0.2)), rel=1e-14)

@@ -62,9 +62,15 @@ class ContactState:
 
     @property
     def polar_angle(self) -> float | np.ndarray:
-        """The contact point's angle from the south pole, ``arccos(cos u_o cos v_o)``."""
-        angle: float | np.ndarray = np.arccos(np.clip(np.cos(self.u_o) * np.cos(self.v_o), -1.0, 1.0))
-        return angle
+        """The contact point's angle from the south pole, ``arccos(cos u_o cos v_o)``.
+
+        Computed as the angle between the body point (2) and the pole by ``arctan2``, which keeps
+        full relative precision near the pole, where ``arccos`` of a cosine rounded to 1 gives 0.
+        """
+        u_o, v_o = np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float)
+        sine = np.hypot(np.sin(u_o) * np.cos(v_o), np.sin(v_o))
+        angle: float | np.ndarray = np.arctan2(sine, np.cos(u_o) * np.cos(v_o))
+        return angle if angle.ndim else float(angle)
 
     def to_dict(self) -> dict[str, float]:
         """The state as a JSON-ready dictionary (one state of floats).
