@@ -712,5 +712,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(execute, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
     m.add("PHI_RATE", execution::PHI_RATE)?;
+    m.add("MAX_SPEED_GAIN", execution::MAX_SPEED_GAIN)?;
     Ok(())
 }

@@ -70,7 +70,7 @@ pub fn step_length(a: f64, b: f64, radius: f64) -> f64 {
 /// by bisection to machine precision; of several roots the one with the smaller larger radius (the
 /// smaller contact area) is returned.
 pub fn solve_radii(h: f64, eta: f64, radius: f64, max_polar_angle: f64) -> Option<(f64, f64)> {
-    if !(max_polar_angle > 0.0) {
+    if max_polar_angle.is_nan() || max_polar_angle <= 0.0 {
         return None; // no circle of positive radius keeps within a non-positive (or NaN) angle
     }
     let shift = eta / (2.0 * PI); // s_b = s_a + shift

@@ -53,6 +53,9 @@ use std::time::Instant;
 
 /// The rate of a unit's curve parameter `phi`, per second: a movement step lasts a second.
 pub const PHI_RATE: f64 = 4.0 * PI;
+/// The largest standard deviation of the speed gain: beyond it a step would run its curve
+/// backwards about as often as forwards, and a huge gain would run it for ages.
+pub const MAX_SPEED_GAIN: f64 = 1.0;
 /// The RK4 steps of the true system per movement step (at least one per tick).
 pub const STEPS_PER_STEP: usize = 512;
 /// Units that the feedback modes may run beyond the first plan's when `max_steps` is not given.
@@ -228,6 +231,9 @@ fn validate(request: &ExecutionRequest) -> Result<(), PlanError> {
         if !(value.is_finite() && value >= 0.0) {
             return Err(invalid(name, format!("must be a finite number >= 0, not {value}")));
         }
+    }
+    if d.speed_gain > MAX_SPEED_GAIN {
+        return Err(invalid("speed_gain", format!("must be at most {MAX_SPEED_GAIN}, not {}", d.speed_gain)));
     }
     if !(request.rate.is_finite() && request.rate > 0.0) {
         return Err(invalid("rate", format!("must be a finite number > 0, not {}", request.rate)));
@@ -658,6 +664,9 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
         out.steps += 1;
         believed = measure(&truth, d.measurement, radius, &mut draws);
         out.measurements.push((time, believed));
+        if request.feedback == Feedback::None && out.steps == max_steps && !queue.is_empty() {
+            break Stop::MaxSteps; // open loop too runs at most max_steps
+        }
         if request.feedback != Feedback::None && between_residual(&believed, &goal, radius) > request.tolerance {
             if out.steps == max_steps {
                 break Stop::MaxSteps;

@@ -94,6 +94,11 @@ pub(crate) fn linearize(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> 
 
 /// A coarse table of the map `(alpha, beta) -> (h/R, eta)` over the admissible region, from which
 /// Newton takes its starting point. Built once, on first use.
+///
+/// A uniform grid of the region, and small steps towards its corner `alpha = 1`, where the body
+/// curve shrinks to the pole: with `alpha = 1 - t` the curve keeps within `acos(1 - 2 t)`, about
+/// `2 sqrt(t)`, of the pole, so that a tight polar limit (or a tiny goal) leaves no node of the
+/// uniform grid, whose last row (`t = 1 / 96`) reaches 0.204 rad.
 struct StartTable {
     /// `(alpha, beta)`, `(h/R, eta)` and the largest polar angle of the step's body points.
     nodes: Vec<(Vector2<f64>, Vector2<f64>, f64)>,
@@ -103,21 +108,34 @@ struct StartTable {
 
 const TABLE_SIDE: usize = 48;
 const TABLE_STEPS: usize = 96;
+/// Rows of small steps in the table, each at `2^(-1/2)` times the polar angle of the one before.
+const SMALL_ROWS: usize = 28;
 
 fn start_table() -> &'static StartTable {
     static TABLE: OnceLock<StartTable> = OnceLock::new();
     TABLE.get_or_init(|| {
         let grid = step_grid(TABLE_STEPS);
+        let node = |alpha: f64, beta: f64| {
+            viviani_admissible(alpha, beta, 1.0).then(|| {
+                let step = integrate_step(alpha, beta, &grid, Scheme::Extrapolated);
+                let polar = viviani_max_polar_angle(alpha, beta, 1.0);
+                (Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta), polar)
+            })
+        };
         let mut nodes = Vec::new();
         for i in 0..=TABLE_SIDE {
             for j in 0..=TABLE_SIDE {
                 let alpha = 0.5 + 0.5 * i as f64 / TABLE_SIDE as f64;
                 let beta = -0.25 + 0.5 * j as f64 / TABLE_SIDE as f64;
-                if viviani_admissible(alpha, beta, 1.0) {
-                    let step = integrate_step(alpha, beta, &grid, Scheme::Extrapolated);
-                    let polar = viviani_max_polar_angle(alpha, beta, 1.0);
-                    nodes.push((Vector2::new(alpha, beta), Vector2::new(step.length(), step.eta), polar));
-                }
+                nodes.extend(node(alpha, beta));
+            }
+        }
+        // Small steps: curves within 0.2 rad 2^(-k/2) of the pole, down to about 1e-5 rad, with
+        // |b| < 1 - a (35) spanned in eighths.
+        for k in 1..=SMALL_ROWS {
+            let t = (1.0 - (0.2 * 0.5_f64.powf(k as f64 / 2.0)).cos()) / 2.0;
+            for j in -7..=7 {
+                nodes.extend(node(1.0 - t, t * j as f64 / 8.0));
             }
         }
         let spread = |k: usize| {

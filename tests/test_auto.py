@@ -70,6 +70,20 @@ def test_a_tighter_limit_needs_more_steps(method):
     assert limited.n > free.n and limited.max_polar_angle_reached <= 0.6 < free.max_polar_angle_reached
 
 
+@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize(("target", "psi"), [((1e-5, 0.0), 1e-5), ((1e-4, 2e-4), 1e-4), ((0.0, 1e-3), 1e-3)])
+def test_a_limit_the_free_plan_keeps_within_changes_nothing_reachable(method, target, psi):
+    """Small corrections under a polar limit that the unlimited plan's curve already keeps: the
+    same n must work (the viviani solve once had no start within 0.2 rad of the pole and called
+    such targets infeasible), and any looser limit too."""
+    free = ballplate.plan(target, psi, "auto", method=method, radius=0.2)
+    for slack in (1.0, 1.5):
+        limit = min(slack * free.max_polar_angle_reached + 1e-9, math.pi / 2)
+        p = ballplate.plan(target, psi, free.n, method=method, radius=0.2, max_polar_angle=limit)
+        assert p.max_polar_angle_reached <= limit
+        assert independent.closure(p) < 1e-9
+
+
 @pytest.mark.parametrize(
     "method, target, psi, n",
     [

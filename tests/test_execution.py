@@ -237,7 +237,7 @@ def test_replanning_after_every_step_beats_open_loop_tenfold():
     assert set(open_loop.stops) == {"plan_done"}
 
 
-@pytest.mark.xfail(strict=True, reason="the issue's bar of 1e-3 R is not met yet: 1.15e-3 R (see the report)")
+@pytest.mark.xfail(strict=True, reason="the issue's bar of 1e-3 R is not met yet: 1.3e-3 R (see the report)")
 def test_replanning_without_measurement_noise_ends_within_a_thousandth_of_r():
     start = _random_start(np.random.default_rng(20261214))
     d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
@@ -316,3 +316,22 @@ def test_plots_return_their_axes(tmp_path):
     with pytest.raises(TypeError, match="results"):
         plot.final_errors([])
     plt.close("all")
+
+
+def test_open_loop_also_stops_after_max_steps():
+    """max_steps caps every mode: open loop stops after them too, before the plan's end."""
+    full = execute(OFF_POLE, OFF_POLE_GOAL, radius=RADIUS, feedback="none")
+    assert full.stop == "plan_done" and full.steps > 2
+    cut = execute(OFF_POLE, OFF_POLE_GOAL, radius=RADIUS, feedback="none", max_steps=2)
+    assert cut.stop == "max_steps" and cut.steps == 2
+    # The same true path as far as it goes.
+    shared = np.searchsorted(full.time, cut.time[-1], side="right")
+    np.testing.assert_array_equal(cut.states.u_a, full.states.u_a[:shared])
+
+
+def test_a_speed_gain_beyond_one_is_refused():
+    """A speed gain's standard deviation above 1 runs steps backwards as often as forwards (and
+    2**31 once ran a fuzzed step for minutes): refused by name, in Python and in the core."""
+    with pytest.raises(ValueError, match=r"^speed_gain: must be at most 1"):
+        Disturbance(speed_gain=1.5)
+    assert Disturbance(speed_gain=1.0).speed_gain == 1.0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 #: cores: the issue's 2,000 per entry point takes far longer (plans that search for the smallest n,
 #: figures, animations); raise BALLPLATE_FUZZ_SCALE for a longer search by hand.
 EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 10, "cli": 300, "animate": 6,
-            "execute": 25}  # fmt: skip
+            "execute": 100}  # fmt: skip
 
 
 def budget(kind: str):
@@ -186,11 +187,28 @@ def test_disturbance(speed_gain, heading, slip, noise, measurement, seed):
         assert all(isinstance(getattr(d, name), float) and getattr(d, name) >= 0 for name in names[:5])
 
 
-@pytest.mark.skip(reason="too slow as written (over 7 min for 25 examples): bound rate and max_steps first")
+def _at_most(limit: float):
+    """Arbitrary values, but none that reads as a number above ``limit``: a valid but costly
+    request (a rate of 10**4 Hz, 70 runs, no step limit) is slow, not wrong, and a fixed budget of
+    examples leaves it out."""
+
+    def cheap(value) -> bool:
+        if value is None:
+            return False
+        try:
+            with warnings.catch_warnings():  # float() of a complex NumPy scalar warns
+                warnings.simplefilter("ignore")
+                return not float(value) > limit
+        except (TypeError, ValueError, OverflowError):
+            return True
+
+    return anything.filter(cheap)
+
+
 @budget("execute")
-@given(maybe(states), maybe(states), maybe(st.sampled_from(["none", "step", "rate"]), 5), maybe(st.floats(20, 60)),
-       maybe(st.floats(1e-8, 1e-2)), maybe(st.integers(1, 3)), maybe(methods, 8), maybe(deviations),
-       maybe(st.integers(1, 3)))  # fmt: skip
+@given(maybe(states), maybe(states), maybe(st.sampled_from(["none", "step", "rate"]), 5),
+       st.floats(20, 60) | _at_most(60), maybe(st.floats(1e-8, 1e-2)), st.integers(1, 3) | _at_most(3),
+       maybe(methods, 8), maybe(deviations), st.integers(1, 3) | _at_most(3))  # fmt: skip
 def test_execute_and_monte_carlo(start, goal, feedback, rate, tolerance, max_steps, method, gain, runs):
     names = ("start", "goal", "feedback", "rate", "tolerance", "max_steps", "method", "speed_gain", "runs", "radius")
     d = outcome(lambda: ballplate.Disturbance(speed_gain=gain, slip=0.01, seed=1), *names)

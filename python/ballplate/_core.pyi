@@ -60,6 +60,7 @@ __all__ = [
     "MAX_N",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
+    "MAX_SPEED_GAIN",
     "PHI_RATE",
     "SOLVE_STEPS",
     "InfeasibleTarget",
@@ -167,6 +168,7 @@ def check_memory(name: str, bytes: int) -> None: ...
 def simd() -> str: ...
 
 PHI_RATE: float
+MAX_SPEED_GAIN: float
 
 def execute(
     method_name: str,

@@ -21,6 +21,8 @@ from .planning import ContactState
 FEEDBACKS = ("none", "step", "rate")
 #: The rate of a unit's curve parameter ``phi`` in simulated time: a movement step lasts a second.
 PHI_RATE = _core.PHI_RATE
+#: The largest standard deviation of the speed gain.
+MAX_SPEED_GAIN = _core.MAX_SPEED_GAIN
 #: The largest control rate :func:`execute` takes, ticks per second.
 MAX_RATE = 1e4
 _SEED_LIMIT = 2**64
@@ -59,7 +61,7 @@ class Disturbance:
     ----------
     speed_gain, heading, slip, noise, measurement : float
         ``>= 0``; ``heading`` in radians, the others relative (``noise`` and ``measurement`` per
-        ``R`` for lengths).
+        ``R`` for lengths); ``speed_gain`` at most ``MAX_SPEED_GAIN`` (1).
     seed : int, optional
         In ``[0, 2**64)``; None draws one from the operating system for each :func:`execute`.
     """
@@ -76,6 +78,8 @@ class Disturbance:
             value = _checks.real(getattr(self, name), name)
             if value < 0:
                 raise ValueError(f"{name}: must be >= 0, not {value}")
+            if name == "speed_gain" and value > MAX_SPEED_GAIN:
+                raise ValueError(f"speed_gain: must be at most {MAX_SPEED_GAIN:g}, not {value}")
             object.__setattr__(self, name, value)
         if self.seed is not None:
             if isinstance(self.seed, (bool, np.bool_)):

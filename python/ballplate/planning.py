@@ -69,7 +69,7 @@ class ContactState:
         """
         u_o, v_o = np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float)
         sine = np.hypot(np.sin(u_o) * np.cos(v_o), np.sin(v_o))
-        angle: float | np.ndarray = np.arctan2(sine, np.cos(u_o) * np.cos(v_o))
+        angle: np.ndarray = np.arctan2(sine, np.cos(u_o) * np.cos(v_o))
         return angle if angle.ndim else float(angle)
 
     def to_dict(self) -> dict[str, float]:
