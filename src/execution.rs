@@ -664,13 +664,13 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
         out.steps += 1;
         believed = measure(&truth, d.measurement, radius, &mut draws);
         out.measurements.push((time, believed));
-        if request.feedback == Feedback::None && out.steps == max_steps && !queue.is_empty() {
-            break Stop::MaxSteps; // open loop too runs at most max_steps
+        // Work left: open loop, units of its plan; the feedback modes, a miss beyond the tolerance.
+        let closed = request.feedback != Feedback::None;
+        let unfinished = if closed { between_residual(&believed, &goal, radius) > request.tolerance } else { !queue.is_empty() };
+        if unfinished && out.steps == max_steps {
+            break Stop::MaxSteps;
         }
-        if request.feedback != Feedback::None && between_residual(&believed, &goal, radius) > request.tolerance {
-            if out.steps == max_steps {
-                break Stop::MaxSteps;
-            }
+        if unfinished && closed {
             let mut from = believed;
             if from.polar_angle() <= resolution(request) {
                 (from.u_o, from.v_o) = (0.0, 0.0);
