@@ -7,12 +7,29 @@
 //!
 //! A plan is executed unit by unit: a geodesic stage is one unit, and each repetition of the
 //! parking step is one (both called movement steps here, measured after, and counted by
-//! `max_steps`). A measured contact point within `tolerance` of the pole is planned from the pole,
-//! so that the geodesics that correct a speed gain's overshoot at the end of a parking step do not
-//! chase the pole (each ends 5 % of its length beyond it). A unit runs its commanded body curve at the constant rate [`PHI_RATE`] of its parameter `phi`: a
-//! movement step (`phi` in `[0, 4 pi]`) lasts one second, a geodesic stage its arc angle over
-//! `4 pi` seconds. Control ticks of `1 / rate` seconds start afresh with every unit (its last
-//! tick is cut at the unit's end).
+//! `max_steps`). A measured contact point within the resolution (`tolerance`, or three standard
+//! deviations of the measurement) of the pole is planned from the pole, so that the geodesics
+//! that correct a speed gain's overshoot at the end of a parking step (each ends 5 % of its
+//! length beyond the pole, at a gain of 5 %) stop chasing it there. A unit runs its commanded
+//! body curve at the constant rate [`PHI_RATE`] of its parameter `phi`: a movement step (`phi`
+//! in `[0, 4 pi]`) lasts one second, a geodesic stage its arc angle over `4 pi` seconds. Control
+//! ticks of `1 / rate` seconds start afresh with every unit (its last tick is cut at the unit's
+//! end).
+//!
+//! # Corrections, and when to stop them
+//!
+//! After the first plan's steps, the feedback modes correct the measured miss with one parking
+//! step at a time (the last step of any correction corrects what the steps before it left, so
+//! more and smaller steps would not leave less). Under disturbances proportional to the motion a
+//! correction cannot remove a small miss: a step that moves the plane by `e` has a polar extent
+//! of about `e^(1/3)`, a speed gain ends it off the pole by a fraction of that, and the slip and
+//! heading of the geodesic back leave a miss that falls only as the cube root of `e`
+//! (`predicted_miss`; with the 5 %, 2 % and 2 %, about 1e-3 R from a miss of 1e-3 R).
+//! Correcting on regardless, the miss wanders about that floor. So a correction is made only
+//! where the measured miss exceeds the expected final miss of stopping optimally with the
+//! corrections the steps left allow (`stopping_threshold`): the execution keeps correcting for
+//! the chance of a smaller miss while steps are left, never starts one it has no steps left to
+//! finish, and stops ([`Stop::Settled`]) at a miss that going on is not expected to improve.
 //!
 //! # The disturbance model
 //!
@@ -40,15 +57,15 @@
 //!   for `u_a, v_a`).
 
 use crate::curves::{MovementStep, Piece};
-use crate::geodesic::{ContactState, Geodesic, GeodesicCurve};
+use crate::geodesic::{ContactState, Geodesic, GeodesicCurve, Way};
 use crate::integration::Rk4;
 use crate::kinematics::{chart_coordinates, contact_rates, BodyCurve, CurvePoint, HalfAngle, PlaneState};
-use crate::planner::{between_residual, plan_between, wrap_angle, BetweenRequest, CompositePlan, Motion, PlanError, Steps};
+use crate::planner::{between_residual, plan_between, wrap_angle, BetweenRequest, CompositePlan, Motion, Plan, PlanError, Steps};
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 use std::time::Instant;
 
 /// The rate of a unit's curve parameter `phi`, per second: a movement step lasts a second.
@@ -133,6 +150,10 @@ pub enum Stop {
     Tolerance,
     /// `max_steps` movement steps ran.
     MaxSteps,
+    /// The feedback modes: no correction is worth making (`without_needless_parking`): the
+    /// measured miss is within the resolution (three standard deviations of the measurement), or
+    /// below what going on with the movement steps left is expected to end with.
+    Settled,
     /// Open loop: the first plan ran to its end.
     PlanDone,
     /// No plan from the measured state: the planner's reason.
@@ -145,6 +166,7 @@ impl Stop {
         match self {
             Stop::Tolerance => "tolerance",
             Stop::MaxSteps => "max_steps",
+            Stop::Settled => "settled",
             Stop::PlanDone => "plan_done",
             Stop::ReplanFailed(_) => "replan_failed",
         }
@@ -512,12 +534,21 @@ fn units_of(plan: &CompositePlan) -> Vec<(Unit, usize, usize)> {
 type Queue = std::collections::VecDeque<(Unit, usize, usize, usize)>;
 
 /// The planner from `from` to the goal, timed: keeping the parking steps that remain where it can
-/// (`remaining > 0`), else with the fewest steps that work and the smallest curves: the parking
-/// stage's polar limit starts at the contact points' polar angles plus twice the square root of
-/// the residual (a closed curve of polar extent `g` turns `psi` by about `g^2`, its solid angle)
-/// and doubles up to `pi / 2`. A correction maneuver then shrinks with the error it corrects,
-/// and with it the disturbance proportional to its motion.
-fn replan(request: &ExecutionRequest, from: ContactState, remaining: usize) -> (Result<CompositePlan, PlanError>, f64) {
+/// (`remaining > 0`). A correction maneuver (after the first plan's steps, with `budget`, the
+/// movement steps left) takes one parking step where one works: the last step of a correction
+/// corrects the error the steps before it left, so more and smaller steps would not make it
+/// smaller (its size goes as the cube root of that error, [`predicted_miss`]), only spend the
+/// budget; and it keeps its parking stage only where it is worth making
+/// ([`without_needless_parking`]). Otherwise (the first plan, or no single step works): the
+/// fewest steps that work and the smallest curves: the parking stage's polar limit starts at the
+/// contact points' polar angles plus twice the square root of the residual (a closed curve of
+/// polar extent `g` turns `psi` by about `g^2`, its solid angle) and doubles up to `pi / 2`.
+fn replan(
+    request: &ExecutionRequest,
+    from: ContactState,
+    remaining: usize,
+    budget: Option<usize>,
+) -> (Result<CompositePlan, PlanError>, f64) {
     let clock = Instant::now();
     let ask = |n, max_polar_angle| plan_between(&BetweenRequest { start: from, n, max_polar_angle, ..request.plan });
     if remaining > 0 {
@@ -529,14 +560,22 @@ fn replan(request: &ExecutionRequest, from: ContactState, remaining: usize) -> (
     let floor = from.polar_angle().max(goal.polar_angle());
     // At least 1e-6 rad, so that the doubling below reaches pi / 2 from a start and goal at the pole.
     let mut limit = (floor + 2.0 * between_residual(&from, &goal, request.plan.radius).sqrt()).clamp(1e-6, FRAC_PI_2);
-    let found = loop {
-        let found = ask(Steps::Auto, limit);
-        if found.is_ok() || limit >= FRAC_PI_2 {
-            break found;
-        }
-        limit = (2.0 * limit).min(FRAC_PI_2);
+    let one_step = budget.and_then(|_| ask(Steps::Given(1), FRAC_PI_2).ok());
+    let found = one_step.map_or_else(
+        || loop {
+            let found = ask(Steps::Auto, limit);
+            if found.is_ok() || limit >= FRAC_PI_2 {
+                break found;
+            }
+            limit = (2.0 * limit).min(FRAC_PI_2);
+        },
+        Ok,
+    );
+    let found = match found {
+        Err(PlanError::Infeasible { .. }) if budget.is_some() => geodesics_only(request, from),
+        found => found,
     };
-    (found.map(|p| without_tiny_parking(p, resolution(request))), clock.elapsed().as_secs_f64())
+    (found.map(|p| without_needless_parking(p, request, budget)), clock.elapsed().as_secs_f64())
 }
 
 /// What the execution does not chase: differences within the tolerance, or within three standard
@@ -545,12 +584,92 @@ fn resolution(request: &ExecutionRequest) -> f64 {
     request.tolerance.max(3.0 * request.disturbance.measurement)
 }
 
-/// The plan without its parking stage where that stage's target (over `R`) and `psi_des` are
-/// within `threshold`: a correction smaller than the execution resolves; the residual then
+/// A correction that no parking stage makes (a turn too large for the little displacement with
+/// it, which no step of the method has): the plan of the geodesics alone, from `from` to the pole
+/// and on to the goal's contact point, the miss left as it is (its residual).
+fn geodesics_only(request: &ExecutionRequest, from: ContactState) -> Result<CompositePlan, PlanError> {
+    let (radius, goal) = (request.plan.radius, request.plan.goal);
+    let at_pole = Geodesic::new(from.u_o, from.v_o, Way::ToPole, radius).map_or(from.plane(), |g| g.end(from.plane()).plane());
+    let reached =
+        Geodesic::new(goal.u_o, goal.v_o, Way::FromPole, radius).map_or(ContactState::at_pole(at_pole), |g| g.end(at_pole));
+    let mut plan = plan_between(&BetweenRequest { start: from, goal: reached, max_polar_angle: FRAC_PI_2, ..request.plan })?;
+    plan.request.goal = goal;
+    plan.residual = between_residual(&reached, &goal, radius);
+    Ok(plan)
+}
+
+/// The mean miss a correction by the parking stage `parking` is predicted to leave (positions over
+/// `R`): the slip and heading errors (both proportional to the motion, the plane error of a roll
+/// of length `l` has independent components of standard deviations `slip l` and `heading l`, so
+/// a mean length of `sqrt(slip^2 + heading^2) l / sqrt 2`) of its last step's own displacement
+/// and of the geodesics back to the pole from where the speed gain ends that step: its curve
+/// continued beyond the pole, or cut short of it, by `4 pi |g|` in `phi`, averaged over the
+/// gain's normal distribution (the midpoint rule on `|g| / sigma` in `[0, 6]`). Near the goal
+/// the second dominates: a step that moves the plane by `e` has a polar extent of about
+/// `e^(1/3)`, so the miss left falls only as the cube root of the miss corrected, and below some
+/// miss a correction leaves more than it removes.
+fn predicted_miss(parking: &Plan, disturbance: &Disturbance, radius: f64) -> f64 {
+    if parking.n == 0 {
+        return 0.0;
+    }
+    let pole = parking.step.point(0.0);
+    let chord = |phi: f64| {
+        let p = parking.step.point(phi);
+        (0..3).map(|i| (p[i] - pole[i]).powi(2)).sum::<f64>().sqrt() / radius
+    };
+    const NODES: usize = 48;
+    let width = 6.0 / NODES as f64;
+    let back: f64 = (0..NODES)
+        .map(|k| {
+            let t = width * (k as f64 + 0.5);
+            let reach = 4.0 * PI * disturbance.speed_gain * t;
+            // Twice the standard normal density: |g| / sigma is half-normal.
+            let weight = 2.0 * (-0.5 * t * t).exp() / (2.0 * PI).sqrt() * width;
+            weight * 0.5 * (chord(reach) + chord(4.0 * PI - reach))
+        })
+        .sum();
+    let own = parking.request.target[0].hypot(parking.request.target[1]) / radius / parking.n as f64;
+    disturbance.slip.hypot(disturbance.heading) / SQRT_2 * (own + back)
+}
+
+/// Optimal stopping of the corrections: the expected final miss of going on optimally when each
+/// correction leaves a miss of mean `miss`, modelled as the length of a plane error with
+/// independent Gaussian components (Rayleigh distributed, of scale `s = miss / sqrt(pi / 2)`),
+/// and `corrections` more may be made. A correction is worth making only where the current miss
+/// exceeds it. With `C_0 = infinity`, `C_k = E[min(X, C_(k-1))] = s sqrt(pi / 2) erf(C_(k-1) /
+/// (s sqrt 2))` for `X` of that distribution (the house-selling recursion): `C_1` is the mean,
+/// and `C_k` falls as `s sqrt(3 / k)` for large `k`, so that the execution keeps correcting
+/// while many steps are left, for the chance of a smaller miss, and stops at a good one as they
+/// run out. Infinite for `corrections = 0` (no room); 0 for a miss of 0.
+fn stopping_threshold(miss: f64, corrections: usize) -> f64 {
+    if corrections == 0 {
+        return f64::INFINITY;
+    }
+    if miss <= 0.0 {
+        return 0.0;
+    }
+    let mean = FRAC_PI_2.sqrt();
+    let scale = miss / mean;
+    // Beyond 10^4 corrections C_k is below 2 % of the scale and changes by less than 1e-6 of it.
+    (0..corrections.min(10_000)).fold(f64::INFINITY, |c, _| scale * mean * libm::erf(c / (scale * SQRT_2)))
+}
+
+/// The plan without its parking stage where the correction it makes is not worth making: its
+/// target (over `R`) and `psi_des` within the execution's resolution, or, for a correction with
+/// `budget` movement steps left, within the [`stopping_threshold`] of its [`predicted_miss`] with
+/// as many corrections left as the budget holds of this plan's units and (under a speed gain,
+/// which ends a step off the pole) one geodesic back: none, and it is not made. The residual then
 /// bounds the miss by them.
-fn without_tiny_parking(mut plan: CompositePlan, threshold: f64) -> CompositePlan {
+fn without_needless_parking(mut plan: CompositePlan, request: &ExecutionRequest, budget: Option<usize>) -> CompositePlan {
     if let Some(p) = plan.parking {
-        let size = (p.request.target[0].hypot(p.request.target[1]) / plan.request.radius).max(wrap_angle(p.request.psi).abs());
+        let radius = request.plan.radius;
+        let size = (p.request.target[0].hypot(p.request.target[1]) / radius).max(wrap_angle(p.request.psi).abs());
+        let mut threshold = resolution(request);
+        if let Some(budget) = budget {
+            let back = usize::from(request.disturbance.speed_gain > 0.0);
+            let corrections = budget / (units_of(&plan).len() + back);
+            threshold = threshold.max(stopping_threshold(predicted_miss(&p, &request.disturbance, radius), corrections));
+        }
         if size <= threshold {
             plan.parking = None;
             plan.residual = plan.residual.max(size);
@@ -584,7 +703,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
     };
     let measured = measure(&truth, d.measurement, radius, &mut draws);
     out.measurements.push((time, measured));
-    let (first, seconds) = replan(request, measured, 0);
+    let (first, seconds) = replan(request, measured, 0, None);
     let first = first?;
     out.plans.push(PlanRecord { time, plan: first, seconds });
     let mut queue: Queue = units_of(&first).into_iter().map(|(u, s, k)| (u, 0, s, k)).collect();
@@ -602,7 +721,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             if request.feedback == Feedback::None {
                 break Stop::PlanDone;
             }
-            break Stop::Tolerance; // a plan of no stages: the measured state is the goal
+            break Stop::Settled; // a plan of no stages: no correction worth making
         };
         let gain = d.speed_gain * draws.normal();
         let heading = d.heading * draws.normal();
@@ -652,7 +771,8 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
                     queue.clear(); // the unit's end is the goal: nothing after it
                     continue;
                 }
-                let (found, seconds) = replan(request, predicted, steps_left(&queue, 0));
+                let budget = max_steps.saturating_sub(out.steps + 1);
+                let (found, seconds) = replan(request, predicted, steps_left(&queue, 0), Some(budget));
                 if let Ok(p) = found {
                     let index = out.plans.len();
                     out.plans.push(PlanRecord { time: time + t1, plan: p, seconds });
@@ -675,7 +795,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             if from.polar_angle() <= resolution(request) {
                 (from.u_o, from.v_o) = (0.0, 0.0);
             }
-            let (found, seconds) = replan(request, from, steps_left(&queue, 0));
+            let (found, seconds) = replan(request, from, steps_left(&queue, 0), Some(max_steps - out.steps));
             match found {
                 Ok(p) => {
                     let index = out.plans.len();
@@ -789,6 +909,106 @@ mod tests {
         let rotated = [c * p.u_a - s * p.v_a, s * p.u_a + c * p.v_a];
         assert!((rotated[0] - q.u_a).abs() < 1e-12 && (rotated[1] - q.v_a).abs() < 1e-12, "{rotated:?} vs {q:?}");
         assert!((p.psi - q.psi).abs() < 1e-12);
+    }
+
+    /// One unit rolled under drawn disturbances from the true state `from` (no noise, so in one
+    /// go), as `execute` rolls it: the true state at its end.
+    fn rolled(unit: &Unit, from: &ContactState, draws: &mut Draws, d: &Disturbance) -> ContactState {
+        let (gain, heading, slip) = (d.speed_gain * draws.normal(), d.heading * draws.normal(), d.slip * draws.normal());
+        let normal = scale(unit.point(0.0), -1.0 / 0.2);
+        let deviation = Deviation { gain, turn: Some(rotation(normal, heading)), slip, walk: [0.0; 3] };
+        let point = from.body(0.2);
+        let commanded = true_point(unit, &deviation, 0.0, [0.0; 3], 0.2);
+        let offset = [0, 1, 2].map(|i| point[i] - commanded[i]);
+        let duration = unit.length() / PHI_RATE;
+        let (plane, offset) = advance(unit, &deviation, 0.2, (0.0, duration), from.plane(), offset);
+        let body = true_point(unit, &deviation, PHI_RATE * (1.0 + gain) * duration, offset, 0.2);
+        let (u_o, v_o) = chart_coordinates(&body, 0.2);
+        ContactState { u_o, v_o, u_a: plane.u_a, v_a: plane.v_a, psi: plane.psi }
+    }
+
+    #[test]
+    fn a_correction_leaves_about_the_predicted_miss() {
+        // One parking step that corrects a miss, then the geodesic back to the pole from where the
+        // step truly ended; the mean miss left over 400 draws against the mean of the Rayleigh
+        // distribution of scale predicted_miss / sqrt 2.
+        let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };
+        let d = Disturbance { speed_gain: 0.05, heading: 0.02, slip: 0.02, noise: 0.0, measurement: 0.0, seed: 5 };
+        for miss in [3e-4, 3e-3, 3e-2] {
+            let start =
+                ContactState { u_a: goal.u_a + 0.2 * miss * 0.6, v_a: goal.v_a - 0.2 * miss * 0.8, psi: goal.psi - miss, ..goal };
+            let between = BetweenRequest { start, n: Steps::Given(1), ..request(start, d, Feedback::Step).plan };
+            let parking = plan_between(&between).unwrap().parking.unwrap();
+            let predicted = predicted_miss(&parking, &d, 0.2);
+            let runs = 400;
+            let mut draws = Draws::new(d.seed, 0);
+            let mut sum = 0.0;
+            for _ in 0..runs {
+                let stepped = rolled(&Unit::Step(parking.step), &start, &mut draws, &d);
+                // Back to the pole, and again from where the speed gain ends each geodesic.
+                let mut end = stepped;
+                while let Some(back) = plan_between(&BetweenRequest { start: end, ..between }).unwrap().first {
+                    end = rolled(&Unit::Geodesic(back), &end, &mut draws, &d);
+                }
+                sum += (end.u_a - goal.u_a).hypot(end.v_a - goal.v_a) / 0.2;
+            }
+            let mean = sum / runs as f64;
+            assert!((mean / predicted - 1.0).abs() < 0.15, "miss {miss:e}: predicted {predicted:e}, observed {mean:e}");
+        }
+    }
+
+    #[test]
+    fn the_stopping_threshold_is_the_expected_final_miss_of_stopping_optimally() {
+        // By quadrature of the Rayleigh density of mean 1: C_k = integral of min(x, C_(k-1)) f(x).
+        let scale = 1.0 / FRAC_PI_2.sqrt();
+        let expected_min = |c: f64| {
+            let (nodes, top) = (200_000, 12.0 * scale);
+            let h = top / nodes as f64;
+            (0..nodes)
+                .map(|k| {
+                    let x = h * (k as f64 + 0.5);
+                    x.min(c) * x / (scale * scale) * (-0.5 * (x / scale).powi(2)).exp() * h
+                })
+                .sum::<f64>()
+        };
+        assert_eq!(stopping_threshold(1.0, 0), f64::INFINITY);
+        assert_eq!(stopping_threshold(0.0, 3), 0.0);
+        let mut c = f64::INFINITY;
+        for k in 1..=6 {
+            c = expected_min(c);
+            let got = stopping_threshold(1.0, k);
+            assert!((got - c).abs() < 1e-6, "k = {k}: {got} against {c}");
+            assert!((stopping_threshold(3e-4, k) - 3e-4 * got).abs() < 1e-15, "it scales with the miss");
+        }
+        assert!((stopping_threshold(1.0, 1) - 1.0).abs() < 1e-12, "C_1 is the mean");
+        let far = stopping_threshold(1.0, 10_000);
+        assert!((far / (scale * (3.0f64 / 10_000.0).sqrt()) - 1.0).abs() < 0.05, "{far}");
+    }
+
+    #[test]
+    fn a_correction_no_parking_stage_makes_rolls_back_to_the_pole() {
+        // Met in a run: after a step's overshoot, a miss of 1.9e-4 rad in psi with 7e-6 R of
+        // displacement, which no Viviani step (up to n = 256) makes.
+        let from = ContactState {
+            u_o: 0.1776120919107599,
+            v_o: -0.03861593054631317,
+            u_a: 0.1653719566957644,
+            v_a: 0.3110336428927122,
+            psi: 0.5203513220083243,
+        };
+        let d = Disturbance { speed_gain: 0.05, heading: 0.02, slip: 0.02, noise: 0.0, measurement: 0.0, seed: 1 };
+        let r = request(from, d, Feedback::Step);
+        assert!(matches!(plan_between(&r.plan), Err(PlanError::Infeasible { .. })));
+        assert!(matches!(replan(&r, from, 0, None).0, Err(PlanError::Infeasible { .. })), "the first plan fails as asked");
+        let plan = replan(&r, from, 0, Some(40)).0.unwrap();
+        assert!(plan.parking.is_none() && plan.last.is_none());
+        let back = plan.first.unwrap();
+        assert!((back.polar_angle() - from.polar_angle()).abs() < 1e-15);
+        // The miss left: the geodesic's end (closed form) against the goal.
+        let end = back.end(from.plane());
+        assert_eq!(plan.residual, between_residual(&end, &r.plan.goal, 0.2));
+        assert!(plan.residual < 2e-4, "{}", plan.residual);
+        assert_eq!(plan.request.goal.psi, r.plan.goal.psi);
     }
 
     #[test]

@@ -14,7 +14,7 @@ import pytest
 
 import ballplate
 import independent
-from ballplate import Disturbance, execute, monte_carlo, plot
+from ballplate import Disturbance, Geodesic, execute, monte_carlo, plot
 
 RADIUS = 0.2
 #: The paper's example as a goal: target (0.2, 0.3), psi_des = pi/6, contact point at the pole.
@@ -237,12 +237,25 @@ def test_replanning_after_every_step_beats_open_loop_tenfold():
     assert set(open_loop.stops) == {"plan_done"}
 
 
-@pytest.mark.xfail(strict=True, reason="the issue's bar of 1e-3 R is not met yet: 1.3e-3 R (see the report)")
 def test_replanning_without_measurement_noise_ends_within_a_thousandth_of_r():
     start = _random_start(np.random.default_rng(20261214))
     d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
     closed = monte_carlo(start, GOAL, d, runs=100, feedback="step", radius=RADIUS)
     assert np.median(closed.position_errors) < 1e-3
+    assert set(closed.stops) <= {"settled", "max_steps"}
+
+
+def test_no_run_ends_on_a_correction_it_had_no_steps_left_to_finish():
+    # A speed gain ends a parking step off the pole, so a correction is the step and the geodesic
+    # back: one started with a single step left would end the run far from the goal.
+    start = _random_start(np.random.default_rng(20261214))
+    for seed in range(12):
+        d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=seed)
+        run = execute(start, GOAL, radius=RADIUS, disturbance=d)
+        last = run.plans[run.unit_plan[-1]].stages[run.unit_stage[-1]]
+        assert isinstance(last, Geodesic), (seed, run.stop, last)
+        assert run.stop in ("settled", "max_steps")
+        assert run.steps <= len(run.plans[0].stages) - 1 + run.plans[0].stages[1].n + 48
 
 
 def test_disturbance_arguments_are_checked_by_name():

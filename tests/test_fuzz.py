@@ -217,7 +217,7 @@ def test_execute_and_monte_carlo(start, goal, feedback, rate, tolerance, max_ste
     shared = dict(feedback=feedback, rate=rate, tolerance=tolerance, max_steps=max_steps, method=method, radius=0.2)
     run = outcome(lambda: ballplate.execute(start, goal, disturbance=d, **shared), *names)
     if run is not REFUSED:
-        assert run.stop in ("tolerance", "max_steps", "plan_done", "replan_failed")
+        assert run.stop in ("tolerance", "max_steps", "settled", "plan_done", "replan_failed")
         assert np.all(np.isfinite(run.final_error)) and run.steps <= max_steps
     many = outcome(lambda: ballplate.monte_carlo(start, goal, d, runs, **shared), *names)
     if many is not REFUSED:

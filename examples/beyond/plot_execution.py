@@ -6,7 +6,9 @@ A real plate does not roll the object exactly: the rolling speed has a gain erro
 a little off, the contact slips. ``ballplate.execute`` rolls the true system through (3)-(5) under
 a :class:`~ballplate.Disturbance` and, with ``feedback="step"``, plans again with
 ``plan_between`` from the measured state after every movement step, with correction maneuvers
-after the first plan's last step, until the goal is within ``tolerance``. Open loop
+after the first plan's last step, until the goal is within ``tolerance`` or no correction is
+worth making (``stop="settled"``: the miss a correction would leave, which falls only as the cube
+root of the miss it corrects, is not expected to beat the current one). Open loop
 (``feedback="none"``) the error grows with every step. Left: one execution of each; right: the
 final position errors of 40 runs of each (``monte_carlo``, in parallel in the core).
 """

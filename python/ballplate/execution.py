@@ -146,10 +146,12 @@ class Execution:
     final_error : ndarray, shape (5,)
         The true state minus the goal at the end, ``(u_o, v_o, u_a, v_a, psi)``, ``psi`` wrapped
         to ``(-pi, pi]``.
-    stop : {"tolerance", "max_steps", "plan_done", "replan_failed"}
+    stop : {"tolerance", "max_steps", "settled", "plan_done", "replan_failed"}
         Why it stopped: the measured state came within ``tolerance`` of the goal, ``max_steps``
-        movement steps ran, the open-loop plan ended, or no plan from the measured state exists
-        (``stop_detail`` then gives the planner's reason).
+        movement steps ran, no correction was worth making (``"settled"``: the measured miss is
+        within three standard deviations of the measurement, or below what going on with the
+        steps left is expected to end with; see :func:`execute`), the open-loop plan ended, or
+        no plan from the measured state exists (``stop_detail`` then gives the planner's reason).
     stop_detail : str
     """
 
@@ -322,10 +324,15 @@ def execute(
     feedback : {"step", "none", "rate"}
         ``"none"`` follows the first plan open loop. ``"step"`` plans again from the measured
         state after every movement step, keeping the parking steps that remain where it can;
-        otherwise (correction maneuvers, after the first plan's last step) with the fewest steps
-        that work and the smallest curves (the parking stage's polar limit grows from the size of
-        the error). A measured contact point within ``tolerance`` of the pole is planned from the
-        pole. ``"rate"`` also plans at every control tick inside a movement step, from the
+        after the first plan's last step it corrects the miss with one parking step at a time.
+        A correction is made only where the measured miss exceeds what stopping optimally is
+        expected to end with, given the corrections the steps left allow and the miss each is
+        predicted to leave under ``disturbance`` (a speed gain ends a step off the pole, and the
+        slip and heading of the geodesic back leave a miss that falls only as the cube root of
+        the one corrected): it never starts a correction it has no steps left to finish, and stops
+        (``"settled"``) where going on is not expected to improve the miss. A measured contact
+        point within ``tolerance`` (or three standard deviations of the measurement) of the pole
+        is planned from the pole. ``"rate"`` also plans at every control tick inside a movement step, from the
         state predicted at the step's end (the commanded rest of the step rolled from the
         measured state); the next steps are that plan's.
     rate : float, optional
