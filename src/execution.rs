@@ -486,6 +486,41 @@ fn true_point(unit: &Unit, deviation: &Deviation, phi: f64, offset: [f64; 3], ra
     scale(u, radius / dot(u, u).sqrt())
 }
 
+/// The true contact state at `phi` of a unit under `deviation` with the offset `offset`, the plane
+/// coordinates `plane`.
+fn true_state(
+    unit: &Unit,
+    deviation: &Deviation,
+    phi: f64,
+    offset: [f64; 3],
+    plane: PlaneState<f64>,
+    radius: f64,
+) -> ContactState {
+    let (u_o, v_o) = chart_coordinates(&true_point(unit, deviation, phi, offset, radius), radius);
+    ContactState { u_o, v_o, u_a: plane.u_a, v_a: plane.v_a, psi: plane.psi }
+}
+
+/// The offset between the true contact point of `truth` and where a unit's commanded curve
+/// (under `deviation`) starts.
+fn start_offset(unit: &Unit, deviation: &Deviation, truth: &ContactState, radius: f64) -> [f64; 3] {
+    let point = truth.body(radius);
+    let commanded = true_point(unit, deviation, 0.0, [0.0; 3], radius);
+    [0, 1, 2].map(|i| point[i] - commanded[i])
+}
+
+impl Deviation {
+    /// The unit's draws (speed gain, heading, slip, in this order) with the random walk `walk`,
+    /// and the heading drawn.
+    fn drawn(unit: &Unit, d: &Disturbance, radius: f64, walk: [f64; 3], draws: &mut Draws) -> (Self, f64) {
+        let gain = d.speed_gain * draws.normal();
+        let heading = d.heading * draws.normal();
+        let slip = d.slip * draws.normal();
+        let normal = scale(unit.point(0.0), -1.0 / radius);
+        let turn = (heading != 0.0).then(|| rotation(normal, heading));
+        (Deviation { gain, turn, slip, walk }, heading)
+    }
+}
+
 /// The standard normals of one run, in the fixed order the execution takes them.
 struct Draws {
     rng: ChaCha8Rng,
@@ -723,17 +758,9 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             }
             break Stop::Settled; // a plan of no stages: no correction worth making
         };
-        let gain = d.speed_gain * draws.normal();
-        let heading = d.heading * draws.normal();
-        let slip = d.slip * draws.normal();
-        let start_point = unit.point(0.0);
-        let normal = scale(start_point, -1.0 / radius);
-        let turn = (heading != 0.0).then(|| rotation(normal, heading));
-        let deviation = Deviation { gain, turn, slip, walk };
-        // The offset between the true contact point and where the commanded curve starts.
-        let point = truth.body(radius);
-        let commanded = true_point(&unit, &deviation, 0.0, [0.0; 3], radius);
-        let mut offset = [0, 1, 2].map(|i| point[i] - commanded[i]);
+        let (deviation, heading) = Deviation::drawn(&unit, &d, radius, walk, &mut draws);
+        let (gain, slip) = (deviation.gain, deviation.slip);
+        let mut offset = start_offset(&unit, &deviation, &truth, radius);
         let index = out.units.len();
         out.units.push(UnitRecord { plan, stage, repetition, start_time: time, speed_gain: gain, heading, slip });
         let duration = unit.length() / PHI_RATE;
@@ -749,9 +776,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
             plane = next;
             offset = moved;
             let phi = PHI_RATE * (1.0 + gain).max(0.0) * t1;
-            let body = true_point(&unit, &deviation, phi, offset, radius);
-            let (u_o, v_o) = chart_coordinates(&body, radius);
-            truth = ContactState { u_o, v_o, u_a: plane.u_a, v_a: plane.v_a, psi: plane.psi };
+            truth = true_state(&unit, &deviation, phi, offset, plane, radius);
             out.samples.push(Sample { time: time + t1, unit: index, phi, state: truth, noise: walk });
             if request.feedback == Feedback::Rate && k + 1 < ticks {
                 // Replan from the state predicted at the unit's end: the commanded rest of the
@@ -764,9 +789,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
                 let seen_point = seen.body(radius);
                 let gap = [0, 1, 2].map(|i| seen_point[i] - on_curve[i]);
                 let (end_plane, end_gap) = advance(&unit, &still, radius, (t1, duration), seen.plane(), gap);
-                let end_point = true_point(&unit, &still, unit.length(), end_gap, radius);
-                let (u_o, v_o) = chart_coordinates(&end_point, radius);
-                let predicted = ContactState { u_o, v_o, u_a: end_plane.u_a, v_a: end_plane.v_a, psi: end_plane.psi };
+                let predicted = true_state(&unit, &still, unit.length(), end_gap, end_plane, radius);
                 if between_residual(&predicted, &goal, radius) <= request.tolerance {
                     queue.clear(); // the unit's end is the goal: nothing after it
                     continue;
@@ -914,24 +937,17 @@ mod tests {
     /// One unit rolled under drawn disturbances from the true state `from` (no noise, so in one
     /// go), as `execute` rolls it: the true state at its end.
     fn rolled(unit: &Unit, from: &ContactState, draws: &mut Draws, d: &Disturbance) -> ContactState {
-        let (gain, heading, slip) = (d.speed_gain * draws.normal(), d.heading * draws.normal(), d.slip * draws.normal());
-        let normal = scale(unit.point(0.0), -1.0 / 0.2);
-        let deviation = Deviation { gain, turn: Some(rotation(normal, heading)), slip, walk: [0.0; 3] };
-        let point = from.body(0.2);
-        let commanded = true_point(unit, &deviation, 0.0, [0.0; 3], 0.2);
-        let offset = [0, 1, 2].map(|i| point[i] - commanded[i]);
+        let (deviation, _) = Deviation::drawn(unit, d, 0.2, [0.0; 3], draws);
         let duration = unit.length() / PHI_RATE;
+        let offset = start_offset(unit, &deviation, from, 0.2);
         let (plane, offset) = advance(unit, &deviation, 0.2, (0.0, duration), from.plane(), offset);
-        let body = true_point(unit, &deviation, PHI_RATE * (1.0 + gain) * duration, offset, 0.2);
-        let (u_o, v_o) = chart_coordinates(&body, 0.2);
-        ContactState { u_o, v_o, u_a: plane.u_a, v_a: plane.v_a, psi: plane.psi }
+        true_state(unit, &deviation, PHI_RATE * (1.0 + deviation.gain).max(0.0) * duration, offset, plane, 0.2)
     }
 
     #[test]
     fn a_correction_leaves_about_the_predicted_miss() {
-        // One parking step that corrects a miss, then the geodesic back to the pole from where the
-        // step truly ended; the mean miss left over 400 draws against the mean of the Rayleigh
-        // distribution of scale predicted_miss / sqrt 2.
+        // One parking step that corrects a miss, then the geodesics back to the pole from where
+        // the step truly ended; the mean miss left over 400 draws against the predicted mean.
         let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };
         let d = Disturbance { speed_gain: 0.05, heading: 0.02, slip: 0.02, noise: 0.0, measurement: 0.0, seed: 5 };
         for miss in [3e-4, 3e-3, 3e-2] {
