@@ -14,6 +14,7 @@ use crate::planner::{closure_residual, composition, plan, simulate, wrap_angle, 
 use crate::trajectory::Maneuver;
 use crate::viviani::{solve_shape, step_grid};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use std::f64::consts::PI;
 
 /// Any `f64`, with the awkward ones often: zeros, subnormals, huge, infinite, NaN.
@@ -42,9 +43,16 @@ fn method() -> impl Strategy<Value = Method> {
 }
 
 /// `cases` cases, each in a subprocess given at most a minute: a case that hangs fails with its
-/// input (once a polar limit of -2 pi made `solve_radii` loop forever and CI time out).
+/// input (once a polar limit of -2 pi made `solve_radii` loop forever and CI time out). The cases
+/// are drawn from a fixed seed, as the Python fuzzers are derandomized, so that CI runs the same
+/// budget every time; `PROPTEST_RNG_SEED` picks other cases for a search by hand.
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig { cases, timeout: 60_000, failure_persistence: None, ..ProptestConfig::default() }
+    let defaults = ProptestConfig::default();
+    let rng_seed = match defaults.rng_seed {
+        RngSeed::Random => RngSeed::Fixed(20_261_215),
+        chosen => chosen,
+    };
+    ProptestConfig { cases, timeout: 60_000, failure_persistence: None, rng_seed, ..defaults }
 }
 
 /// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's
