@@ -8,7 +8,7 @@ use crate::curves::{Method, MovementStep};
 use crate::geodesic::{ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
 use crate::kinematics::PlaneState;
-use crate::{curves, execution, feasibility, maps, planner, trajectory};
+use crate::{curves, execution, feasibility, maps, planner, topp, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
@@ -636,6 +636,96 @@ fn path_points<'py>(
     Ok(out)
 }
 
+fn timing_limits(speed: Option<f64>, acceleration: Option<f64>, jerk: Option<f64>, norm: &str) -> PyResult<topp::Limits> {
+    let norm = match norm {
+        "euclidean" => topp::Norm::Euclidean,
+        "box" => topp::Norm::Box,
+        _ => return Err(PyValueError::new_err(format!("norm: must be 'euclidean' or 'box', not {norm:?}"))),
+    };
+    for (name, value) in [("contact_speed", speed), ("contact_acceleration", acceleration), ("contact_jerk", jerk)] {
+        if value.is_some_and(|v| !(v > 0.0 && v.is_finite())) {
+            return Err(PyValueError::new_err(format!("{name}: must be a finite number > 0, not {}", value.unwrap_or_default())));
+        }
+    }
+    Ok(topp::Limits { contact_speed: speed, contact_acceleration: acceleration, contact_jerk: jerk, norm })
+}
+
+/// The fastest profile of `path` under `limits`, as a dictionary of arrays.
+fn timed<'py>(py: Python<'py>, path: &dyn topp::Path, limits: &topp::Limits, grid: usize) -> PyResult<Bound<'py, PyDict>> {
+    let constraints = limits.constraints();
+    let profile = guarded(py, || topp::fastest_under(path, &constraints, grid))?
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    let rows = profile.coefficients.len();
+    out.set_item("knots", profile.knots.into_pyarray(py))?;
+    out.set_item("values", profile.values.into_pyarray(py))?;
+    let coefficients: Vec<f64> = profile.coefficients.iter().flatten().copied().collect();
+    out.set_item("coefficients", PyArray1::from_vec(py, coefficients).reshape([rows, 4])?)?;
+    out.set_item("s", profile.s.into_pyarray(py))?;
+    out.set_item("x", profile.x.into_pyarray(py))?;
+    out.set_item("mvc", profile.mvc.into_pyarray(py))?;
+    out.set_item("offset", profile.offset.into_pyarray(py))?;
+    out.set_item("scale", profile.scale.into_pyarray(py))?;
+    out.set_item("piece_starts", profile.piece_starts.iter().map(|&i| i as i64).collect::<Vec<_>>().into_pyarray(py))?;
+    let names: Vec<&str> = constraints.iter().map(|c| c.name()).collect();
+    out.set_item("active", profile.active.iter().map(|a| a.map(|k| names[k])).collect::<Vec<_>>())?;
+    let utilization = PyDict::new(py);
+    for (name, used) in names.iter().zip(&profile.utilization) {
+        utilization.set_item(name, used)?;
+    }
+    out.set_item("utilization", utilization)?;
+    out.set_item("rounds", profile.rounds)?;
+    out.set_item("unlimited_duration", profile.unlimited_duration)?;
+    Ok(out)
+}
+
+/// The fastest profile of a plan's maneuver, its plane path turned by `R_z(-psi)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (method_name, a, b, theta, radius, n, psi, speed, acceleration, jerk, norm, grid))]
+fn fastest_plan<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    a: f64,
+    b: f64,
+    theta: f64,
+    radius: f64,
+    n: usize,
+    psi: f64,
+    speed: Option<f64>,
+    acceleration: Option<f64>,
+    jerk: Option<f64>,
+    norm: &str,
+    grid: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let step = movement_step(method_name, a, b, theta, radius)?;
+    let limits = timing_limits(speed, acceleration, jerk, norm)?;
+    let maneuver = guarded(py, || trajectory::Maneuver::new(&step, n))?.map_err(too_large)?;
+    timed(py, &topp::TurnedManeuver { maneuver: &maneuver, psi }, &limits, grid)
+}
+
+/// The fastest profile along a straight segment of the plane: `phi` in `[0, length]`,
+/// `dp / d phi = velocity`.
+#[pyfunction]
+#[pyo3(signature = (length, velocity, speed, acceleration, jerk, norm, grid))]
+#[allow(clippy::too_many_arguments)]
+fn fastest_line<'py>(
+    py: Python<'py>,
+    length: f64,
+    velocity: [f64; 2],
+    speed: Option<f64>,
+    acceleration: Option<f64>,
+    jerk: Option<f64>,
+    norm: &str,
+    grid: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(length > 0.0 && length.is_finite()) || !velocity.iter().all(|v| v.is_finite()) || velocity == [0.0; 2] {
+        return Err(PyValueError::new_err("length: must be a finite number > 0, along a finite, non-zero velocity"));
+    }
+    let limits = timing_limits(speed, acceleration, jerk, norm)?;
+    timed(py, &topp::Line { length, velocity }, &limits, grid)
+}
+
 /// `(h, eta)` of one movement step of `method` per cell, NaN outside the method's region; Viviani
 /// steps on `steps` RK4 steps, Richardson-extrapolated with `steps / 2` if `extrapolate` (circles
 /// are closed form).
@@ -707,6 +797,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(geodesic_states, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
     m.add_function(wrap_pyfunction!(path_points, m)?)?;
+    m.add_function(wrap_pyfunction!(fastest_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(fastest_line, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
     m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
     m.add_function(wrap_pyfunction!(execute, m)?)?;

@@ -22,6 +22,7 @@
 //!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
 //!    parking, geodesic);
 //! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 9a. [`topp`]: the fastest execution of a path under limits (TOPP-RA over the plan's jets);
 //! 10. [`execution`]: plans executed under disturbances, open loop and with replanning from the
 //!     measured state, and Monte Carlo over many runs;
 //! 11. `bindings`: the Python extension.
@@ -60,6 +61,8 @@ pub mod planner;
 
 pub mod maps;
 pub mod trajectory;
+
+pub mod topp;
 
 pub mod execution;
 

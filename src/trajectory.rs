@@ -132,6 +132,40 @@ impl Maneuver {
             let steps = (gap.abs() / h - 1e-9).ceil().max(1.0) as usize;
             roll(&seg.piece, &PhiGrid::new(grid.node(i), gap, steps), self.radius, kept[j], |_, _| {})
         };
+        self.point(seg, phi, state)
+    }
+
+    /// The span of `phi` of piece `piece` (below [`Maneuver::pieces`]).
+    pub fn length(&self, piece: usize) -> f64 {
+        self.segments[piece % self.segments.len()].length
+    }
+
+    /// [`Maneuver::at`] at non-decreasing `phi` within `[0, length]` of one piece, in one RK4 pass
+    /// from the piece's start (other `phi` each by [`Maneuver::at`]).
+    pub fn along(&self, piece: usize, phi: &[f64]) -> Vec<PathPoint> {
+        let m = self.segments.len();
+        let (seg, grid) = (&self.segments[piece % m], &self.grids[piece % m]);
+        let inside = phi.iter().all(|&f| (0.0..=seg.length).contains(&f));
+        if !inside || !phi.windows(2).all(|w| w[0] <= w[1]) {
+            return phi.iter().map(|&f| self.at(piece, f)).collect();
+        }
+        let h = grid.step();
+        let (mut state, mut reached) = (self.nodes[piece][0], 0.0);
+        phi.iter()
+            .map(|&f| {
+                let gap = f - reached;
+                if gap > 0.0 {
+                    let steps = (gap / h - 1e-9).ceil().max(1.0) as usize;
+                    state = roll(&seg.piece, &PhiGrid::new(reached, gap, steps), self.radius, state, |_, _| {});
+                    reached = f;
+                }
+                self.point(seg, f, state)
+            })
+            .collect()
+    }
+
+    /// The path point at `phi` of a segment whose plane state there is `state`.
+    fn point(&self, seg: &Segment, phi: f64, state: PlaneState<f64>) -> PathPoint {
         // The curve on a jet in phi: (40)-(42) then give the jets of d u_ca/d phi at psi = 0 and
         // of d psi/d phi; with psi's own jet (psi, psi', psi'', psi'''), plane_velocity is the jet
         // (u', u'', u''', u'''') of the plane path.

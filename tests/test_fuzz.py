@@ -20,6 +20,7 @@ from hypothesis.extra import numpy as hnp
 
 import ballplate
 from ballplate import cli, plot
+from ballplate.fastest import fastest_plan
 from ballplate.paper import EXAMPLE
 
 # Any warning is an error, but Hypothesis's own about the size of its strategies' repr (which it
@@ -32,7 +33,7 @@ SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 #: cores: the issue's 2,000 per entry point takes far longer (plans that search for the smallest n,
 #: figures, animations); raise BALLPLATE_FUZZ_SCALE for a longer search by hand.
 EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 10, "cli": 300, "animate": 6,
-            "execute": 100}  # fmt: skip
+            "execute": 100, "fastest": 60}  # fmt: skip
 
 
 def budget(kind: str):
@@ -318,6 +319,28 @@ def test_trajectory(plan, duration, timing, t, order, rate):
     ]:
         out = outcome(call, *names)
         assert out is REFUSED or out.shape[0] == (np.size(t) if "t" in names else out.shape[0])
+
+
+limit_values = st.none() | st.floats(1e-3, 10) | floats
+LIMIT_NAMES = ("contact_speed", "contact_acceleration", "contact_jerk", "limits", "norm")
+
+
+@budget("cheap")
+@given(maybe(limit_values, 5), maybe(limit_values, 5), maybe(limit_values, 5),
+       maybe(st.sampled_from(["euclidean", "box"]), 5))  # fmt: skip
+def test_limits(speed, acceleration, jerk, norm):
+    outcome(lambda: ballplate.Limits(speed, acceleration, jerk, norm), *LIMIT_NAMES)
+
+
+@budget("fastest")
+@given(maybe(plans, 8), maybe(st.floats(0.01, 1)), maybe(st.floats(0.05, 5)), maybe(st.none() | st.floats(0.5, 50), 5),
+       maybe(st.sampled_from(["euclidean", "box"]), 5), maybe(st.integers(8, 200) | st.integers(-3, 20), 5))  # fmt: skip
+def test_fastest(plan, speed, acceleration, jerk, norm, grid):
+    limits = outcome(lambda: ballplate.Limits(speed, acceleration, jerk, norm), *LIMIT_NAMES)
+    if limits is REFUSED:
+        return
+    trajectory = outcome(lambda: fastest_plan(plan, limits, grid), "plan", "limits", "timing_grid")
+    assert trajectory is REFUSED or trajectory.duration > 0
 
 
 @budget("plot")

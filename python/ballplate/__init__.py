@@ -9,6 +9,7 @@ from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between
 from .execution import FEEDBACKS, PHI_RATE, Disturbance, Execution, MonteCarlo, execute, monte_carlo
+from .fastest import Limits
 from .parallel import get_num_threads, set_num_threads
 from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
 from .reach import ReachableSet, reachable, reachable_mask
@@ -31,6 +32,7 @@ __all__ = [
     "Execution",
     "Geodesic",
     "InfeasibleTarget",
+    "Limits",
     "MonteCarlo",
     "Plan",
     "PlanBatch",

@@ -67,6 +67,8 @@ __all__ = [
     "body_curve",
     "check_memory",
     "execute",
+    "fastest_line",
+    "fastest_plan",
     "geodesic_states",
     "get_num_threads",
     "monte_carlo",
@@ -151,6 +153,29 @@ def path_points(
     piece: npt.NDArray[np.int64],
     phi: npt.NDArray[np.float64],
 ) -> dict[str, _Floats]: ...
+def fastest_plan(
+    method_name: str,
+    a: float,
+    b: float,
+    theta: float,
+    radius: float,
+    n: int,
+    psi: float,
+    speed: float | None,
+    acceleration: float | None,
+    jerk: float | None,
+    norm: str,
+    grid: int,
+) -> dict[str, Any]: ...
+def fastest_line(
+    length: float,
+    velocity: tuple[float, float],
+    speed: float | None,
+    acceleration: float | None,
+    jerk: float | None,
+    norm: str,
+    grid: int,
+) -> dict[str, Any]: ...
 def movement_steps(
     method_name: str,
     a: npt.NDArray[np.float64],

@@ -14,6 +14,7 @@ from . import _checks, _core
 from .planning import ContactState, Plan, _polar_limit, _steps
 
 if TYPE_CHECKING:
+    from .fastest import Limits
     from .trajectory import CompositeTrajectory
 
 
@@ -183,6 +184,35 @@ class CompositePlan:
         from .trajectory import CompositeTrajectory
 
         return CompositeTrajectory(self, duration, timing)
+
+    def fastest(self, limits: Limits, *, body: None = None, timing_grid: int = 1000) -> CompositeTrajectory:
+        """The fastest trajectory that keeps every limit, stage by stage, at rest between stages.
+
+        Parameters
+        ----------
+        limits : Limits
+        body : None
+            Reserved for the dynamic limits of a physical body (must be None).
+        timing_grid : int
+            Grid intervals along each stage, ``>= 2``.
+
+        Returns
+        -------
+        CompositeTrajectory
+            Its ``timing`` is ``"fastest"``; each stage is timed as :meth:`Plan.fastest
+            <ballplate.Plan.fastest>` times a plan (the parking stage's limits seen in the plane's
+            axes, as the stage is turned), a geodesic stage along its straight segment.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`Plan.fastest <ballplate.Plan.fastest>`.
+        """
+        from .fastest import fastest_composite
+
+        if body is not None:
+            raise ValueError("body: dynamic limits are not available yet; pass body=None")
+        return fastest_composite(self, limits, timing_grid)
 
     def _simulate(self, samples_per_step: int) -> _core._Simulation:
         first = last = parking = None

@@ -140,6 +140,23 @@ def _cmd_trajectory(args: argparse.Namespace) -> None:
     print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
 
 
+def _cmd_fastest(args: argparse.Namespace) -> None:
+    from .fastest import Limits
+
+    limits = Limits(contact_speed=args.speed, contact_acceleration=args.acceleration, contact_jerk=args.jerk,
+                    norm=args.norm)  # fmt: skip
+    trajectory = _plan_from(args).fastest(limits, timing_grid=args.grid)
+    profile = trajectory.profile
+    assert profile is not None  # a fastest trajectory has its profile
+    rows = trajectory.to_csv(args.out, args.rate)
+    print(f"{args.method} plan, fastest under {args.norm} limits: {trajectory.duration:.6g} s")
+    print(f"  active limit: {profile.binding} (largest use of each limit along the result: "
+          + ", ".join(f"{name} {used:.6f}" for name, used in profile.utilization.items()) + ")")  # fmt: skip
+    if args.jerk is not None:
+        print(f"  without the jerk limit: {profile.unlimited_duration:.6g} s")
+    print(f"  {rows} rows at {args.rate:g} Hz to {args.out}")
+
+
 def _cmd_paper(args: argparse.Namespace) -> None:
     plans = example_plans()
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
@@ -381,6 +398,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
     p.add_argument("--out", required=True, help="CSV file to write")
     p.set_defaults(run=_cmd_trajectory)
+
+    p = commands.add_parser("fastest", help="the fastest trajectory of a plan under limits (TOPP-RA), to CSV")
+    _plan_arguments(p)
+    p.add_argument("--speed", type=float, default=None, help="contact speed limit [m/s]")
+    p.add_argument("--acceleration", type=float, default=None, help="contact acceleration limit [m/s^2]")
+    p.add_argument("--jerk", type=float, default=None, help="contact jerk limit [m/s^3]")
+    p.add_argument("--norm", choices=("euclidean", "box"), default="euclidean", help="how a plane vector is bounded")
+    p.add_argument("--grid", type=int, default=1000, help="grid intervals along the path")
+    p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
+    p.add_argument("--out", required=True, help="CSV file of the trajectory")
+    p.set_defaults(run=_cmd_fastest)
 
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")

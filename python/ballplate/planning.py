@@ -15,6 +15,7 @@ from . import _checks, _core
 
 if TYPE_CHECKING:
     from .between import CompositePlan
+    from .fastest import Limits
     from .trajectory import Trajectory
 
 #: RK4 steps per movement step used by the Viviani solve (Richardson-extrapolated with half as
@@ -219,6 +220,41 @@ class Plan:
         from .trajectory import Trajectory
 
         return Trajectory(self, duration, timing)
+
+    def fastest(self, limits: Limits, *, body: None = None, timing_grid: int = 1000) -> Trajectory:
+        """The fastest trajectory that keeps every limit: TOPP-RA over the plan's exact jets.
+
+        Parameters
+        ----------
+        limits : Limits
+            Bounds on the contact point's speed, acceleration and jerk on the plane.
+        body : None
+            Reserved for the dynamic limits of a physical body (not available yet: must be None).
+        timing_grid : int
+            Grid intervals along the path, ``>= 2`` a smooth piece; the limits hold along the
+            whole result, not only at the grid points (see :class:`~ballplate.Limits`).
+
+        Returns
+        -------
+        Trajectory
+            Its ``timing`` is ``"fastest"``, ``limits`` the limits and ``profile`` the TOPP-RA
+            profile (:class:`~ballplate.fastest.FastestProfile`). At rest at both ends and at
+            every corner of the path; a circle plan's junctions (tangent-continuous) are passed
+            moving. The acceleration jumps at the grid points unless a jerk limit is given.
+
+        Raises
+        ------
+        ValueError
+            ``timing_grid`` too small, an empty plan, or limits that leave no motion; the message
+            names the argument.
+        TypeError
+            ``limits`` is not a :class:`~ballplate.Limits`.
+        """
+        from .fastest import fastest_plan
+
+        if body is not None:
+            raise ValueError("body: dynamic limits are not available yet; pass body=None")
+        return fastest_plan(self, limits, timing_grid)
 
 
 #: Each field of :class:`Plan` and its default (MISSING where it has none).

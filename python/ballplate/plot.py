@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
     from .between import CompositePlan
     from .execution import Execution, MonteCarlo
+    from .fastest import Limits
     from .planning import Simulation
     from .trajectory import Trajectory
 
@@ -574,4 +575,53 @@ def final_errors(results: Sequence[MonteCarlo], ax: Axes | None = None) -> Axes:
     ax.set_yscale("log")
     ax.set(ylabel="final position error / R")
     ax.grid(True, axis="y", linewidth=0.3)
+    return ax
+
+
+def speed_profile(trajectory: Trajectory, limits: Limits | None = None, ax: Axes | None = None) -> Axes:
+    """The speed profile of a fastest trajectory: ``s'`` against ``s``, with the maximum-velocity
+    curve of ``limits``, as toppra's users plot it.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        From :meth:`Plan.fastest <ballplate.Plan.fastest>`.
+    limits : Limits, optional
+        Whose maximum-velocity curve to draw; the trajectory's own limits where None (others are
+        computed on the same grid).
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``s'`` (the path parameter ``s`` of :class:`~ballplate.fastest.FastestProfile`) solid, the
+        maximum-velocity curve dashed, the grid points where each limit sets ``s''`` as dots.
+    """
+    from .fastest import Limits
+
+    profile = getattr(trajectory, "profile", None)
+    if profile is None:
+        raise TypeError("trajectory: must be a Plan.fastest(...) result (it has no TOPP-RA profile)")
+    if limits is None:
+        limits = trajectory.limits
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
+    if limits != trajectory.limits:
+        profile = trajectory.plan.fastest(limits, timing_grid=len(profile.s) - 1).profile
+    ax = _axes(ax)
+    law = trajectory._law
+    t = np.linspace(0.0, trajectory.duration, 10 * len(profile.s))
+    values = law.derivatives(t, law.piece(t))
+    ax.plot(values[0], values[1], color="black", linewidth=1.2, label="$\\dot s$")
+    finite = np.isfinite(profile.max_speed)
+    ax.plot(profile.s[finite], profile.max_speed[finite], color="grey", linestyle="--", linewidth=1.0,
+            label="maximum-velocity curve")  # fmt: skip
+    for name, colour in zip(("contact_speed", "contact_acceleration"), ("tab:red", "tab:blue"), strict=True):
+        at = np.array([a == name for a in profile.active])
+        if at.any():
+            ax.plot(profile.s[at], profile.speed[at], ".", color=colour, markersize=2.5, label=f"{name} active")
+    top = float(np.max(values[1], initial=0.0))
+    ax.set(xlabel="s", ylabel="$\\dot s$", xlim=(0.0, float(profile.s[-1])), ylim=(0.0, 1.3 * top if top > 0 else 1.0))
+    ax.grid(True, linewidth=0.3)
+    ax.legend(loc="upper right", fontsize="small")
     return ax

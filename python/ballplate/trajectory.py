@@ -26,6 +26,7 @@ from .planning import ContactState, Plan
 
 if TYPE_CHECKING:
     from .between import CompositePlan, Geodesic
+    from .fastest import FastestProfile, Limits
 
 #: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
 _Jet = Sequence[np.ndarray] | np.ndarray
@@ -321,6 +322,11 @@ class Trajectory:
             The C-infinity step :func:`smooth_step` on every arc: every derivative is zero at the
             junctions, hence continuous.
 
+        ``"fastest"``
+            Not a timing to ask for: :meth:`Plan.fastest <ballplate.Plan.fastest>` makes it, the
+            TOPP-RA profile under its ``limits`` (any method), a law on the path parameter ``s``
+            of its ``profile`` over every piece.
+
         For Viviani plans the law acts on the maneuver's ``phi`` in ``[0, 4 pi n]``, rest to rest
         over the whole duration: ``"cubic"`` ``3 tau^2 - 2 tau^3``, ``"quintic"``
         ``10 tau^3 - 15 tau^4 + 6 tau^5`` and ``"smooth"`` :func:`smooth_step`, with ``tau = t /
@@ -345,6 +351,10 @@ class Trajectory:
     duration: float
     timing: str = "quintic"
     junctions: np.ndarray = field(init=False, repr=False, compare=False)
+    #: The limits of a fastest trajectory (:meth:`Plan.fastest <ballplate.Plan.fastest>`), else None.
+    limits: Limits | None = field(default=None, init=False, compare=False)
+    #: The TOPP-RA profile of a fastest trajectory, else None.
+    profile: FastestProfile | None = field(default=None, init=False, repr=False, compare=False)
     _law: _TimeLaw = field(init=False, repr=False, compare=False)
     # Piece p of the core's maneuver: its phi is (x - _offset[p]) * _gain[p] for the law's x.
     _offset: np.ndarray = field(init=False, repr=False, compare=False)
@@ -375,6 +385,22 @@ class Trajectory:
                             ("_law", law), ("_offset", offset), ("_gain", gain)]:  # fmt: skip
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def _timed(
+        cls, plan: Plan, law: _TimeLaw, offset: np.ndarray, gain: np.ndarray, junctions: np.ndarray,
+        limits: Limits, profile: FastestProfile,
+    ) -> Trajectory:
+        """A fastest trajectory (timing ``"fastest"``): ``law`` runs the path parameter ``s``,
+        and piece ``p`` of the core's maneuver is at ``phi = (s - offset[p]) * gain[p]``."""
+        trajectory = object.__new__(cls)
+        junctions = np.array(junctions, dtype=float)
+        junctions.flags.writeable = False
+        for name, value in [("plan", plan), ("duration", float(law.knots[-1])), ("timing", "fastest"),
+                            ("junctions", junctions), ("limits", limits), ("profile", profile), ("_law", law),
+                            ("_offset", offset), ("_gain", gain)]:  # fmt: skip
+            object.__setattr__(trajectory, name, value)
+        return trajectory
+
     # -- internals ----------------------------------------------------------------------------
 
     def _times(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -382,6 +408,9 @@ class Trajectory:
         return t, np.isfinite(t) & (t >= 0) & (t <= self.duration)
 
     def _core_piece(self, law_piece: np.ndarray, x: np.ndarray) -> np.ndarray:
+        if self.timing == "fastest":  # the law runs s over every piece: the piece that holds it
+            piece: np.ndarray = np.clip(np.searchsorted(self._offset, x, side="right") - 1, 0, len(self._offset) - 1)
+            return piece
         if self.plan.method == "circles":
             return law_piece
         return np.clip(np.floor(x / (4 * np.pi)), 0, self.plan.n - 1).astype(np.int64)
@@ -407,8 +436,9 @@ class Trajectory:
         if p.method == "circles":
             half, local = core_piece, phi
         else:
-            half = np.clip(np.floor(x[0] / (2 * np.pi)), 0, 2 * p.n - 1)
-            local = x[0] - 2 * np.pi * half
+            maneuver_phi = 4 * np.pi * core_piece + phi if self.timing == "fastest" else x[0]
+            half = np.clip(np.floor(maneuver_phi / (2 * np.pi)), 0, 2 * p.n - 1)
+            local = maneuver_phi - 2 * np.pi * half
         # phi stays in the time's half-step: within rounding of it, clipped to it; a circle run past
         # its ends (the quintic's overshoot), mod 2 pi; the half-step's end, just short of it.
         near = (local > -_ROUNDING) & (local < 2 * np.pi + _ROUNDING)
@@ -560,7 +590,11 @@ class Trajectory:
             sides, and the order of continuity it implies.
         """
         t = self.junctions
-        if self.plan.method == "circles":
+        if self.timing == "fastest":  # a junction that is a knot of the law ends a piece of it
+            law, pieces = self._law.piece(t), np.arange(1, len(t) + 1)
+            left = self._at(t, np.where(self._law.knots[law] == t, law - 1, law), pieces - 1)
+            right = self._at(t, law, pieces)
+        elif self.plan.method == "circles":
             law = np.arange(len(t))
             left = self._at(t, law, law)
             right = self._at(t, law + 1, law + 1)
@@ -610,8 +644,26 @@ class CompositeTrajectory:
     duration: float
     timing: str = "quintic"
     junctions: np.ndarray = field(init=False, repr=False, compare=False)
+    #: The limits of a fastest trajectory (:meth:`CompositePlan.fastest
+    #: <ballplate.CompositePlan.fastest>`), else None.
+    limits: Limits | None = field(default=None, init=False, compare=False)
     _knots: np.ndarray = field(init=False, repr=False, compare=False)
     _pieces: tuple[_TimeLaw | Trajectory, ...] = field(init=False, repr=False, compare=False)
+
+    @classmethod
+    def _timed(cls, plan: CompositePlan, pieces: tuple[_TimeLaw | Trajectory, ...], limits: Limits) -> CompositeTrajectory:
+        """A fastest trajectory (timing ``"fastest"``) of its stages' own fastest laws, one after
+        another."""
+        spans = [p.duration if isinstance(p, Trajectory) else float(p.knots[-1]) for p in pieces]
+        knots = np.concatenate([[0.0], np.cumsum(spans)])
+        trajectory = object.__new__(cls)
+        junctions = knots[1:-1].copy()
+        junctions.flags.writeable = False
+        for name, value in [("plan", plan), ("duration", float(knots[-1])), ("timing", "fastest"),
+                            ("junctions", junctions), ("limits", limits), ("_knots", knots),
+                            ("_pieces", pieces)]:  # fmt: skip
+            object.__setattr__(trajectory, name, value)
+        return trajectory
 
     def __post_init__(self) -> None:
         from .between import CompositePlan, Geodesic

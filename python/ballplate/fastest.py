@@ -1,0 +1,208 @@
+"""The fastest execution of a plan under limits: time-optimal path parametrization by reachability
+analysis (TOPP-RA, Pham and Pham, IEEE T-RO 2018), computed in the core over the plan's exact jets.
+
+Every limit reduces itself to rows affine in ``(s'', s'^2)`` along the path; the core solves the
+two-variable problem of each grid interval exactly (the Euclidean norm too, not a polygon),
+imposes every limit at both ends of every interval, verifies the profile at ten points per
+interval and adds rows where a limit is exceeded between grid points, until none is. A jerk limit
+is not such a row: the TOPP-RA profile is averaged over a moving window in time, stop to stop, and
+slowed down uniformly until every limit holds (:class:`Limits`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import _checks, _core
+from .planning import Plan
+from .trajectory import CompositeTrajectory, Trajectory, _TimeLaw
+
+if TYPE_CHECKING:
+    from .between import CompositePlan
+
+#: The norms a plane vector is bounded in.
+NORMS = ("euclidean", "box")
+
+#: The limits by name, in the order the core reports them.
+LIMIT_NAMES = ("contact_speed", "contact_acceleration", "contact_jerk")
+
+#: The fewest grid intervals a smooth piece of the path takes.
+MIN_INTERVALS = 2
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds on the motion of the contact point on the plane; ``None`` leaves a limit out.
+
+    Parameters
+    ----------
+    contact_speed : float, optional
+        ``|d u_ca / dt|`` [m/s].
+    contact_acceleration : float, optional
+        ``|d^2 u_ca / dt^2|`` [m/s^2].
+    contact_jerk : float, optional
+        ``|d^3 u_ca / dt^3|`` [m/s^3]. Needs a speed or an acceleration limit beside it.
+    norm : {"euclidean", "box"}
+        ``"euclidean"`` bounds a vector's length; ``"box"`` bounds each plane axis on its own, as
+        toppra's joint limits do.
+
+    Raises
+    ------
+    ValueError
+        A limit that is not a finite number ``> 0``, no limit at all, or an unknown norm; the
+        message names the argument.
+
+    Notes
+    -----
+    What is exact and what is not. Speed rows bound ``s'^2`` alone and acceleration rows are
+    affine in ``(s'', s'^2)``: both are solved exactly, the Euclidean norm included (the
+    two-variable problem of a grid interval bounds ``s''`` by the roots of a quadratic, with no
+    inscribed polygon). What is discretized is the path: ``s''`` is constant on each grid interval,
+    every limit is imposed at both ends of every interval, and the profile is verified at ten
+    points per interval, where a limit exceeded between grid points gets its rows added and the
+    profile is solved again. A jerk limit is met by averaging the TOPP-RA profile over a moving
+    window in time (each stop-to-stop section on its own, so the stops stay) and slowing the
+    whole down uniformly until every limit holds; the window is chosen to make that the shortest.
+    That is not the jerk-limited optimum: :attr:`FastestProfile.unlimited_duration` is the optimum
+    without the jerk limit, a lower bound.
+    """
+
+    contact_speed: float | None = None
+    contact_acceleration: float | None = None
+    contact_jerk: float | None = None
+    norm: str = "euclidean"
+
+    def __post_init__(self) -> None:
+        for name in LIMIT_NAMES:
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _checks.positive(value, name))
+        object.__setattr__(self, "norm", _checks.choice(self.norm, "norm", NORMS))
+        if all(getattr(self, name) is None for name in LIMIT_NAMES):
+            raise ValueError("limits: give at least one limit (contact_speed, contact_acceleration, contact_jerk)")
+        if self.contact_speed is None and self.contact_acceleration is None:
+            raise ValueError("contact_jerk: needs a contact_speed or contact_acceleration limit beside it")
+
+    def _core_args(self) -> tuple[float | None, float | None, float | None, str]:
+        return self.contact_speed, self.contact_acceleration, self.contact_jerk, self.norm
+
+
+@dataclass(frozen=True)
+class FastestProfile:
+    """The TOPP-RA profile behind a fastest trajectory.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N + 1,)
+        The times at which the result passes the grid points.
+    s : ndarray, shape (N + 1,)
+        The path parameter at the grid points: the arc length of the plane path on circle plans
+        and geodesic stages; on a Viviani plan ``phi`` times the plane speed ``|du/dphi|`` at its
+        start (``|du/ds|`` is continuous along the path, 1 at its start).
+    speed : ndarray, shape (N + 1,)
+        ``s'`` at the grid points (before a jerk limit's averaging).
+    max_speed : ndarray, shape (N + 1,)
+        The maximum-velocity curve: the largest ``s'`` the limits allow at each grid point
+        (infinite where none bounds it).
+    active : tuple of (str or None)
+        The limit that sets ``s''`` on the interval starting at each grid point (None where
+        reaching the next point's controllable set does, or after a jerk limit's averaging).
+    utilization : dict of str to float
+        The largest value of each limit over its bound along the result, at ten samples per
+        interval (at most ``1 + 1e-12`` holds).
+    rounds : int
+        How often rows were added where a limit was exceeded between grid points.
+    unlimited_duration : float
+        The duration of the TOPP-RA profile without the jerk limit (the duration itself without
+        one).
+    """
+
+    s: np.ndarray
+    t: np.ndarray
+    speed: np.ndarray
+    max_speed: np.ndarray
+    active: tuple[str | None, ...]
+    utilization: dict[str, float]
+    rounds: int
+    unlimited_duration: float
+
+    @property
+    def binding(self) -> str:
+        """The limit that is used the most along the result: the active limit."""
+        return max(self.utilization, key=lambda name: self.utilization[name])
+
+
+def _timing_grid(value: object) -> int:
+    return _checks.count(value, "timing_grid", minimum=MIN_INTERVALS)
+
+
+def _profile(out: dict[str, object], law: _TimeLaw) -> FastestProfile:
+    x, s = np.asarray(out["x"]), np.asarray(out["s"])
+    t = law.times_of(s)
+    t[0], t[-1] = 0.0, law.knots[-1]
+    return FastestProfile(
+        s=s,
+        t=t,
+        speed=np.sqrt(x),
+        max_speed=np.sqrt(np.asarray(out["mvc"])),
+        active=tuple(out["active"]),  # type: ignore[arg-type]
+        utilization=dict(out["utilization"]),  # type: ignore[call-overload]
+        rounds=int(out["rounds"]),  # type: ignore[call-overload]
+        unlimited_duration=float(out["unlimited_duration"]),  # type: ignore[arg-type]
+    )
+
+
+def _law(out: dict[str, np.ndarray], divide: float = 1.0) -> _TimeLaw:
+    return _TimeLaw(np.asarray(out["knots"]), np.asarray(out["values"]) / divide, np.asarray(out["coefficients"]) / divide)
+
+
+def fastest_plan(plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0) -> Trajectory:
+    """The fastest trajectory of ``plan`` (its plane path turned by ``R_z(-psi)`` for the limits,
+    as a stage that starts at relative angle ``psi`` sees it); see :meth:`Plan.fastest`."""
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
+    grid = _timing_grid(timing_grid)
+    if plan.n == 0:
+        raise ValueError("plan: is empty (the target is the start); there is no motion to time")
+    out = _core.fastest_plan(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, psi,
+                             *limits._core_args(), grid)  # fmt: skip
+    offset, scale = np.asarray(out["offset"]), np.asarray(out["scale"])
+    law = _law(out)
+    # Where the path's pieces meet: a knot of a TOPP-RA law; inside a piece of a jerk-limited one.
+    k = np.minimum(np.searchsorted(law.values, offset[1:]), len(law.values) - 1)
+    junctions = np.where(law.values[k] == offset[1:], law.knots[k], law.times_of(offset[1:]))
+    return Trajectory._timed(plan, law, offset, 1 / scale, junctions, limits, _profile(out, law))
+
+
+def fastest_composite(plan: CompositePlan, limits: Limits, timing_grid: int = 1000) -> CompositeTrajectory:
+    """The fastest trajectory of a :class:`~ballplate.CompositePlan`, at rest between its stages;
+    see :meth:`CompositePlan.fastest`."""
+    from .between import CompositePlan, Geodesic
+
+    if not isinstance(plan, CompositePlan):
+        raise TypeError(f"plan: must be a CompositePlan, not {type(plan).__name__}")
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
+    grid = _timing_grid(timing_grid)
+    if not plan.stages:
+        raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
+    pieces: list[_TimeLaw | Trajectory] = []
+    for stage, start in zip(plan.stages, plan.starts, strict=True):
+        if isinstance(stage, Geodesic):
+            end = stage.end
+            velocity = np.array([end.u_a - start.u_a, end.v_a - start.v_a]) / stage.polar_angle
+            out = _core.fastest_line(stage.polar_angle, (float(velocity[0]), float(velocity[1])),
+                                     *limits._core_args(), grid)  # fmt: skip
+            # The core's s is the arc length, R times the arc angle the stage's law runs on.
+            pieces.append(_law(out, divide=float(np.asarray(out["scale"])[0])))
+        else:
+            pieces.append(fastest_plan(stage, limits, grid, psi=float(start.psi)))
+    return CompositeTrajectory._timed(plan, tuple(pieces), limits)
+
+
+__all__ = ["LIMIT_NAMES", "NORMS", "FastestProfile", "Limits", "fastest_composite", "fastest_plan"]

@@ -1,0 +1,1131 @@
+//! The fastest execution of a path: time-optimal path parametrization by reachability analysis
+//! (TOPP-RA; Pham and Pham, "A new approach to time-optimal path parameterization based on
+//! reachability analysis", IEEE T-RO 2018), over the exact jets of a plan's plane path.
+//!
+//! Along a path `p(s)` with `u = s''` and `x = s'^2`, every limit reduces itself to canonical rows
+//! at the points of a grid, each affine in `(u, x)`: `lo <= a u + b x + c <= hi`, or a plane
+//! vector `|a u + b x + c| <= bound` in the Euclidean norm ([`Row`]). A [`Constraint`] only
+//! produces its rows from the path's jets; the solver never knows which limit is which.
+//!
+//! - Discretization: on grid interval `i` the acceleration `u_i` is constant, so `x` is affine in
+//!   `s` there, `x(s) = x_i + 2 (s - s_i) u_i`. The rows are imposed at both ends of every
+//!   interval (toppra's "interpolation" scheme), written in `(u_i, x_i)`, and the profile is then
+//!   sampled ten times per interval: where a limit is exceeded between two grid points, that
+//!   sample's rows join the interval's and the profile is solved again (at most
+//!   [`MAX_ROUNDS`] times). Limits then hold along the whole profile, not only at grid points.
+//! - The per-interval problem has two variables: for a given `x` every row bounds `u` to an
+//!   interval in closed form (a linear row by division, a Euclidean row by the roots of a
+//!   quadratic), so feasibility of `x` is one pass over the rows, and the largest feasible `x` (a
+//!   convex problem: the set is an interval) is found by bisection to adjacent doubles. Nothing is
+//!   approximated: the Euclidean norm is exact, not a polygon.
+//! - Backward pass: the controllable sets `K_N = {0}`, `K_i = {x : some u keeps every row of
+//!   interval i and x + 2 Delta_i u in K_{i+1}}`. Forward pass: from `x_0 = 0`, the greatest `u_i`
+//!   that keeps the rows and reaches `K_{i+1}`.
+//! - A switch from accelerating to braking inside interval `i` (the greedy `u_i` is set by
+//!   `K_{i+1}`, not by a limit) is resolved inside the interval: the largest `u` the rows allow up to
+//!   a switching point, the least after it, so that a limit is active at both grid points.
+//! - Corners (a piece boundary where the tangent turns) force `s' = 0` there, as do the ends. At a
+//!   tangent-continuous junction (the circles' curvature jumps) the path parameter is scaled
+//!   piece by piece so that `|dp/ds|` is continuous, and the profile passes it moving.
+//!
+//! Jerk is the one limit that is not a row (it needs `s'''`); [`jerk_limited`] handles it apart.
+
+use crate::trajectory::Maneuver;
+use std::fmt;
+
+/// Samples per grid interval at which the profile is verified.
+pub const VERIFY_SAMPLES: usize = 10;
+
+/// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
+pub const MAX_ROUNDS: usize = 8;
+
+/// A limit exceeded by more than this fraction between grid points gets its rows there.
+pub const TIGHTEN_ABOVE: f64 = 1e-12;
+
+/// A piece boundary whose tangents differ by more than this angle [rad] is a corner.
+pub const CORNER_ANGLE: f64 = 1e-7;
+
+/// The fewest grid intervals of a smooth piece.
+pub const MIN_INTERVALS: usize = 2;
+
+/// How a plane vector is bounded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Norm {
+    /// Its length.
+    Euclidean,
+    /// Each plane axis on its own (toppra's joint limits).
+    Box,
+}
+
+/// The jets of a plane path at one point: `d^k p / ds^k` for `k = 1..4`.
+pub type Jet = [[f64; 2]; 4];
+
+/// The motion along the path at one point: `s'`, `s''`, `s'''`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// `s'`.
+    pub speed: f64,
+    /// `s''`.
+    pub acceleration: f64,
+    /// `s'''`.
+    pub jerk: f64,
+}
+
+/// One canonical row in `(u, x)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Row {
+    /// `lo <= a u + b x + c <= hi`.
+    Affine {
+        /// The coefficient of `u`.
+        a: f64,
+        /// The coefficient of `x`.
+        b: f64,
+        /// The constant.
+        c: f64,
+        /// The lower bound.
+        lo: f64,
+        /// The upper bound.
+        hi: f64,
+    },
+    /// `|a u + b x + c| <= bound`, a plane vector in the Euclidean norm.
+    Disc {
+        /// The coefficient of `u`.
+        a: [f64; 2],
+        /// The coefficient of `x`.
+        b: [f64; 2],
+        /// The constant.
+        c: [f64; 2],
+        /// The bound on the length.
+        bound: f64,
+    },
+}
+
+impl Row {
+    /// The same row written at the start of an interval for a point `offset` further along it,
+    /// where `x` is `x + 2 offset u`.
+    fn shifted(self, offset: f64) -> Self {
+        let t = 2.0 * offset;
+        match self {
+            Row::Affine { a, b, c, lo, hi } => Row::Affine { a: a + t * b, b, c, lo, hi },
+            Row::Disc { a, b, c, bound } => Row::Disc { a: [a[0] + t * b[0], a[1] + t * b[1]], b, c, bound },
+        }
+    }
+
+    /// The interval of `u` that the row allows at `x`; `None` if no `u` does.
+    fn u_range(&self, x: f64) -> Option<(f64, f64)> {
+        match *self {
+            Row::Affine { a, b, c, lo, hi } => {
+                let w = b * x + c;
+                if a == 0.0 {
+                    return (lo <= w && w <= hi).then_some((f64::NEG_INFINITY, f64::INFINITY));
+                }
+                let (p, q) = ((lo - w) / a, (hi - w) / a);
+                Some(if a > 0.0 { (p, q) } else { (q, p) })
+            }
+            Row::Disc { a, b, c, bound } => {
+                let w = [b[0] * x + c[0], b[1] * x + c[1]];
+                let aa = a[0] * a[0] + a[1] * a[1];
+                if aa == 0.0 {
+                    return (w[0].hypot(w[1]) <= bound).then_some((f64::NEG_INFINITY, f64::INFINITY));
+                }
+                // |a u + w|^2 <= bound^2: aa u^2 + 2 (a.w) u + |w|^2 - bound^2 <= 0, whose
+                // discriminant over 4 is aa bound^2 - (a x w)^2 (Lagrange's identity).
+                let cross = a[0] * w[1] - a[1] * w[0];
+                let disc = aa * bound * bound - cross * cross;
+                if disc < 0.0 {
+                    return None;
+                }
+                let (centre, half) = (-(a[0] * w[0] + a[1] * w[1]) / aa, disc.sqrt() / aa);
+                Some((centre - half, centre + half))
+            }
+        }
+    }
+}
+
+/// A limit along the path: its canonical rows at a point, and how much of it a motion uses there.
+pub trait Constraint: Sync {
+    /// The limit's name, as the Python side spells it.
+    fn name(&self) -> &'static str;
+    /// The rows at a point of jet `jet`, appended to `out` (none for a limit that is not a row).
+    fn rows(&self, jet: &Jet, out: &mut Vec<Row>);
+    /// The limit's value over its bound for `motion` at a point of jet `jet` (at most 1 holds).
+    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64;
+    /// The time derivative the limit bounds (1 speed, 2 acceleration, 3 jerk): slowing the whole
+    /// motion down by a factor `f` in time divides its utilization by `f^order`.
+    fn order(&self) -> i32;
+}
+
+fn norm_of(v: [f64; 2], norm: Norm) -> f64 {
+    match norm {
+        Norm::Euclidean => v[0].hypot(v[1]),
+        Norm::Box => v[0].abs().max(v[1].abs()),
+    }
+}
+
+/// The contact point's speed on the plane, `|p_s| s' <= bound`: rows in `x` alone, exact in both
+/// norms (`|p_s|^2 x <= bound^2`, or per axis).
+#[derive(Clone, Copy, Debug)]
+pub struct Speed {
+    /// The bound [m/s].
+    pub bound: f64,
+    /// How the velocity is measured.
+    pub norm: Norm,
+}
+
+impl Constraint for Speed {
+    fn name(&self) -> &'static str {
+        "contact_speed"
+    }
+
+    fn order(&self) -> i32 {
+        1
+    }
+
+    fn rows(&self, jet: &Jet, out: &mut Vec<Row>) {
+        let d = jet[0];
+        let hi = self.bound * self.bound;
+        let row = |b: f64| Row::Affine { a: 0.0, b, c: 0.0, lo: f64::NEG_INFINITY, hi };
+        match self.norm {
+            Norm::Euclidean => out.push(row(d[0] * d[0] + d[1] * d[1])),
+            Norm::Box => out.extend([row(d[0] * d[0]), row(d[1] * d[1])]),
+        }
+    }
+
+    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
+        norm_of(jet[0], self.norm) * motion.speed / self.bound
+    }
+}
+
+/// The contact point's acceleration on the plane, `|p_s u + p_ss x| <= bound`: one Euclidean row
+/// or two affine rows (per axis), exact.
+#[derive(Clone, Copy, Debug)]
+pub struct Acceleration {
+    /// The bound [m/s^2].
+    pub bound: f64,
+    /// How the acceleration is measured.
+    pub norm: Norm,
+}
+
+impl Constraint for Acceleration {
+    fn name(&self) -> &'static str {
+        "contact_acceleration"
+    }
+
+    fn order(&self) -> i32 {
+        2
+    }
+
+    fn rows(&self, jet: &Jet, out: &mut Vec<Row>) {
+        let (d1, d2, bound) = (jet[0], jet[1], self.bound);
+        match self.norm {
+            Norm::Euclidean => out.push(Row::Disc { a: d1, b: d2, c: [0.0; 2], bound }),
+            Norm::Box => out.extend((0..2).map(|k| Row::Affine { a: d1[k], b: d2[k], c: 0.0, lo: -bound, hi: bound })),
+        }
+    }
+
+    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
+        let (u, x) = (motion.acceleration, motion.speed * motion.speed);
+        norm_of([jet[0][0] * u + jet[1][0] * x, jet[0][1] * u + jet[1][1] * x], self.norm) / self.bound
+    }
+}
+
+/// The contact point's jerk on the plane, `|p_sss s'^3 + 3 p_ss s' s'' + p_s s'''| <= bound`: not
+/// a row in `(u, x)`; [`jerk_limited`] keeps it.
+#[derive(Clone, Copy, Debug)]
+pub struct Jerk {
+    /// The bound [m/s^3].
+    pub bound: f64,
+    /// How the jerk is measured.
+    pub norm: Norm,
+}
+
+impl Constraint for Jerk {
+    fn name(&self) -> &'static str {
+        "contact_jerk"
+    }
+
+    fn order(&self) -> i32 {
+        3
+    }
+
+    fn rows(&self, _jet: &Jet, _out: &mut Vec<Row>) {}
+
+    fn utilization(&self, jet: &Jet, m: &Motion) -> f64 {
+        let (v, a, j) = (m.speed, m.acceleration, m.jerk);
+        let jerk = |k: usize| jet[2][k] * v * v * v + 3.0 * jet[1][k] * v * a + jet[0][k] * j;
+        norm_of([jerk(0), jerk(1)], self.norm) / self.bound
+    }
+}
+
+/// The limits of one fastest execution; `None` where a limit is not given.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// The contact point's speed on the plane [m/s].
+    pub contact_speed: Option<f64>,
+    /// The contact point's acceleration on the plane [m/s^2].
+    pub contact_acceleration: Option<f64>,
+    /// The contact point's jerk on the plane [m/s^3].
+    pub contact_jerk: Option<f64>,
+    /// How each plane vector is measured.
+    pub norm: Norm,
+}
+
+impl Limits {
+    /// The constraints of the limits given, in the order speed, acceleration, jerk.
+    pub fn constraints(&self) -> Vec<Box<dyn Constraint>> {
+        let norm = self.norm;
+        let mut out: Vec<Box<dyn Constraint>> = vec![];
+        if let Some(bound) = self.contact_speed {
+            out.push(Box::new(Speed { bound, norm }));
+        }
+        if let Some(bound) = self.contact_acceleration {
+            out.push(Box::new(Acceleration { bound, norm }));
+        }
+        if let Some(bound) = self.contact_jerk {
+            out.push(Box::new(Jerk { bound, norm }));
+        }
+        out
+    }
+}
+
+/// A path the solver times: smooth pieces, each over its own parameter `phi` in
+/// `[0, length(piece)]`, with the plane path's `phi`-derivatives `d^k p / d phi^k`, `k = 1..4`.
+pub trait Path: Sync {
+    /// The number of smooth pieces.
+    fn pieces(&self) -> usize;
+    /// The span of `phi` of a piece.
+    fn length(&self, piece: usize) -> f64;
+    /// `d^k p / d phi^k`, `k = 1..4`, of piece `piece` at each of `phi`.
+    fn jets(&self, piece: usize, phi: &[f64]) -> Vec<Jet>;
+}
+
+/// A straight segment of the plane, `p(phi) = p0 + phi v` for `phi` in `[0, length]` (a geodesic
+/// stage: `phi` its arc angle, `|v| = R`).
+#[derive(Clone, Copy, Debug)]
+pub struct Line {
+    /// The span of `phi`.
+    pub length: f64,
+    /// `dp / d phi`.
+    pub velocity: [f64; 2],
+}
+
+impl Path for Line {
+    fn pieces(&self) -> usize {
+        1
+    }
+
+    fn length(&self, _piece: usize) -> f64 {
+        self.length
+    }
+
+    fn jets(&self, _piece: usize, phi: &[f64]) -> Vec<Jet> {
+        vec![[self.velocity, [0.0; 2], [0.0; 2], [0.0; 2]]; phi.len()]
+    }
+}
+
+/// Why a path could not be timed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TimingError {
+    /// Too few grid intervals for the path's pieces.
+    Grid {
+        /// The fewest the path takes.
+        minimum: usize,
+    },
+    /// No limit bounds the speed anywhere: the fastest execution takes no time.
+    Unbounded,
+    /// The limits leave no motion at some point of the path (the path parameter `s` there).
+    Stalled {
+        /// Where.
+        s: f64,
+    },
+}
+
+impl fmt::Display for TimingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TimingError::Grid { minimum } => {
+                write!(f, "timing_grid: must be at least {minimum} ({MIN_INTERVALS} intervals a smooth piece)")
+            }
+            TimingError::Unbounded => write!(f, "limits: bound no speed along this path (give a speed or an acceleration limit)"),
+            TimingError::Stalled { s } => write!(f, "limits: leave no motion at s = {s} along the path"),
+        }
+    }
+}
+
+impl std::error::Error for TimingError {}
+
+/// The grid along a path: the path parameter `s` of every grid point, the piece and `phi` of each
+/// interval's ends, where the motion must stop, and the jets at every verification sample.
+struct Grid {
+    /// `s_0 < ... < s_N`.
+    s: Vec<f64>,
+    /// Whether `s' = 0` at each grid point (the ends and the corners).
+    stop: Vec<bool>,
+    /// The piece each interval lies on.
+    piece: Vec<usize>,
+    /// `jets[i][j]`: the jet in `s` at sample `j` (0..=VERIFY_SAMPLES) of interval `i`.
+    jets: Vec<Vec<Jet>>,
+    /// Per piece: `s` where it starts, and `ds / d phi`.
+    offset: Vec<f64>,
+    scale: Vec<f64>,
+}
+
+fn angle_between(p: [f64; 2], q: [f64; 2]) -> f64 {
+    (p[0] * q[1] - p[1] * q[0]).atan2(p[0] * q[0] + p[1] * q[1]).abs()
+}
+
+/// The jet in `phi` as a jet in `s = offset + scale phi`.
+fn in_s(jet: Jet, scale: f64) -> Jet {
+    let mut out = jet;
+    let mut factor = 1.0;
+    for d in &mut out {
+        factor /= scale;
+        *d = [d[0] * factor, d[1] * factor];
+    }
+    out
+}
+
+impl Grid {
+    fn new(path: &dyn Path, intervals: usize) -> Result<Self, TimingError> {
+        let pieces = path.pieces();
+        let minimum = MIN_INTERVALS * pieces;
+        if intervals < minimum {
+            return Err(TimingError::Grid { minimum });
+        }
+        // The scale of each piece: |dp/ds| continuous across tangent-continuous junctions; a
+        // corner starts afresh with |dp/ds| = 1.
+        let ends: Vec<(Jet, Jet)> = (0..pieces)
+            .map(|p| {
+                let j = path.jets(p, &[0.0, path.length(p)]);
+                (j[0], j[1])
+            })
+            .collect();
+        let speed = |d: [f64; 2]| d[0].hypot(d[1]);
+        let mut scale = Vec::with_capacity(pieces);
+        let mut corner = vec![false; pieces + 1];
+        corner[0] = true;
+        corner[pieces] = true;
+        for p in 0..pieces {
+            let start = ends[p].0[0];
+            let k = if p == 0 {
+                speed(start)
+            } else {
+                let before = ends[p - 1].1[0];
+                if angle_between(before, start) > CORNER_ANGLE || speed(before) == 0.0 || speed(start) == 0.0 {
+                    corner[p] = true;
+                    speed(start)
+                } else {
+                    scale[p - 1] * speed(start) / speed(before)
+                }
+            };
+            scale.push(if k > 0.0 && k.is_finite() { k } else { 1.0 });
+        }
+        let lengths: Vec<f64> = (0..pieces).map(|p| scale[p] * path.length(p)).collect();
+        let total: f64 = lengths.iter().sum();
+        // Intervals shared in proportion to the pieces' lengths, at least MIN_INTERVALS each.
+        let mut count: Vec<usize> =
+            lengths.iter().map(|l| ((l / total * intervals as f64).floor() as usize).max(MIN_INTERVALS)).collect();
+        while count.iter().sum::<usize>() > intervals {
+            let p = (0..pieces).filter(|&p| count[p] > MIN_INTERVALS).max_by_key(|&p| count[p]).expect("a piece to shrink");
+            count[p] -= 1;
+        }
+        while count.iter().sum::<usize>() < intervals {
+            let p = (0..pieces)
+                .max_by(|&p, &q| (lengths[p] / count[p] as f64).total_cmp(&(lengths[q] / count[q] as f64)))
+                .expect("a piece to grow");
+            count[p] += 1;
+        }
+        let mut grid = Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], offset: vec![], scale };
+        for p in 0..pieces {
+            let start = *grid.s.last().expect("the first grid point");
+            grid.offset.push(start);
+            let (n, length) = (count[p], path.length(p));
+            let samples = n * VERIFY_SAMPLES;
+            let phi: Vec<f64> = (0..=samples).map(|j| length * j as f64 / samples as f64).collect();
+            let jets: Vec<Jet> = path.jets(p, &phi).into_iter().map(|j| in_s(j, grid.scale[p])).collect();
+            for i in 0..n {
+                grid.piece.push(p);
+                grid.jets.push(jets[i * VERIFY_SAMPLES..=(i + 1) * VERIFY_SAMPLES].to_vec());
+                let end = if i + 1 == n { lengths[p] } else { lengths[p] * (i + 1) as f64 / n as f64 };
+                grid.s.push(start + end);
+                grid.stop.push(i + 1 == n && corner[p + 1]);
+            }
+        }
+        Ok(grid)
+    }
+
+    fn intervals(&self) -> usize {
+        self.piece.len()
+    }
+
+    fn delta(&self, i: usize) -> f64 {
+        self.s[i + 1] - self.s[i]
+    }
+}
+
+/// The rows of one interval, each with the constraint it came from.
+struct Rows {
+    rows: Vec<Row>,
+    owner: Vec<usize>,
+}
+
+/// The interval of `u` that every row allows at `x` and that reaches `[lo, hi]` at the interval's
+/// end, with the rows that set its two ends (`None`: the reach); `None` if it is empty.
+#[allow(clippy::type_complexity, reason = "the interval and the owners of its ends")]
+fn u_range(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f64, Option<usize>, Option<usize>)> {
+    let (mut lo, mut hi) = ((reach.0 - x) / (2.0 * delta), (reach.1 - x) / (2.0 * delta));
+    let (mut lo_by, mut hi_by) = (None, None);
+    for (row, &owner) in rows.rows.iter().zip(&rows.owner) {
+        let (p, q) = row.u_range(x)?;
+        if p > lo {
+            (lo, lo_by) = (p, Some(owner));
+        }
+        if q < hi {
+            (hi, hi_by) = (q, Some(owner));
+        }
+    }
+    (lo <= hi).then_some((lo, hi, lo_by, hi_by))
+}
+
+/// The largest `x >= 0` for which [`u_range`] is not empty, given that `x = 0` is feasible:
+/// bisection to adjacent doubles (the feasible set is an interval). Infinite if unbounded.
+fn largest_x(rows: &Rows, delta: f64, reach: (f64, f64), hint: f64) -> f64 {
+    let feasible = |x: f64| u_range(rows, x, delta, reach).is_some();
+    let (mut lo, mut hi) = (0.0, if hint > 0.0 && hint.is_finite() { hint } else { 1.0 });
+    while feasible(hi) {
+        lo = hi;
+        hi *= 4.0;
+        if !hi.is_finite() {
+            return f64::INFINITY;
+        }
+    }
+    loop {
+        let middle = 0.5 * (lo + hi);
+        if middle <= lo || middle >= hi {
+            return lo;
+        }
+        if feasible(middle) {
+            lo = middle;
+        } else {
+            hi = middle;
+        }
+    }
+}
+
+/// The fastest profile along a path: `x = s'^2` at the grid points, and the motion on each
+/// interval as pieces of constant `s''` in time.
+#[derive(Clone, Debug)]
+pub struct Profile {
+    /// `s` at the grid points.
+    pub s: Vec<f64>,
+    /// `s'^2` at the grid points.
+    pub x: Vec<f64>,
+    /// The limit active at each grid point, by its index among the constraints (`None`: none).
+    pub active: Vec<Option<usize>>,
+    /// Per piece of the path: `s` where it starts and `ds / d phi` on it.
+    pub offset: Vec<f64>,
+    /// See `offset`.
+    pub scale: Vec<f64>,
+    /// The grid point where each piece starts (the first, 0, and one per junction).
+    pub piece_starts: Vec<usize>,
+    /// The time law: its knots (times), the value of `s` at each, and per piece between two knots
+    /// the coefficients of `s` as a cubic in `tau = (t - t_k) / (t_{k+1} - t_k)`.
+    pub knots: Vec<f64>,
+    /// See `knots`.
+    pub values: Vec<f64>,
+    /// See `knots`.
+    pub coefficients: Vec<[f64; 4]>,
+    /// The largest utilization of each constraint over the verification samples.
+    pub utilization: Vec<f64>,
+    /// The rounds of tightening it took.
+    pub rounds: usize,
+    /// The duration of the TOPP-RA profile without the limits that are not rows (the jerk): the
+    /// optimum that a jerk limit is measured against (the duration itself where there is none).
+    pub unlimited_duration: f64,
+    /// The maximum-velocity curve: the largest `x` that the rows of the interval starting at
+    /// each grid point allow (the last point repeats the last interval's), infinite where no row
+    /// bounds it.
+    pub mvc: Vec<f64>,
+}
+
+impl Profile {
+    /// The duration.
+    pub fn duration(&self) -> f64 {
+        *self.knots.last().expect("a profile has knots")
+    }
+}
+
+/// A piece of motion with constant `s''`: from `s0` at speed `v0`, `u` for `dt`.
+#[derive(Clone, Copy, Debug)]
+struct Arc {
+    s0: f64,
+    v0: f64,
+    u: f64,
+    dt: f64,
+}
+
+/// The time `dt` to run `ds` from speed `v0` to speed `v1` at constant acceleration.
+fn run_time(ds: f64, v0: f64, v1: f64) -> f64 {
+    2.0 * ds / (v0 + v1)
+}
+
+/// The TOPP-RA profile of `path` under `constraints` (their rows; a constraint without rows is
+/// ignored here) on `intervals` grid intervals.
+pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usize) -> Result<Profile, TimingError> {
+    let grid = Grid::new(path, intervals)?;
+    let n = grid.intervals();
+    let mut rows: Vec<Rows> = (0..n)
+        .map(|i| {
+            let mut r = Rows { rows: vec![], owner: vec![] };
+            for (k, c) in constraints.iter().enumerate() {
+                c.rows(&grid.jets[i][0], &mut r.rows);
+                let mut end = vec![];
+                c.rows(&grid.jets[i][VERIFY_SAMPLES], &mut end);
+                r.rows.extend(end.into_iter().map(|row| row.shifted(grid.delta(i))));
+                r.owner.resize(r.rows.len(), k);
+            }
+            r
+        })
+        .collect();
+    let mut rounds = 0;
+    loop {
+        let (x, arcs, active) = solve(&grid, &rows)?;
+        // Verification at VERIFY_SAMPLES points per interval, on the arcs themselves.
+        let mut utilization = vec![0.0f64; constraints.len()];
+        let mut added = false;
+        for i in 0..n {
+            let delta = grid.delta(i);
+            for j in 1..VERIFY_SAMPLES {
+                let offset = delta * j as f64 / VERIFY_SAMPLES as f64;
+                let motion = motion_at(&arcs[i], grid.s[i] + offset);
+                let jet = &grid.jets[i][j];
+                for (k, c) in constraints.iter().enumerate() {
+                    let used = c.utilization(jet, &motion);
+                    utilization[k] = utilization[k].max(used);
+                    if used > 1.0 + TIGHTEN_ABOVE && rounds < MAX_ROUNDS {
+                        let mut extra = vec![];
+                        c.rows(jet, &mut extra);
+                        added |= !extra.is_empty();
+                        let interval = &mut rows[i];
+                        interval.rows.extend(extra.into_iter().map(|row| row.shifted(offset)));
+                        let count = interval.rows.len();
+                        interval.owner.resize(count, k);
+                    }
+                }
+            }
+            for j in [0, VERIFY_SAMPLES] {
+                let motion = motion_at(&arcs[i], grid.s[i] + delta * j as f64 / VERIFY_SAMPLES as f64);
+                for (k, c) in constraints.iter().enumerate() {
+                    utilization[k] = utilization[k].max(c.utilization(&grid.jets[i][j], &motion));
+                }
+            }
+        }
+        if !added {
+            let (knots, values, coefficients) = time_law(&arcs);
+            let piece_starts = (0..n).filter(|&i| i == 0 || grid.piece[i] != grid.piece[i - 1]).collect();
+            let free = (f64::NEG_INFINITY, f64::INFINITY);
+            let mut mvc: Vec<f64> = (0..n).map(|i| largest_x(&rows[i], grid.delta(i), free, x[i].max(x[i + 1]))).collect();
+            mvc.push(mvc[n - 1]);
+            let mut profile = Profile {
+                s: grid.s,
+                x,
+                active,
+                offset: grid.offset,
+                scale: grid.scale,
+                piece_starts,
+                knots,
+                values,
+                coefficients,
+                utilization,
+                rounds,
+                mvc,
+                unlimited_duration: 0.0,
+            };
+            profile.unlimited_duration = profile.duration();
+            return Ok(profile);
+        }
+        rounds += 1;
+    }
+}
+
+/// The motion at `s` on one interval's arcs (one, or two around a switch).
+fn motion_at(arcs: &[Arc], s: f64) -> Motion {
+    let arc = arcs.iter().rev().find(|a| s >= a.s0).unwrap_or(&arcs[0]);
+    let x = (arc.v0 * arc.v0 + 2.0 * arc.u * (s - arc.s0)).max(0.0);
+    Motion { speed: x.sqrt(), acceleration: arc.u, jerk: 0.0 }
+}
+
+#[allow(clippy::type_complexity, reason = "the profile's three parts")]
+fn solve(grid: &Grid, rows: &[Rows]) -> Result<(Vec<f64>, Vec<Vec<Arc>>, Vec<Option<usize>>), TimingError> {
+    let n = grid.intervals();
+    // Backward pass: the controllable sets' upper ends (their lower ends are 0: at rest every
+    // kinematic limit is kept with u = 0).
+    let mut top = vec![0.0; n + 1];
+    for i in (0..n).rev() {
+        let reach = (0.0, top[i + 1]);
+        if u_range(&rows[i], 0.0, grid.delta(i), reach).is_none() {
+            return Err(TimingError::Stalled { s: grid.s[i] });
+        }
+        top[i] = if grid.stop[i] { 0.0 } else { largest_x(&rows[i], grid.delta(i), reach, top[i + 1]) };
+        if !top[i].is_finite() {
+            return Err(TimingError::Unbounded);
+        }
+    }
+    // Forward pass: the greatest u that keeps the rows and stays controllable.
+    let mut x = vec![0.0; n + 1];
+    let mut active = vec![None; n + 1];
+    let mut arcs = Vec::with_capacity(n);
+    for i in 0..n {
+        let delta = grid.delta(i);
+        let reach = (0.0, top[i + 1]);
+        let range = u_range(&rows[i], x[i], delta, reach);
+        let (u, by) = match range {
+            Some((_, hi, _, hi_by)) => (hi, hi_by),
+            // x_i a rounding above the controllable set's end: brake as hard as the set allows.
+            None => ((top[i + 1] - x[i]) / (2.0 * delta), None),
+        };
+        let next = (x[i] + 2.0 * delta * u).clamp(0.0, top[i + 1]);
+        let (v0, v1) = (x[i].sqrt(), next.sqrt());
+        if v0 + v1 == 0.0 {
+            return Err(TimingError::Stalled { s: grid.s[i] });
+        }
+        let mut interval = vec![Arc { s0: grid.s[i], v0, u: (next - x[i]) / (2.0 * delta), dt: run_time(delta, v0, v1) }];
+        if by.is_some() {
+            active[i] = active[i].or(by);
+        } else if let Some(split) = switch_inside(&rows[i], x[i], next, delta, grid.s[i]) {
+            interval = split.0;
+            active[i] = active[i].or(split.1);
+            active[i + 1] = split.2;
+        }
+        arcs.push(interval);
+        x[i + 1] = next;
+    }
+    Ok((x, arcs, active))
+}
+
+/// Inside an interval whose greedy `u` is set by the reach: accelerate with the largest `u` the
+/// rows allow at `x0`, then brake with the least `u` that arrives at `x1` (rows at the end), if
+/// the two meet inside. Returns the two arcs and the limits active at the two ends.
+#[allow(clippy::type_complexity, reason = "two arcs and two owners")]
+fn switch_inside(rows: &Rows, x0: f64, x1: f64, delta: f64, s0: f64) -> Option<(Vec<Arc>, Option<usize>, Option<usize>)> {
+    let free = (f64::NEG_INFINITY, f64::INFINITY);
+    let (_, up, _, up_by) = u_range(rows, x0, delta, free)?;
+    // The braking u at the end: rows written at the end's x; the row set is in (u, x_start), so
+    // search u with x_start = x1 - 2 delta u feasible, the least such u.
+    let brake = least_braking(rows, x0, x1, delta)?;
+    let (down, down_by) = brake;
+    if !(up > down) {
+        return None;
+    }
+    // x0 + 2 up d = x1 - 2 down (delta - d).
+    let d = (x1 - x0 - 2.0 * down * delta) / (2.0 * (up - down));
+    if !(d > 0.0 && d < delta) {
+        return None;
+    }
+    let xm = x0 + 2.0 * up * d;
+    let (v0, vm, v1) = (x0.sqrt(), xm.max(0.0).sqrt(), x1.sqrt());
+    let arcs = vec![
+        Arc { s0, v0, u: up, dt: run_time(d, v0, vm) },
+        Arc { s0: s0 + d, v0: vm, u: down, dt: run_time(delta - d, vm, v1) },
+    ];
+    Some((arcs, up_by, down_by))
+}
+
+/// The least `u` such that the interval's rows hold with `x_start = x1 - 2 delta u`: braking as
+/// hard as the rows allow into `x1`. Bisection on `u` (the feasible set is an interval), from the
+/// greedy single arc from `x0`, which is feasible.
+fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Option<usize>)> {
+    let feasible = |u: f64| {
+        let start = x1 - 2.0 * delta * u;
+        start >= 0.0
+            && u_range(rows, start, delta, (f64::NEG_INFINITY, f64::INFINITY)).is_some_and(|(lo, hi, _, _)| lo <= u && u <= hi)
+    };
+    let mut hi = (x1 - x0) / (2.0 * delta);
+    if !feasible(hi) {
+        return None;
+    }
+    let mut step = hi.abs().max(1.0);
+    let mut lo = hi - step;
+    while feasible(lo) {
+        hi = lo;
+        step *= 4.0;
+        lo = hi - step;
+        if !lo.is_finite() {
+            return None;
+        }
+    }
+    loop {
+        let middle = 0.5 * (lo + hi);
+        if middle <= lo || middle >= hi {
+            break;
+        }
+        if feasible(middle) {
+            hi = middle;
+        } else {
+            lo = middle;
+        }
+    }
+    let x0 = x1 - 2.0 * delta * hi;
+    let owner = u_range(rows, x0, delta, (f64::NEG_INFINITY, f64::INFINITY)).and_then(|r| r.2);
+    Some((hi, owner))
+}
+
+/// The knots, values and cubic coefficients (in `tau`) of the arcs, in time.
+#[allow(clippy::type_complexity, reason = "the law's three arrays")]
+fn time_law(arcs: &[Vec<Arc>]) -> (Vec<f64>, Vec<f64>, Vec<[f64; 4]>) {
+    let mut knots = vec![0.0];
+    let mut values = vec![];
+    let mut coefficients = vec![];
+    for arc in arcs.iter().flatten() {
+        let t = *knots.last().expect("the first knot");
+        knots.push(t + arc.dt);
+        values.push(arc.s0);
+        coefficients.push([arc.s0, arc.v0 * arc.dt, 0.5 * arc.u * arc.dt * arc.dt, 0.0]);
+    }
+    let last = arcs.last().and_then(|a| a.last()).expect("a profile has arcs");
+    values.push(last.s0 + last.v0 * last.dt + 0.5 * last.u * last.dt * last.dt);
+    (knots, values, coefficients)
+}
+
+/// A time law of cubic pieces: piece `k` runs from `t0` for `dt`, with `s` a cubic in
+/// `tau = (t - t0) / dt` of coefficients `c`.
+#[derive(Clone, Copy, Debug)]
+struct Cubic {
+    t0: f64,
+    dt: f64,
+    c: [f64; 4],
+}
+
+impl Cubic {
+    /// `s, s', s'', s'''` at `t` (extrapolated beyond the piece).
+    fn at(&self, t: f64) -> [f64; 4] {
+        let (h, c) = (self.dt, self.c);
+        let r = (t - self.t0) / h;
+        [
+            c[0] + r * (c[1] + r * (c[2] + r * c[3])),
+            (c[1] + r * (2.0 * c[2] + 3.0 * r * c[3])) / h,
+            (2.0 * c[2] + 6.0 * r * c[3]) / (h * h),
+            6.0 * c[3] / (h * h * h),
+        ]
+    }
+
+    /// `int_t0^t s`.
+    fn integral(&self, t: f64) -> f64 {
+        let (h, c) = (self.dt, self.c);
+        let r = (t - self.t0) / h;
+        h * r * (c[0] + r * (c[1] / 2.0 + r * (c[2] / 3.0 + r * c[3] / 4.0)))
+    }
+}
+
+fn cubics(profile: &Profile) -> Vec<Cubic> {
+    profile.coefficients.iter().zip(profile.knots.windows(2)).map(|(&c, k)| Cubic { t0: k[0], dt: k[1] - k[0], c }).collect()
+}
+
+/// One stop-to-stop section of a law: its pieces, with the integrals of `s` from the section's
+/// start to theirs.
+struct Section {
+    pieces: Vec<Cubic>,
+    prefix: Vec<f64>,
+}
+
+impl Section {
+    fn start(&self) -> f64 {
+        self.pieces[0].t0
+    }
+
+    fn end(&self) -> f64 {
+        let last = self.pieces.last().expect("a section has pieces");
+        last.t0 + last.dt
+    }
+
+    /// The piece holding `t` (right-continuous), `None` before or after the section.
+    fn find(&self, t: f64) -> Option<usize> {
+        if t < self.start() || t >= self.end() {
+            return None;
+        }
+        Some(self.pieces.partition_point(|p| p.t0 <= t).saturating_sub(1))
+    }
+
+    /// `s, s', s'', s'''` at `t`, held at rest before and after the section.
+    fn at(&self, t: f64) -> [f64; 4] {
+        match self.find(t) {
+            Some(k) => self.pieces[k].at(t),
+            None if t < self.start() => [self.pieces[0].c[0], 0.0, 0.0, 0.0],
+            None => {
+                let last = self.pieces.last().expect("a section has pieces");
+                [last.at(self.end())[0], 0.0, 0.0, 0.0]
+            }
+        }
+    }
+
+    /// `int_start^t s` (negative before the start).
+    fn integral(&self, t: f64) -> f64 {
+        match self.find(t) {
+            Some(k) => self.prefix[k] + self.pieces[k].integral(t),
+            None if t < self.start() => self.pieces[0].c[0] * (t - self.start()),
+            None => {
+                let last = self.pieces.len() - 1;
+                let total = self.prefix[last] + self.pieces[last].integral(self.end());
+                total + self.at(t)[0] * (t - self.end())
+            }
+        }
+    }
+
+    /// The moving average `s_w(t) = (1/w) int_{t-w}^t s` over `[start, end + w]`, as cubic pieces
+    /// that start at `offset`: its derivative is `(s(t) - s(t - w)) / w`, so its third derivative
+    /// is the change of the acceleration across the window over `w`, bounded.
+    fn averaged(&self, w: f64, offset: f64) -> Vec<Cubic> {
+        let (a, b) = (self.start(), self.end());
+        let mut breaks: Vec<f64> = self.pieces.iter().flat_map(|p| [p.t0, p.t0 + w]).chain([b, b + w]).collect();
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * (b - a + w));
+        let mut out = Vec::with_capacity(breaks.len());
+        for k in breaks.windows(2) {
+            let (t0, dt) = (k[0], k[1] - k[0]);
+            if dt <= 0.0 {
+                continue;
+            }
+            // s(t) and s(t - w) at the middle of the piece (each within one piece of the law
+            // there), carried back to t0: the average is a cubic on the piece.
+            let mid = 0.5 * dt;
+            let (now, then) = (self.at(t0 + mid), self.at(t0 - w + mid));
+            let value = (self.integral(t0) - self.integral(t0 - w)) / w;
+            let (d1, d2, d3) = ((now[0] - then[0]) / w, (now[1] - then[1]) / w, (now[2] - then[2]) / w);
+            let (v0, a0) = (d1 - mid * d2 + 0.5 * mid * mid * d3, d2 - mid * d3);
+            out.push(Cubic { t0: t0 - a + offset, dt, c: [value, v0 * dt, 0.5 * a0 * dt * dt, d3 * dt * dt * dt / 6.0] });
+        }
+        out
+    }
+}
+
+/// The sections of a law between its stops (where `s' = 0` at a piece's start).
+fn sections(pieces: &[Cubic]) -> Vec<Section> {
+    let mut out: Vec<Section> = vec![];
+    for &p in pieces {
+        if p.c[1] == 0.0 || out.is_empty() {
+            out.push(Section { pieces: vec![], prefix: vec![] });
+        }
+        let section = out.last_mut().expect("a section");
+        let prefix = match (section.pieces.last(), section.prefix.last()) {
+            (Some(q), Some(&r)) => r + q.integral(q.t0 + q.dt),
+            _ => 0.0,
+        };
+        section.pieces.push(p);
+        section.prefix.push(prefix);
+    }
+    out
+}
+
+/// Golden-section steps of the search for the window.
+const WINDOW_SEARCH: usize = 40;
+
+/// A jerk-limited law from a TOPP-RA profile. Each stop-to-stop section is averaged over a moving
+/// window `w` in time, so that the acceleration becomes continuous and the jerk bounded while the
+/// stops stay; then the whole law is slowed down uniformly by the least factor `f` that brings
+/// every limit, the jerk's included, within its bound (a limit of order `k` scales as `f^-k`). The
+/// window minimizes the duration `f (T + sections w)`, by golden-section search in `log w`. Every
+/// limit is checked on the exact jets at [`VERIFY_SAMPLES`] points of every piece of the law and
+/// at both ends of each.
+fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constraint]) -> Profile {
+    let parts = sections(&cubics(profile));
+    let total = profile.duration();
+    let law = |w: f64| -> Vec<Cubic> {
+        let mut offset = 0.0;
+        let mut out = vec![];
+        for part in &parts {
+            out.extend(part.averaged(w, offset));
+            offset += part.end() - part.start() + w;
+        }
+        out
+    };
+    let factor = |pieces: &[Cubic]| -> (f64, Vec<f64>) {
+        let used = utilization_of(path, profile, pieces, constraints);
+        let f = used.iter().zip(constraints).map(|(&u, c)| u.max(0.0).powf(1.0 / c.order() as f64)).fold(0.0, f64::max);
+        (f, used)
+    };
+    let cost = |w: f64| {
+        let pieces = law(w);
+        let end = pieces.last().map_or(0.0, |p| p.t0 + p.dt);
+        factor(&pieces).0 * end
+    };
+    let (mut lo, mut hi) = ((1e-4 * total).ln(), (2.0 * total).ln());
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut p, mut q) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut fp, mut fq) = (cost(p.exp()), cost(q.exp()));
+    for _ in 0..WINDOW_SEARCH {
+        if fp <= fq {
+            (hi, q, fq) = (q, p, fp);
+            p = hi - g * (hi - lo);
+            fp = cost(p.exp());
+        } else {
+            (lo, p, fp) = (p, q, fq);
+            q = lo + g * (hi - lo);
+            fq = cost(q.exp());
+        }
+    }
+    let w = (if fp <= fq { p } else { q }).exp();
+    let pieces = law(w);
+    let (f, used) = factor(&pieces);
+    // Slowed down by f: t -> f t; the coefficients in tau stay, the knots stretch.
+    let mut knots = vec![0.0];
+    let mut coefficients = vec![];
+    let mut values = vec![];
+    for piece in &pieces {
+        knots.push(f * (piece.t0 + piece.dt));
+        coefficients.push(piece.c);
+        values.push(piece.c[0]);
+    }
+    let last = pieces.last().expect("a law has pieces");
+    values.push(last.at(last.t0 + last.dt)[0]);
+    let utilization = used.iter().zip(constraints).map(|(&u, c)| u / f.powi(c.order())).collect();
+    Profile {
+        knots,
+        values,
+        coefficients,
+        utilization,
+        active: vec![None; profile.s.len()],
+        unlimited_duration: profile.duration(),
+        ..profile.clone()
+    }
+}
+
+/// The largest utilization of each constraint along a law of cubic pieces, at [`VERIFY_SAMPLES`]
+/// points of each piece and at both of its ends, on the exact jets of the path there.
+fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constraints: &[&dyn Constraint]) -> Vec<f64> {
+    let mut motions: Vec<(f64, Motion)> = Vec::with_capacity(pieces.len() * (VERIFY_SAMPLES + 1));
+    for p in pieces {
+        for j in 0..=VERIFY_SAMPLES {
+            let d = p.at(p.t0 + p.dt * j as f64 / VERIFY_SAMPLES as f64);
+            motions.push((d[0], Motion { speed: d[1].max(0.0), acceleration: d[2], jerk: d[3] }));
+        }
+    }
+    motions.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut used = vec![0.0f64; constraints.len()];
+    let count = profile.offset.len();
+    let mut k = 0;
+    for piece in 0..count {
+        let first = k;
+        while k < motions.len() && (piece + 1 == count || motions[k].0 < profile.offset[piece + 1]) {
+            k += 1;
+        }
+        let (start, scale, length) = (profile.offset[piece], profile.scale[piece], path.length(piece));
+        let phi: Vec<f64> = motions[first..k].iter().map(|m| ((m.0 - start) / scale).clamp(0.0, length)).collect();
+        for (jet, (_, motion)) in path.jets(piece, &phi).into_iter().zip(&motions[first..k]) {
+            let jet = in_s(jet, scale);
+            for (u, c) in used.iter_mut().zip(constraints) {
+                *u = u.max(c.utilization(&jet, motion));
+            }
+        }
+    }
+    used
+}
+
+/// The fastest profile of `path` under `constraints`: TOPP-RA under those that are rows, then,
+/// if a jerk limit is among them, [`jerk_limited`] over it.
+pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], intervals: usize) -> Result<Profile, TimingError> {
+    let all: Vec<&dyn Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
+    let profile = fastest(path, &all, intervals)?;
+    if all.iter().all(|c| c.order() < 3) {
+        return Ok(profile);
+    }
+    Ok(jerk_limited(path, &profile, &all))
+}
+
+/// A [`Maneuver`]'s plane path, turned by `R_z(-psi)` (a stage that starts at relative angle
+/// `psi`; 0 for a plan from the origin).
+pub struct TurnedManeuver<'a> {
+    /// The maneuver.
+    pub maneuver: &'a Maneuver,
+    /// The turn.
+    pub psi: f64,
+}
+
+impl Path for TurnedManeuver<'_> {
+    fn pieces(&self) -> usize {
+        self.maneuver.pieces()
+    }
+
+    fn length(&self, piece: usize) -> f64 {
+        self.maneuver.length(piece)
+    }
+
+    fn jets(&self, piece: usize, phi: &[f64]) -> Vec<Jet> {
+        let (sin, cos) = self.psi.sin_cos();
+        let turn = |v: [f64; 2]| [cos * v[0] + sin * v[1], cos * v[1] - sin * v[0]];
+        self.maneuver.along(piece, phi).into_iter().map(|p| p.derivatives.map(turn)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(length: f64) -> Line {
+        Line { length, velocity: [0.6, 0.8] }
+    }
+
+    #[test]
+    fn a_line_takes_the_bang_bang_time() {
+        // Speed v and acceleration a along a straight line of length L: L / v + v / a if it
+        // reaches v (L >= v^2 / a), else 2 sqrt(L / a); every x on the line is exact.
+        for (length, v, a, norm) in [(2.0, 1.0, 2.0, Norm::Euclidean), (0.1, 1.0, 2.0, Norm::Euclidean), (3.0, 0.7, 0.3, Norm::Box)] {
+            let speed = Speed { bound: v, norm };
+            let acceleration = Acceleration { bound: a, norm };
+            let profile = fastest(&line(length), &[&speed, &acceleration], 101).unwrap();
+            // In the box norm the binding axis is the y axis, 0.8 of the path's speed.
+            let (v, a) = if norm == Norm::Box { (v / 0.8, a / 0.8) } else { (v, a) };
+            let expected = if length >= v * v / a { length / v + v / a } else { 2.0 * (length / a).sqrt() };
+            assert!((profile.duration() - expected).abs() < 1e-12 * expected, "{} {expected}", profile.duration());
+            assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-12), "{:?}", profile.utilization);
+        }
+    }
+
+    /// Two straight segments meeting at a right angle: a corner.
+    struct Corner;
+
+    impl Path for Corner {
+        fn pieces(&self) -> usize {
+            2
+        }
+
+        fn length(&self, piece: usize) -> f64 {
+            [1.0, 0.5][piece]
+        }
+
+        fn jets(&self, piece: usize, phi: &[f64]) -> Vec<Jet> {
+            let v = [[1.0, 0.0], [0.0, 2.0]][piece];
+            vec![[v, [0.0; 2], [0.0; 2], [0.0; 2]]; phi.len()]
+        }
+    }
+
+    #[test]
+    fn a_corner_stops_the_motion() {
+        // Each leg (length 1 m) from rest to rest: 2 sqrt(L / a) = 2 s at a = 1, or L / v + v / a.
+        let acceleration = Acceleration { bound: 1.0, norm: Norm::Euclidean };
+        let profile = fastest(&Corner, &[&acceleration], 200).unwrap();
+        assert!((profile.duration() - 4.0).abs() < 1e-12, "{}", profile.duration());
+        let corner = profile.piece_starts[1];
+        assert_eq!(profile.x[corner], 0.0);
+        assert!((profile.s[corner] - 1.0).abs() < 1e-15 && (profile.scale[1] - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_jerk_limit_is_kept_and_active() {
+        let (speed, acceleration) = (Speed { bound: 1.0, norm: Norm::Euclidean }, Acceleration { bound: 2.0, norm: Norm::Euclidean });
+        let jerk = Jerk { bound: 5.0, norm: Norm::Euclidean };
+        let all: Vec<Box<dyn Constraint>> = vec![Box::new(speed), Box::new(acceleration), Box::new(jerk)];
+        let profile = fastest_under(&line(2.0), &all, 200).unwrap();
+        assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-12), "{:?}", profile.utilization);
+        assert!(profile.utilization.iter().cloned().fold(0.0, f64::max) > 1.0 - 1e-12);
+        // Slower than the bang-bang optimum 2.5 s, which it reports.
+        assert!((profile.unlimited_duration - 2.5).abs() < 1e-12 && profile.duration() > 2.5, "{}", profile.duration());
+        assert!(profile.duration() < 4.0, "{}", profile.duration());
+    }
+
+    #[test]
+    fn too_small_a_grid_is_refused() {
+        assert_eq!(fastest(&line(1.0), &[&Speed { bound: 1.0, norm: Norm::Box }], 1).unwrap_err(), TimingError::Grid { minimum: 2 });
+        let jerk = Jerk { bound: 1.0, norm: Norm::Box };
+        assert_eq!(fastest(&line(1.0), &[&jerk], 10).unwrap_err(), TimingError::Unbounded);
+    }
+}
