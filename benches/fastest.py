@@ -29,7 +29,7 @@ import ballplate
 from ballplate.paper import EXAMPLE
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from toppra_peer import plane_path, toppra_trajectory  # noqa: E402
+from toppra_peer import plane_path, toppra_trajectory
 
 SPEED, ACCELERATION, GRID = 0.05, 0.2, 1000
 TARGET_RATIO = 30.0
@@ -51,7 +51,9 @@ def main() -> int:
     args = parser.parse_args()
     limits = ballplate.Limits(contact_speed=SPEED, contact_acceleration=ACCELERATION, norm="box")
     failed = False
-    print(f"{'plan':<8} {'toppra [ms]':>12} {'ballplate [ms]':>15} {'ratio':>7} {'T toppra [s]':>13} {'T ours [s]':>11}")
+    print(
+        f"{'plan':<8} {'toppra [ms]':>12} {'ballplate [ms]':>15} {'ratio':>7} {'T toppra [s]':>13} {'T ours [s]':>11}"
+    )
     for method in ("circles", "viviani"):
         plan = ballplate.plan(method=method, **EXAMPLE)
         ss, points = plane_path(plan)

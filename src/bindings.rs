@@ -662,6 +662,7 @@ fn timed<'py>(py: Python<'py>, path: &dyn topp::Path, limits: &topp::Limits, gri
     let coefficients: Vec<f64> = profile.coefficients.iter().flatten().copied().collect();
     out.set_item("coefficients", PyArray1::from_vec(py, coefficients).reshape([rows, 4])?)?;
     out.set_item("s", profile.s.into_pyarray(py))?;
+    out.set_item("t", profile.t.into_pyarray(py))?;
     out.set_item("x", profile.x.into_pyarray(py))?;
     out.set_item("mvc", profile.mvc.into_pyarray(py))?;
     out.set_item("offset", profile.offset.into_pyarray(py))?;

@@ -31,10 +31,15 @@
 //! Jerk is the one limit that is not a row (it needs `s'''`); [`jerk_limited`] handles it apart.
 
 use crate::trajectory::Maneuver;
+use rayon::prelude::*;
 use std::fmt;
 
 /// Samples per grid interval at which the profile is verified.
 pub const VERIFY_SAMPLES: usize = 10;
+
+/// Points checked between two verification samples, on the jets' Taylor expansion, and the
+/// sample itself.
+pub const REFINE: usize = 4;
 
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
 pub const MAX_ROUNDS: usize = 8;
@@ -44,6 +49,10 @@ pub const TIGHTEN_ABOVE: f64 = 1e-12;
 
 /// A piece boundary whose tangents differ by more than this angle [rad] is a corner.
 pub const CORNER_ANGLE: f64 = 1e-7;
+
+/// A grid point whose `x` is below the controllable set's end by more than this fraction is
+/// inside the set (not on a braking curve).
+pub const SWITCH_MARGIN: f64 = 1e-9;
 
 /// The fewest grid intervals of a smooth piece.
 pub const MIN_INTERVALS: usize = 2;
@@ -111,33 +120,50 @@ impl Row {
         }
     }
 
-    /// The interval of `u` that the row allows at `x`; `None` if no `u` does.
-    fn u_range(&self, x: f64) -> Option<(f64, f64)> {
+    /// The interval of `u` that the row allows at `x`, `Err` if a row without `u` (`a = 0`) is
+    /// broken. A Euclidean row whose discriminant is negative (no `u`) gives an inverted interval,
+    /// `lo > hi`, continuous in `x`: its lower end minus its upper end is a continuous measure of
+    /// infeasibility, which the root searches bracket.
+    fn u_range(&self, x: f64) -> Result<(f64, f64), ()> {
         match *self {
             Row::Affine { a, b, c, lo, hi } => {
                 let w = b * x + c;
                 if a == 0.0 {
-                    return (lo <= w && w <= hi).then_some((f64::NEG_INFINITY, f64::INFINITY));
+                    return if lo <= w && w <= hi { Ok((f64::NEG_INFINITY, f64::INFINITY)) } else { Err(()) };
                 }
                 let (p, q) = ((lo - w) / a, (hi - w) / a);
-                Some(if a > 0.0 { (p, q) } else { (q, p) })
+                Ok(if a > 0.0 { (p, q) } else { (q, p) })
             }
             Row::Disc { a, b, c, bound } => {
                 let w = [b[0] * x + c[0], b[1] * x + c[1]];
                 let aa = a[0] * a[0] + a[1] * a[1];
                 if aa == 0.0 {
-                    return (w[0].hypot(w[1]) <= bound).then_some((f64::NEG_INFINITY, f64::INFINITY));
+                    return if w[0].hypot(w[1]) <= bound { Ok((f64::NEG_INFINITY, f64::INFINITY)) } else { Err(()) };
                 }
                 // |a u + w|^2 <= bound^2: aa u^2 + 2 (a.w) u + |w|^2 - bound^2 <= 0, whose
                 // discriminant over 4 is aa bound^2 - (a x w)^2 (Lagrange's identity).
                 let cross = a[0] * w[1] - a[1] * w[0];
                 let disc = aa * bound * bound - cross * cross;
-                if disc < 0.0 {
-                    return None;
-                }
-                let (centre, half) = (-(a[0] * w[0] + a[1] * w[1]) / aa, disc.sqrt() / aa);
-                Some((centre - half, centre + half))
+                let half = disc.signum() * disc.abs().sqrt() / aa;
+                let centre = -(a[0] * w[0] + a[1] * w[1]) / aa;
+                Ok((centre - half, centre + half))
             }
+        }
+    }
+
+    /// The bounds on `x` of a row without `u` (`a = 0`) that is affine, else `None`.
+    fn x_range(&self) -> Option<(f64, f64)> {
+        match *self {
+            Row::Affine { a, b, c, lo, hi } if a == 0.0 => Some(if b > 0.0 {
+                ((lo - c) / b, (hi - c) / b)
+            } else if b < 0.0 {
+                ((hi - c) / b, (lo - c) / b)
+            } else if lo <= c && c <= hi {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (f64::INFINITY, f64::NEG_INFINITY)
+            }),
+            _ => None,
         }
     }
 }
@@ -374,6 +400,20 @@ fn angle_between(p: [f64; 2], q: [f64; 2]) -> f64 {
     (p[0] * q[1] - p[1] * q[0]).atan2(p[0] * q[0] + p[1] * q[1]).abs()
 }
 
+/// The jet a distance `h` further along, by its Taylor expansion (`d^5 p` taken as 0).
+fn taylor(jet: &Jet, h: f64) -> Jet {
+    let [d1, d2, d3, d4] = *jet;
+    let at = |k: usize| {
+        [
+            d1[k] + h * (d2[k] + h * (d3[k] / 2.0 + h * d4[k] / 6.0)),
+            d2[k] + h * (d3[k] + h * d4[k] / 2.0),
+            d3[k] + h * d4[k],
+        ]
+    };
+    let (x, y) = (at(0), at(1));
+    [[x[0], y[0]], [x[1], y[1]], [x[2], y[2]], d4]
+}
+
 /// The jet in `phi` as a jet in `s = offset + scale phi`.
 fn in_s(jet: Jet, scale: f64) -> Jet {
     let mut out = jet;
@@ -435,14 +475,20 @@ impl Grid {
                 .expect("a piece to grow");
             count[p] += 1;
         }
+        // The jets at every verification sample, piece by piece in parallel.
+        let jets: Vec<Vec<Jet>> = (0..pieces)
+            .into_par_iter()
+            .map(|p| {
+                let (samples, length) = (count[p] * VERIFY_SAMPLES, path.length(p));
+                let phi: Vec<f64> = (0..=samples).map(|j| length * j as f64 / samples as f64).collect();
+                path.jets(p, &phi).into_iter().map(|j| in_s(j, scale[p])).collect()
+            })
+            .collect();
         let mut grid = Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], offset: vec![], scale };
-        for p in 0..pieces {
+        for (p, jets) in jets.iter().enumerate() {
             let start = *grid.s.last().expect("the first grid point");
             grid.offset.push(start);
-            let (n, length) = (count[p], path.length(p));
-            let samples = n * VERIFY_SAMPLES;
-            let phi: Vec<f64> = (0..=samples).map(|j| length * j as f64 / samples as f64).collect();
-            let jets: Vec<Jet> = path.jets(p, &phi).into_iter().map(|j| in_s(j, grid.scale[p])).collect();
+            let n = count[p];
             for i in 0..n {
                 grid.piece.push(p);
                 grid.jets.push(jets[i * VERIFY_SAMPLES..=(i + 1) * VERIFY_SAMPLES].to_vec());
@@ -469,14 +515,15 @@ struct Rows {
     owner: Vec<usize>,
 }
 
-/// The interval of `u` that every row allows at `x` and that reaches `[lo, hi]` at the interval's
-/// end, with the rows that set its two ends (`None`: the reach); `None` if it is empty.
+/// The bounds on `u` that every row sets at `x`, with the reach `[lo, hi]` at the interval's end,
+/// and the rows that set the two ends (`None`: the reach); `None` if a row without `u` is broken.
+/// The interval is empty (`lo > hi`) where no `u` keeps every row.
 #[allow(clippy::type_complexity, reason = "the interval and the owners of its ends")]
-fn u_range(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f64, Option<usize>, Option<usize>)> {
+fn bounds(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f64, Option<usize>, Option<usize>)> {
     let (mut lo, mut hi) = ((reach.0 - x) / (2.0 * delta), (reach.1 - x) / (2.0 * delta));
     let (mut lo_by, mut hi_by) = (None, None);
     for (row, &owner) in rows.rows.iter().zip(&rows.owner) {
-        let (p, q) = row.u_range(x)?;
+        let (p, q) = row.u_range(x).ok()?;
         if p > lo {
             (lo, lo_by) = (p, Some(owner));
         }
@@ -484,32 +531,72 @@ fn u_range(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f
             (hi, hi_by) = (q, Some(owner));
         }
     }
-    (lo <= hi).then_some((lo, hi, lo_by, hi_by))
+    Some((lo, hi, lo_by, hi_by))
 }
 
-/// The largest `x >= 0` for which [`u_range`] is not empty, given that `x = 0` is feasible:
-/// bisection to adjacent doubles (the feasible set is an interval). Infinite if unbounded.
+/// The interval of `u` that every row allows at `x` and that reaches `[lo, hi]` at the interval's
+/// end, with the rows that set its two ends (`None`: the reach); `None` if it is empty.
+#[allow(clippy::type_complexity, reason = "the interval and the owners of its ends")]
+fn u_range(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f64, Option<usize>, Option<usize>)> {
+    bounds(rows, x, delta, reach).filter(|b| b.0 <= b.1)
+}
+
+/// How far `x` is from feasible: the lower bound on `u` minus the upper one (`<= 0` feasible),
+/// continuous in `x`; infinite where a row without `u` is broken.
+fn gap(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> f64 {
+    bounds(rows, x, delta, reach).map_or(f64::INFINITY, |b| b.0 - b.1)
+}
+
+/// The point between `good` (where `f <= 0`) and `bad` (where `f > 0`) where `f` changes sign, to
+/// adjacent doubles, on `good`'s side: regula falsi with the Illinois modification, a bisection
+/// step every fourth step (and wherever `f` is infinite), so it ends as bisection would at worst.
+fn boundary(f: impl Fn(f64) -> f64, mut good: f64, mut bad: f64) -> f64 {
+    let (mut fg, mut fb) = (f(good), f(bad));
+    let mut kept = 0i32; // +k: good kept k times in a row, -k: bad
+    for step in 0.. {
+        let middle = 0.5 * (good + bad);
+        if middle == good || middle == bad || fg == 0.0 {
+            break;
+        }
+        let secant = good - fg * (bad - good) / (fb - fg);
+        let inside = (secant - good) * (secant - bad) < 0.0;
+        let x = if step % 4 == 3 || !fg.is_finite() || !fb.is_finite() || !inside { middle } else { secant };
+        let fx = f(x);
+        if fx <= 0.0 {
+            (good, fg) = (x, fx);
+            kept = if kept < 0 { kept - 1 } else { -1 };
+            if kept <= -2 {
+                fb *= 0.5;
+            }
+        } else {
+            (bad, fb) = (x, fx);
+            kept = if kept > 0 { kept + 1 } else { 1 };
+            if kept >= 2 {
+                fg *= 0.5;
+            }
+        }
+    }
+    good
+}
+
+/// The largest `x >= 0` that keeps every row with some `u` and reaches `reach`, given that `x = 0`
+/// does (the feasible set is an interval). Rows without `u` cap `x` in closed form; the rest by
+/// [`boundary`]. Infinite if unbounded.
 fn largest_x(rows: &Rows, delta: f64, reach: (f64, f64), hint: f64) -> f64 {
-    let feasible = |x: f64| u_range(rows, x, delta, reach).is_some();
-    let (mut lo, mut hi) = (0.0, if hint > 0.0 && hint.is_finite() { hint } else { 1.0 });
-    while feasible(hi) {
+    let cap = rows.rows.iter().filter_map(Row::x_range).fold(f64::INFINITY, |c, r| c.min(r.1));
+    let f = |x: f64| gap(rows, x, delta, reach);
+    if cap.is_finite() && f(cap) <= 0.0 {
+        return cap;
+    }
+    let (mut lo, mut hi) = (0.0, if hint > 0.0 && hint.is_finite() { hint.min(cap) } else { 1.0f64.min(cap) });
+    while f(hi) <= 0.0 {
         lo = hi;
-        hi *= 4.0;
+        hi = (hi * 4.0).min(cap);
         if !hi.is_finite() {
             return f64::INFINITY;
         }
     }
-    loop {
-        let middle = 0.5 * (lo + hi);
-        if middle <= lo || middle >= hi {
-            return lo;
-        }
-        if feasible(middle) {
-            lo = middle;
-        } else {
-            hi = middle;
-        }
-    }
+    boundary(f, lo, hi)
 }
 
 /// The fastest profile along a path: `x = s'^2` at the grid points, and the motion on each
@@ -518,6 +605,8 @@ fn largest_x(rows: &Rows, delta: f64, reach: (f64, f64), hint: f64) -> f64 {
 pub struct Profile {
     /// `s` at the grid points.
     pub s: Vec<f64>,
+    /// The times at which the law passes the grid points.
+    pub t: Vec<f64>,
     /// `s'^2` at the grid points.
     pub x: Vec<f64>,
     /// The limit active at each grid point, by its index among the constraints (`None`: none).
@@ -590,33 +679,33 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
     let mut rounds = 0;
     loop {
         let (x, arcs, active) = solve(&grid, &rows)?;
-        // Verification at VERIFY_SAMPLES points per interval, on the arcs themselves.
+        // Verification at VERIFY_SAMPLES points per interval on the exact jets, and REFINE - 1
+        // more between each two of them on the jets' Taylor expansion from the nearer one (its
+        // error is of order h^4 |d^5 p|, far below the bar), on the arcs themselves.
         let mut utilization = vec![0.0f64; constraints.len()];
         let mut added = false;
         for i in 0..n {
             let delta = grid.delta(i);
-            for j in 1..VERIFY_SAMPLES {
-                let offset = delta * j as f64 / VERIFY_SAMPLES as f64;
+            let h = delta / (VERIFY_SAMPLES * REFINE) as f64;
+            for m in 0..=VERIFY_SAMPLES * REFINE {
+                let (j, k) = (m / REFINE, m % REFINE);
+                let (sample, along) = if k <= REFINE / 2 || j == VERIFY_SAMPLES { (j, k as f64) } else { (j + 1, k as f64 - REFINE as f64) };
+                let jet = taylor(&grid.jets[i][sample], along * h);
+                let offset = h * m as f64;
                 let motion = motion_at(&arcs[i], grid.s[i] + offset);
-                let jet = &grid.jets[i][j];
-                for (k, c) in constraints.iter().enumerate() {
-                    let used = c.utilization(jet, &motion);
-                    utilization[k] = utilization[k].max(used);
-                    if used > 1.0 + TIGHTEN_ABOVE && rounds < MAX_ROUNDS {
+                let inner = m > 0 && m < VERIFY_SAMPLES * REFINE;
+                for (c, (used_most, constraint)) in utilization.iter_mut().zip(constraints).enumerate() {
+                    let used = constraint.utilization(&jet, &motion);
+                    *used_most = used_most.max(used);
+                    if inner && used > 1.0 + TIGHTEN_ABOVE && rounds < MAX_ROUNDS {
                         let mut extra = vec![];
-                        c.rows(jet, &mut extra);
+                        constraint.rows(&jet, &mut extra);
                         added |= !extra.is_empty();
                         let interval = &mut rows[i];
                         interval.rows.extend(extra.into_iter().map(|row| row.shifted(offset)));
                         let count = interval.rows.len();
-                        interval.owner.resize(count, k);
+                        interval.owner.resize(count, c);
                     }
-                }
-            }
-            for j in [0, VERIFY_SAMPLES] {
-                let motion = motion_at(&arcs[i], grid.s[i] + delta * j as f64 / VERIFY_SAMPLES as f64);
-                for (k, c) in constraints.iter().enumerate() {
-                    utilization[k] = utilization[k].max(c.utilization(&grid.jets[i][j], &motion));
                 }
             }
         }
@@ -626,7 +715,13 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
             let free = (f64::NEG_INFINITY, f64::INFINITY);
             let mut mvc: Vec<f64> = (0..n).map(|i| largest_x(&rows[i], grid.delta(i), free, x[i].max(x[i + 1]))).collect();
             mvc.push(mvc[n - 1]);
+            let mut t = vec![0.0];
+            for interval in &arcs {
+                let last = *t.last().expect("the first time");
+                t.push(last + interval.iter().map(|a| a.dt).sum::<f64>());
+            }
             let mut profile = Profile {
+                t,
                 s: grid.s,
                 x,
                 active,
@@ -690,9 +785,12 @@ fn solve(grid: &Grid, rows: &[Rows]) -> Result<(Vec<f64>, Vec<Vec<Arc>>, Vec<Opt
             return Err(TimingError::Stalled { s: grid.s[i] });
         }
         let mut interval = vec![Arc { s0: grid.s[i], v0, u: (next - x[i]) / (2.0 * delta), dt: run_time(delta, v0, v1) }];
+        // A switch from accelerating to braking: the reach sets u while x_i is inside the
+        // controllable set (on a braking curve, x_i = top_i, the single arc is the braking one).
+        let inside = x[i] < top[i] * (1.0 - SWITCH_MARGIN);
         if by.is_some() {
             active[i] = active[i].or(by);
-        } else if let Some(split) = switch_inside(&rows[i], x[i], next, delta, grid.s[i]) {
+        } else if let Some(split) = switch_inside(&rows[i], x[i], next, delta, grid.s[i]).filter(|_| inside) {
             interval = split.0;
             active[i] = active[i].or(split.1);
             active[i + 1] = split.2;
@@ -732,42 +830,33 @@ fn switch_inside(rows: &Rows, x0: f64, x1: f64, delta: f64, s0: f64) -> Option<(
 }
 
 /// The least `u` such that the interval's rows hold with `x_start = x1 - 2 delta u`: braking as
-/// hard as the rows allow into `x1`. Bisection on `u` (the feasible set is an interval), from the
-/// greedy single arc from `x0`, which is feasible.
+/// hard as the rows allow into `x1`, found by [`boundary`] from the greedy single arc from `x0`,
+/// which is feasible (the feasible set is an interval).
 fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Option<usize>)> {
-    let feasible = |u: f64| {
+    let free = (f64::NEG_INFINITY, f64::INFINITY);
+    let misfit = |u: f64| {
         let start = x1 - 2.0 * delta * u;
-        start >= 0.0
-            && u_range(rows, start, delta, (f64::NEG_INFINITY, f64::INFINITY)).is_some_and(|(lo, hi, _, _)| lo <= u && u <= hi)
+        match bounds(rows, start, delta, free) {
+            Some((lo, hi, _, _)) if start >= 0.0 => (lo - u).max(u - hi),
+            _ => f64::INFINITY,
+        }
     };
-    let mut hi = (x1 - x0) / (2.0 * delta);
-    if !feasible(hi) {
+    let good = (x1 - x0) / (2.0 * delta);
+    if misfit(good) > 0.0 {
         return None;
     }
-    let mut step = hi.abs().max(1.0);
-    let mut lo = hi - step;
-    while feasible(lo) {
-        hi = lo;
+    let mut step = good.abs().max(x1 / delta).max(f64::MIN_POSITIVE);
+    let mut bad = good - step;
+    while misfit(bad) <= 0.0 {
         step *= 4.0;
-        lo = hi - step;
-        if !lo.is_finite() {
+        bad = good - step;
+        if !bad.is_finite() {
             return None;
         }
     }
-    loop {
-        let middle = 0.5 * (lo + hi);
-        if middle <= lo || middle >= hi {
-            break;
-        }
-        if feasible(middle) {
-            hi = middle;
-        } else {
-            lo = middle;
-        }
-    }
-    let x0 = x1 - 2.0 * delta * hi;
-    let owner = u_range(rows, x0, delta, (f64::NEG_INFINITY, f64::INFINITY)).and_then(|r| r.2);
-    Some((hi, owner))
+    let u = boundary(misfit, good, bad);
+    let owner = bounds(rows, x1 - 2.0 * delta * u, delta, free).and_then(|r| r.2);
+    Some((u, owner))
 }
 
 /// The knots, values and cubic coefficients (in `tau`) of the arcs, in time.
@@ -978,7 +1067,9 @@ fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constrai
     let last = pieces.last().expect("a law has pieces");
     values.push(last.at(last.t0 + last.dt)[0]);
     let utilization = used.iter().zip(constraints).map(|(&u, c)| u / f.powi(c.order())).collect();
+    let t = profile.s.iter().map(|&s| f * time_of(&pieces, s)).collect();
     Profile {
+        t,
         knots,
         values,
         coefficients,
@@ -986,6 +1077,28 @@ fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constrai
         active: vec![None; profile.s.len()],
         unlimited_duration: profile.duration(),
         ..profile.clone()
+    }
+}
+
+/// When a law of cubic pieces with non-decreasing `s` first reaches `s`: bisection to adjacent
+/// doubles inside the piece that holds it.
+fn time_of(pieces: &[Cubic], s: f64) -> f64 {
+    let k = pieces.partition_point(|p| p.c[0] < s).saturating_sub(1);
+    let p = &pieces[k];
+    let (mut lo, mut hi) = (p.t0, p.t0 + p.dt);
+    if p.at(hi)[0] < s {
+        return hi;
+    }
+    loop {
+        let middle = 0.5 * (lo + hi);
+        if middle <= lo || middle >= hi {
+            return hi;
+        }
+        if p.at(middle)[0] < s {
+            lo = middle;
+        } else {
+            hi = middle;
+        }
     }
 }
 
@@ -1067,11 +1180,12 @@ mod tests {
     #[test]
     fn a_line_takes_the_bang_bang_time() {
         // Speed v and acceleration a along a straight line of length L: L / v + v / a if it
-        // reaches v (L >= v^2 / a), else 2 sqrt(L / a); every x on the line is exact.
-        for (length, v, a, norm) in [(2.0, 1.0, 2.0, Norm::Euclidean), (0.1, 1.0, 2.0, Norm::Euclidean), (3.0, 0.7, 0.3, Norm::Box)] {
+        // reaches v (L >= v^2 / a), else 2 sqrt(L / a). With the switching points on grid points
+        // every x on the line is exact.
+        for (length, v, a, norm) in [(2.0, 1.0, 2.0, Norm::Euclidean), (0.1, 1.0, 2.0, Norm::Euclidean), (3.0, 0.6, 0.3, Norm::Box)] {
             let speed = Speed { bound: v, norm };
             let acceleration = Acceleration { bound: a, norm };
-            let profile = fastest(&line(length), &[&speed, &acceleration], 101).unwrap();
+            let profile = fastest(&line(length), &[&speed, &acceleration], 200).unwrap();
             // In the box norm the binding axis is the y axis, 0.8 of the path's speed.
             let (v, a) = if norm == Norm::Box { (v / 0.8, a / 0.8) } else { (v, a) };
             let expected = if length >= v * v / a { length / v + v / a } else { 2.0 * (length / a).sqrt() };

@@ -333,8 +333,9 @@ def test_limits(speed, acceleration, jerk, norm):
 
 
 @budget("fastest")
-@given(maybe(plans, 8), maybe(st.floats(0.01, 1)), maybe(st.floats(0.05, 5)), maybe(st.none() | st.floats(0.5, 50), 5),
-       maybe(st.sampled_from(["euclidean", "box"]), 5), maybe(st.integers(8, 200) | st.integers(-3, 20), 5))  # fmt: skip
+@given(maybe(plans, 8), maybe(st.floats(0.01, 1)), maybe(st.floats(0.05, 5)),
+       maybe(st.none() | st.floats(0.5, 50), 5), maybe(st.sampled_from(["euclidean", "box"]), 5),
+       maybe(st.integers(8, 200) | st.integers(-3, 20), 5))  # fmt: skip
 def test_fastest(plan, speed, acceleration, jerk, norm, grid):
     limits = outcome(lambda: ballplate.Limits(speed, acceleration, jerk, norm), *LIMIT_NAMES)
     if limits is REFUSED:

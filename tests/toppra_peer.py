@@ -20,8 +20,8 @@ def plane_path(plan: ballplate.Plan, samples_per_step: int = 1024) -> tuple[np.n
     return ss, points
 
 
-def toppra_trajectory(ss: np.ndarray, points: np.ndarray, speed: float, acceleration: float, grid: int):  # noqa: ANN201
-    """toppra's fastest trajectory along the spline through ``points`` at ``ss`` under box limits."""
+def toppra_trajectory(ss: np.ndarray, points: np.ndarray, speed: float, acceleration: float, grid: int):
+    """The fastest trajectory by toppra along the spline through ``points`` at ``ss`` under box limits."""
     import toppra
     import toppra.algorithm
     import toppra.constraint

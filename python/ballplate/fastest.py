@@ -139,13 +139,11 @@ def _timing_grid(value: object) -> int:
     return _checks.count(value, "timing_grid", minimum=MIN_INTERVALS)
 
 
-def _profile(out: dict[str, object], law: _TimeLaw) -> FastestProfile:
-    x, s = np.asarray(out["x"]), np.asarray(out["s"])
-    t = law.times_of(s)
-    t[0], t[-1] = 0.0, law.knots[-1]
+def _profile(out: dict[str, object]) -> FastestProfile:
+    x = np.asarray(out["x"])
     return FastestProfile(
-        s=s,
-        t=t,
+        s=np.asarray(out["s"]),
+        t=np.asarray(out["t"]),
         speed=np.sqrt(x),
         max_speed=np.sqrt(np.asarray(out["mvc"])),
         active=tuple(out["active"]),  # type: ignore[arg-type]
@@ -156,7 +154,9 @@ def _profile(out: dict[str, object], law: _TimeLaw) -> FastestProfile:
 
 
 def _law(out: dict[str, np.ndarray], divide: float = 1.0) -> _TimeLaw:
-    return _TimeLaw(np.asarray(out["knots"]), np.asarray(out["values"]) / divide, np.asarray(out["coefficients"]) / divide)
+    return _TimeLaw(
+        np.asarray(out["knots"]), np.asarray(out["values"]) / divide, np.asarray(out["coefficients"]) / divide
+    )
 
 
 def fastest_plan(plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0) -> Trajectory:
@@ -172,11 +172,9 @@ def fastest_plan(plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: fl
     out = _core.fastest_plan(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, psi,
                              *limits._core_args(), grid)  # fmt: skip
     offset, scale = np.asarray(out["offset"]), np.asarray(out["scale"])
-    law = _law(out)
-    # Where the path's pieces meet: a knot of a TOPP-RA law; inside a piece of a jerk-limited one.
-    k = np.minimum(np.searchsorted(law.values, offset[1:]), len(law.values) - 1)
-    junctions = np.where(law.values[k] == offset[1:], law.knots[k], law.times_of(offset[1:]))
-    return Trajectory._timed(plan, law, offset, 1 / scale, junctions, limits, _profile(out, law))
+    profile = _profile(out)
+    junctions = profile.t[np.asarray(out["piece_starts"])[1:]]  # where the path's pieces meet
+    return Trajectory._timed(plan, _law(out), offset, 1 / scale, junctions, limits, profile)
 
 
 def fastest_composite(plan: CompositePlan, limits: Limits, timing_grid: int = 1000) -> CompositeTrajectory:

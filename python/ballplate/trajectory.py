@@ -387,8 +387,14 @@ class Trajectory:
 
     @classmethod
     def _timed(
-        cls, plan: Plan, law: _TimeLaw, offset: np.ndarray, gain: np.ndarray, junctions: np.ndarray,
-        limits: Limits, profile: FastestProfile,
+        cls,
+        plan: Plan,
+        law: _TimeLaw,
+        offset: np.ndarray,
+        gain: np.ndarray,
+        junctions: np.ndarray,
+        limits: Limits,
+        profile: FastestProfile,
     ) -> Trajectory:
         """A fastest trajectory (timing ``"fastest"``): ``law`` runs the path parameter ``s``,
         and piece ``p`` of the core's maneuver is at ``phi = (s - offset[p]) * gain[p]``."""
@@ -651,7 +657,9 @@ class CompositeTrajectory:
     _pieces: tuple[_TimeLaw | Trajectory, ...] = field(init=False, repr=False, compare=False)
 
     @classmethod
-    def _timed(cls, plan: CompositePlan, pieces: tuple[_TimeLaw | Trajectory, ...], limits: Limits) -> CompositeTrajectory:
+    def _timed(
+        cls, plan: CompositePlan, pieces: tuple[_TimeLaw | Trajectory, ...], limits: Limits
+    ) -> CompositeTrajectory:
         """A fastest trajectory (timing ``"fastest"``) of its stages' own fastest laws, one after
         another."""
         spans = [p.duration if isinstance(p, Trajectory) else float(p.knots[-1]) for p in pieces]
