@@ -10,19 +10,20 @@
 //! - Discretization: on grid interval `i` the acceleration `u_i` is constant, so `x` is affine in
 //!   `s` there, `x(s) = x_i + 2 (s - s_i) u_i`. The rows are imposed at both ends of every
 //!   interval (toppra's "interpolation" scheme), written in `(u_i, x_i)`, and the profile is then
-//!   sampled ten times per interval: where a limit is exceeded between two grid points, that
-//!   sample's rows join the interval's and the profile is solved again (at most
-//!   [`MAX_ROUNDS`] times). Limits then hold along the whole profile, not only at grid points.
+//!   checked ten times per interval on the exact jets, and [`REFINE`] times as often on their
+//!   Taylor expansion: where a limit is exceeded between two grid points, that point's rows join
+//!   the interval's and the profile is solved again (at most [`MAX_ROUNDS`] times). Limits then hold along the whole profile, not only at grid points.
 //! - The per-interval problem has two variables: for a given `x` every row bounds `u` to an
 //!   interval in closed form (a linear row by division, a Euclidean row by the roots of a
 //!   quadratic), so feasibility of `x` is one pass over the rows, and the largest feasible `x` (a
-//!   convex problem: the set is an interval) is found by bisection to adjacent doubles. Nothing is
+//!   convex problem: the set is an interval) is found by regula falsi (Illinois) with bisection
+//!   steps, to adjacent doubles. Nothing is
 //!   approximated: the Euclidean norm is exact, not a polygon.
 //! - Backward pass: the controllable sets `K_N = {0}`, `K_i = {x : some u keeps every row of
 //!   interval i and x + 2 Delta_i u in K_{i+1}}`. Forward pass: from `x_0 = 0`, the greatest `u_i`
 //!   that keeps the rows and reaches `K_{i+1}`.
 //! - A switch from accelerating to braking inside interval `i` (the greedy `u_i` is set by
-//!   `K_{i+1}`, not by a limit) is resolved inside the interval: the largest `u` the rows allow up to
+//!   `K_{i+1}`, not by a limit, while `x_i` is inside `K_i`) is resolved inside the interval: the largest `u` the rows allow up to
 //!   a switching point, the least after it, so that a limit is active at both grid points.
 //! - Corners (a piece boundary where the tangent turns) force `s' = 0` there, as do the ends. At a
 //!   tangent-continuous junction (the circles' curvature jumps) the path parameter is scaled

@@ -91,7 +91,10 @@ def test_a_jerk_limit_holds_and_is_active():
     trajectory = plan.fastest(limits, timing_grid=GRID)
     assert trajectory.profile.unlimited_duration == pytest.approx(optimum.duration, rel=1e-12)
     assert optimum.duration < trajectory.duration < 1.5 * optimum.duration
-    used = worst(trajectory, limits, dense_times(trajectory))
+    # The jerk jumps at the law's knots: sample both sides of every knot besides ten times the grid.
+    knots = trajectory._law.knots
+    t = np.union1d(dense_times(trajectory), np.concatenate([knots, np.maximum(knots - 1e-12 * knots[-1], 0)]))
+    used = worst(trajectory, limits, t)
     assert max(used.values()) <= 1 + TOLERANCE, used
     assert used["contact_jerk"] >= 1 - TOLERANCE, used
     end = trajectory.evaluate([trajectory.duration])[0]
