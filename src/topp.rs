@@ -556,7 +556,8 @@ fn boundary(f: impl Fn(f64) -> f64, mut good: f64, mut bad: f64) -> f64 {
     let mut kept = 0i32; // +k: good kept k times in a row, -k: bad
     for step in 0.. {
         let middle = 0.5 * (good + bad);
-        if middle == good || middle == bad || fg == 0.0 {
+        // (f(good) = 0 is feasible, not yet the boundary: the set of f <= 0 is an interval.)
+        if middle == good || middle == bad {
             break;
         }
         let secant = good - fg * (bad - good) / (fb - fg);
