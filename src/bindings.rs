@@ -5,7 +5,7 @@
 
 use crate::budget::{self, TooLarge};
 use crate::curves::{Method, MovementStep};
-use crate::geodesic::{ContactState, Geodesic, Way};
+use crate::geodesic::{self, ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
 use crate::kinematics::PlaneState;
 use crate::{curves, execution, feasibility, maps, planner, trajectory};
@@ -569,6 +569,20 @@ fn simulation_dict(py: Python<'_>, sim: planner::Simulation) -> PyResult<Bound<'
     Ok(out)
 }
 
+/// The polar angles of the body points `(u_o[i], v_o[i])` (`geodesic::polar_angle`).
+#[pyfunction]
+fn polar_angles<'py>(
+    py: Python<'py>,
+    u_o: PyReadonlyArray1<'py, f64>,
+    v_o: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (u_o, v_o) = (slice(&u_o, "u_o")?, slice(&v_o, "v_o")?);
+    if u_o.len() != v_o.len() {
+        return Err(PyValueError::new_err(format!("v_o: must have the length of u_o, {}, not {}", u_o.len(), v_o.len())));
+    }
+    Ok(u_o.iter().zip(v_o).map(|(&u, &v)| geodesic::polar_angle(u, v)).collect::<Vec<f64>>().into_pyarray(py))
+}
+
 /// Body-frame points of one movement step at the step's `phi` (in `[0, 4 pi]`).
 #[pyfunction]
 fn body_curve<'py>(
@@ -706,6 +720,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_between, m)?)?;
     m.add_function(wrap_pyfunction!(geodesic_states, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(polar_angles, m)?)?;
     m.add_function(wrap_pyfunction!(path_points, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
     m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
@@ -713,5 +728,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
     m.add("PHI_RATE", execution::PHI_RATE)?;
     m.add("MAX_SPEED_GAIN", execution::MAX_SPEED_GAIN)?;
+    m.add("MAX_RATE", execution::MAX_RATE)?;
     Ok(())
 }

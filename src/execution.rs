@@ -73,6 +73,9 @@ pub const PHI_RATE: f64 = 4.0 * PI;
 /// The largest standard deviation of the speed gain: beyond it a step would run its curve
 /// backwards about as often as forwards, and a huge gain would run it for ages.
 pub const MAX_SPEED_GAIN: f64 = 1.0;
+/// The largest control rate, ticks per second: every tick keeps a sample (and with rate feedback
+/// makes a plan), so the rate bounds an execution's time and memory.
+pub const MAX_RATE: f64 = 1e4;
 /// The RK4 steps of the true system per movement step (at least one per tick).
 pub const STEPS_PER_STEP: usize = 512;
 /// Units that the feedback modes may run beyond the first plan's when `max_steps` is not given.
@@ -259,6 +262,9 @@ fn validate(request: &ExecutionRequest) -> Result<(), PlanError> {
     }
     if !(request.rate.is_finite() && request.rate > 0.0) {
         return Err(invalid("rate", format!("must be a finite number > 0, not {}", request.rate)));
+    }
+    if request.rate > MAX_RATE {
+        return Err(invalid("rate", format!("must be at most {MAX_RATE:e} ticks per second, not {}", request.rate)));
     }
     if !(request.tolerance.is_finite() && request.tolerance > 0.0) {
         return Err(invalid("tolerance", format!("must be a finite number > 0, not {}", request.tolerance)));
@@ -1032,6 +1038,7 @@ mod tests {
         let base = request(off_pole(), Disturbance::none(), Feedback::Step);
         for (r, name) in [
             (ExecutionRequest { rate: 0.0, ..base }, "rate"),
+            (ExecutionRequest { rate: MAX_RATE * 1.5, ..base }, "rate"),
             (ExecutionRequest { tolerance: f64::NAN, ..base }, "tolerance"),
             (ExecutionRequest { max_steps: Some(0), ..base }, "max_steps"),
             (ExecutionRequest { disturbance: Disturbance { slip: -1.0, ..Disturbance::none() }, ..base }, "slip"),

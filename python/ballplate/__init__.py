@@ -7,10 +7,10 @@ the contact point is steered on the body along two circles or a generalized Vivi
 
 from ._core import InfeasibleTarget
 from .animate import animate
-from .between import CompositePlan, Geodesic, plan_between
+from .between import CompositePlan, Geodesic, plan_between, simulate
 from .execution import FEEDBACKS, PHI_RATE, Disturbance, Execution, MonteCarlo, execute, monte_carlo
 from .parallel import get_num_threads, set_num_threads
-from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
+from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many
 from .reach import ReachableSet, reachable, reachable_mask
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
 from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory

@@ -58,6 +58,7 @@ class _Simulation(_States):
 
 __all__ = [
     "MAX_N",
+    "MAX_RATE",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
     "MAX_SPEED_GAIN",
@@ -75,6 +76,7 @@ __all__ = [
     "plan",
     "plan_between",
     "plan_many",
+    "polar_angles",
     "reachable",
     "reachable_mask",
     "set_num_threads",
@@ -141,6 +143,7 @@ def simulate(
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def polar_angles(u_o: npt.NDArray[np.float64], v_o: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def path_points(
     method_name: str,
     a: float,
@@ -169,6 +172,7 @@ def simd() -> str: ...
 
 PHI_RATE: float
 MAX_SPEED_GAIN: float
+MAX_RATE: float
 
 def execute(
     method_name: str,

@@ -11,7 +11,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _checks
-from .planning import Plan, simulate
+from .between import simulate
+from .planning import Plan
 from .plot import _first_half, _half_steps, _pyplot
 
 if TYPE_CHECKING:

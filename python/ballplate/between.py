@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _checks, _core
-from .planning import ContactState, Plan, _polar_limit, _steps
+from .planning import ContactState, Plan, Simulation, _polar_limit, _steps
 
 if TYPE_CHECKING:
     from .trajectory import CompositeTrajectory
@@ -184,7 +184,9 @@ class CompositePlan:
 
         return CompositeTrajectory(self, duration, timing)
 
-    def _simulate(self, samples_per_step: int) -> _core._Simulation:
+    def _simulate(self, samples_per_step: int) -> Simulation:
+        """Every stage integrated in order, each from where the one before ended, with
+        ``samples_per_step`` (checked) RK4 steps per movement step and per geodesic stage."""
         first = last = parking = None
         for stage in self.stages:
             if isinstance(stage, Plan):
@@ -193,7 +195,35 @@ class CompositePlan:
                 first = stage.point
             else:
                 last = stage.point
-        return _core.simulate_between(self.radius, _floats(self.start), first, parking, last, samples_per_step)
+        out = _core.simulate_between(self.radius, _floats(self.start), first, parking, last, samples_per_step)
+        return Simulation(**out)
+
+
+def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulation:
+    """Integrate the whole maneuver of ``plan`` through the kinematics (40)-(42).
+
+    Parameters
+    ----------
+    plan : Plan or CompositePlan
+        A composite plan is integrated through every stage in order, each from where the one
+        before ended.
+    samples_per_step : int
+        RK4 steps per movement step (shared between the two circles of a circle step) and per
+        geodesic stage; every node is returned, ``n * samples_per_step + 1`` samples for a plan.
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    MemoryError
+        The samples would not fit in the memory available; the message gives the size they need.
+    """
+    samples = _checks.count(samples_per_step, "samples_per_step", minimum=2)
+    if not isinstance(plan, (Plan, CompositePlan)):
+        raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(plan).__name__}")
+    return plan._simulate(samples)
 
 
 def _floats(state: ContactState) -> tuple[float, float, float, float, float]:

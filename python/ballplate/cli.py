@@ -3,19 +3,25 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import os
+import secrets
 import sys
 from collections.abc import Callable
-from typing import TYPE_CHECKING, NoReturn
+from typing import NoReturn
 
+import numpy as np
+
+from . import plot
+from .animate import animate
 from .between import plan_between
+from .execution import Disturbance, execute, monte_carlo
+from .figures import write_paper_figures
 from .paper import EXAMPLE, example_plans, table
 from .planning import Plan, plan, plan_many
 from .steps import step_map
 from .trajectory import TIMINGS
-
-if TYPE_CHECKING:
-    import numpy as np
 
 
 class _Parser(argparse.ArgumentParser):
@@ -86,11 +92,6 @@ def _cmd_plan_between(args: argparse.Namespace) -> None:
 
 
 def _cmd_execute(args: argparse.Namespace) -> None:
-    import os
-    import secrets
-
-    from .execution import Disturbance, execute, monte_carlo
-
     seed = secrets.randbits(64) if args.seed is None else args.seed  # one seed for both modes
     disturbance = Disturbance(speed_gain=args.gain, heading=args.heading, slip=args.slip, noise=args.noise,
                               measurement=args.measurement, seed=seed)  # fmt: skip
@@ -100,8 +101,6 @@ def _cmd_execute(args: argparse.Namespace) -> None:
     modes = ("none", args.feedback)
     results = [monte_carlo(args.start, args.goal, disturbance, args.runs, feedback=f, **shared) for f in modes]
     one = execute(args.start, args.goal, disturbance=disturbance, feedback=args.feedback, **shared)
-    from . import plot  # needs matplotlib, the plot extra
-
     os.makedirs(args.out, exist_ok=True)
     pyplot = plot._pyplot()
     figures = {name: os.path.join(args.out, f"{name}.png") for name in ("execution", "final_errors")}
@@ -145,14 +144,10 @@ def _cmd_paper(args: argparse.Namespace) -> None:
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
     print(table(plans))
     if args.out is not None:
-        from .figures import write_paper_figures  # needs matplotlib, the plot extra
-
         write_paper_figures(args.out, plans)
 
 
 def _cmd_animate(args: argparse.Namespace) -> None:
-    from .animate import animate  # needs matplotlib, the plot extra
-
     p = _plan_from(args)
     print(f"wrote {animate(p, args.out, fps=args.fps, frames_per_step=args.frames_per_step)}")
 
@@ -174,8 +169,6 @@ PLAN_COLUMNS = (
 
 def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
     """The rows of a CSV file with columns x, y, psi and optionally n, and its column names."""
-    import csv
-
     try:
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
@@ -190,8 +183,6 @@ def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
 
 
 def _numbers(rows: list[dict[str, str]], column: str, kind: type[float] | type[int], path: str) -> np.ndarray:
-    import numpy as np
-
     try:
         return np.array([kind(row[column]) for row in rows], dtype=kind)
     except (TypeError, ValueError):
@@ -224,10 +215,6 @@ def _progress_bar(rows: int) -> tuple[Callable[[int, int], None] | None, Callabl
 
 
 def _cmd_plan_many(args: argparse.Namespace) -> None:
-    import csv
-
-    import numpy as np
-
     rows, columns = _read_targets(args.targets)
     targets = np.stack([_numbers(rows, "x", float, args.targets), _numbers(rows, "y", float, args.targets)], axis=1)
     psis = _numbers(rows, "psi", float, args.targets)
@@ -284,8 +271,6 @@ def _cmd_map(args: argparse.Namespace) -> None:
         return _map_on_dask(args)
     if args.scheduler is not None:
         raise ValueError("--scheduler: runs a map on Dask, which writes a .zarr --out, not a .npz")
-    import numpy as np
-
     m = step_map(args.method, args.radius, args.grid)
     try:
         with open(args.out, "wb") as f:

@@ -23,8 +23,8 @@ FEEDBACKS = ("none", "step", "rate")
 PHI_RATE = _core.PHI_RATE
 #: The largest standard deviation of the speed gain.
 MAX_SPEED_GAIN = _core.MAX_SPEED_GAIN
-#: The largest control rate :func:`execute` takes, ticks per second.
-MAX_RATE = 1e4
+#: The largest control rate :func:`execute` takes, ticks per second (the core checks it).
+MAX_RATE = _core.MAX_RATE
 _SEED_LIMIT = 2**64
 
 
@@ -287,8 +287,6 @@ def _arguments(
         raise TypeError(f"disturbance: must be a Disturbance or None, not {type(disturbance).__name__}")
     feedback = _checks.choice(feedback, "feedback", FEEDBACKS)
     rate = 100.0 if rate is None else _checks.positive(rate, "rate")
-    if rate > MAX_RATE:
-        raise ValueError(f"rate: must be at most {MAX_RATE:g} ticks per second, not {rate}")
     tolerance = _checks.positive(tolerance, "tolerance")
     max_steps = None if max_steps is None else _checks.count(max_steps, "max_steps")
     return method, start, goal, radius, disturbance, feedback, rate, tolerance, max_steps

@@ -14,7 +14,6 @@ import numpy.typing as npt
 from . import _checks, _core
 
 if TYPE_CHECKING:
-    from .between import CompositePlan
     from .trajectory import Trajectory
 
 #: RK4 steps per movement step used by the Viviani solve (Richardson-extrapolated with half as
@@ -64,13 +63,13 @@ class ContactState:
     def polar_angle(self) -> float | np.ndarray:
         """The contact point's angle from the south pole, ``arccos(cos u_o cos v_o)``.
 
-        Computed as the angle between the body point (2) and the pole by ``arctan2``, which keeps
-        full relative precision near the pole, where ``arccos`` of a cosine rounded to 1 gives 0.
+        The core computes it (``geodesic::polar_angle``) as the angle between the body point (2)
+        and the pole by ``atan2``, which keeps full relative precision near the pole, where
+        ``arccos`` of a cosine rounded to 1 gives 0.
         """
-        u_o, v_o = np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float)
-        sine = np.hypot(np.sin(u_o) * np.cos(v_o), np.sin(v_o))
-        angle: np.ndarray = np.arctan2(sine, np.cos(u_o) * np.cos(v_o))
-        return angle if angle.ndim else float(angle)
+        u_o, v_o = np.broadcast_arrays(np.asarray(self.u_o, dtype=float), np.asarray(self.v_o, dtype=float))
+        flat = _core.polar_angles(np.ascontiguousarray(u_o.ravel()), np.ascontiguousarray(v_o.ravel()))
+        return flat.reshape(u_o.shape) if u_o.ndim else float(flat[0])
 
     def to_dict(self) -> dict[str, float]:
         """The state as a JSON-ready dictionary (one state of floats).
@@ -220,6 +219,11 @@ class Plan:
 
         return Trajectory(self, duration, timing)
 
+    def _simulate(self, samples_per_step: int) -> Simulation:
+        """The maneuver integrated with ``samples_per_step`` (checked) RK4 steps per movement step."""
+        out = _core.simulate(self.method, self.a, self.b, self.theta, self.radius, self.n, samples_per_step)
+        return Simulation(**out)
+
 
 #: Each field of :class:`Plan` and its default (MISSING where it has none).
 _PLAN_DEFAULTS = {field.name: field.default for field in fields(Plan)}
@@ -336,38 +340,6 @@ def plan(
         max_polar_angle=None if max_polar_angle is None else limit,
         **found,
     )
-
-
-def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulation:
-    """Integrate the whole maneuver of ``plan`` through the kinematics (40)-(42).
-
-    Parameters
-    ----------
-    plan : Plan or CompositePlan
-        A composite plan is integrated through every stage in order, each from where the one
-        before ended.
-    samples_per_step : int
-        RK4 steps per movement step (shared between the two circles of a circle step) and per
-        geodesic stage; every node is returned, ``n * samples_per_step + 1`` samples for a plan.
-
-    Returns
-    -------
-    Simulation
-
-    Raises
-    ------
-    MemoryError
-        The samples would not fit in the memory available; the message gives the size they need.
-    """
-    from .between import CompositePlan
-
-    samples = _checks.count(samples_per_step, "samples_per_step", minimum=2)
-    if isinstance(plan, CompositePlan):
-        return Simulation(**plan._simulate(samples))
-    if not isinstance(plan, Plan):
-        raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(plan).__name__}")
-    out = _core.simulate(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, samples)
-    return Simulation(**out)
 
 
 @dataclass(frozen=True)

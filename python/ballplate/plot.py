@@ -15,15 +15,16 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import numpy as np
 
 from . import _checks, _core
-from .planning import Plan, simulate
+from .between import CompositePlan, simulate
+from .execution import Execution, MonteCarlo
+from .planning import Plan
+from .reach import reachable as reachable_set
 from .steps import step_map, viviani_admissible
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from .between import CompositePlan
-    from .execution import Execution, MonteCarlo
     from .planning import Simulation
     from .trajectory import Trajectory
 
@@ -66,8 +67,6 @@ def _axes(ax: Any, three_d: bool = False) -> Any:
 
 
 def _plan(value: object) -> Plan | CompositePlan:
-    from .between import CompositePlan
-
     if not isinstance(value, (Plan, CompositePlan)):
         raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(value).__name__}")
     return value
@@ -483,8 +482,6 @@ def reachable(
     matplotlib.axes.Axes
         Each set filled, branch by branch of (12), and outlined.
     """
-    from .reach import reachable as reachable_set
-
     counts = [_checks.count(n, "ns") for n in np.atleast_1d(ns).tolist()]
     if not counts:
         raise ValueError("ns: must hold at least one number of steps")
@@ -518,8 +515,6 @@ def execution(execution: Execution, ax: Axes | None = None) -> Axes:
         With the first plan's plane path (dashed), the later plans' (faint, at most 50 of them),
         the true path (solid), the measured states (dots), the start and the goal marked.
     """
-    from .execution import Execution
-
     if not isinstance(execution, Execution):
         raise TypeError(f"execution: must be an Execution, not {type(execution).__name__}")
     ax = _axes(ax)
@@ -557,8 +552,6 @@ def final_errors(results: Sequence[MonteCarlo], ax: Axes | None = None) -> Axes:
         One box per result (whiskers at the 5th and 95th percentiles) over its runs' points,
         labelled by the feedback mode and the median.
     """
-    from .execution import MonteCarlo
-
     results = (results,) if isinstance(results, MonteCarlo) else tuple(results)
     if not results or not all(isinstance(r, MonteCarlo) for r in results):
         raise TypeError("results: must be a MonteCarlo or a non-empty sequence of MonteCarlo")

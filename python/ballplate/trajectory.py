@@ -16,16 +16,14 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, cast
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _checks, _core
+from .between import CompositePlan, Geodesic
 from .planning import ContactState, Plan
-
-if TYPE_CHECKING:
-    from .between import CompositePlan, Geodesic
 
 #: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
 _Jet = Sequence[np.ndarray] | np.ndarray
@@ -614,8 +612,6 @@ class CompositeTrajectory:
     _pieces: tuple[_TimeLaw | Trajectory, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        from .between import CompositePlan, Geodesic
-
         if not isinstance(self.plan, CompositePlan):
             raise TypeError(f"plan: must be a CompositePlan, not {type(self.plan).__name__}")
         if not self.plan.stages:
