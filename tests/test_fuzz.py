@@ -8,6 +8,7 @@ same calls every time; ``BALLPLATE_FUZZ_SCALE`` multiplies the budget for a long
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import warnings
@@ -400,3 +401,74 @@ def test_cli(tmp_path_factory, capsys, data):
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("ballplate"), (argv, err)
         assert "Traceback" not in err
+
+
+# -- the explorer ------------------------------------------------------------------------------
+
+SETTING_VALUES = {
+    "method": maybe(methods, 8),
+    "radius": maybe(st.floats(0.1, 1)),
+    "n": maybe(st.one_of(st.just("auto"), st.integers(1, 6))),
+    "max_polar_angle": maybe(st.one_of(st.none(), st.floats(0.3, 1.5))),
+    "timing": maybe(st.sampled_from(["cubic", "quintic", "rest", "smooth"])),
+    "duration": maybe(st.floats(0.1, 5)),
+    "goal": maybe(st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3)),
+    "goal_body": maybe(st.lists(st.floats(-0.3, 0.3), min_size=2, max_size=2)),
+    "start": maybe(st.lists(st.floats(-0.3, 0.3), min_size=5, max_size=5)),
+    "unknown": anything,
+}
+explorer_settings = st.one_of(
+    st.fixed_dictionaries({}, optional=SETTING_VALUES),
+    anything,
+    st.dictionaries(st.text(max_size=4), anything, max_size=2),
+)
+
+
+def _one_line_naming(message: str) -> None:
+    assert "\n" not in message, message
+    names = (*SETTING_VALUES, "settings", "x", "y", "psi", "u_o", "v_o", "u_a", "v_a", "target")
+    infeasible = ("no admissible movement step", "a turn on the spot")
+    assert message.startswith(infeasible) or any(message.startswith(f"{name}:") for name in names), message
+
+
+@budget("plan")
+@given(explorer_settings)
+def test_explore_scene_and_frames(value):
+    """The explorer's settings come from a browser: any value gets a scene or a one-line message
+    naming the setting, never an exception."""
+    from ballplate import explore
+
+    scene = explore.scene(value)
+    if scene["ok"]:
+        assert scene["plan"]["residual"] <= 1e-8
+        json.dumps(scene, allow_nan=False)
+    else:
+        _one_line_naming(scene["error"])
+    frames = explore.frames(value)
+    if not frames["ok"]:
+        _one_line_naming(frames["error"])
+
+
+@budget("plot")
+@given(explorer_settings)
+def test_explorer_widget(value):
+    pytest.importorskip("anywidget")
+    from ballplate.widgets import Explorer
+
+    widget = outcome(
+        lambda: Explorer(**value) if isinstance(value, dict) else Explorer(value), *SETTING_VALUES, "settings", "goal"
+    )
+    if widget is not REFUSED:
+        assert widget.plan is None or widget.plan.residual <= 1e-8
+
+
+@budget("cheap")
+@given(anything, anything)
+def test_explore_serve_arguments(port, open_browser):
+    """The explorer's serve refuses a bad port or flag before it listens (a valid pair would serve: not drawn)."""
+    from ballplate import explore
+
+    valid_port = isinstance(port, int) and not isinstance(port, bool) and 0 <= port <= 65535
+    if valid_port and isinstance(open_browser, bool):
+        return
+    assert outcome(lambda: explore.serve(port, open_browser=open_browser), "port", "open_browser") is REFUSED

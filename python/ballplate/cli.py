@@ -313,6 +313,12 @@ def _map_on_dask(args: argparse.Namespace) -> None:
             raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
 
 
+def _cmd_explore(args: argparse.Namespace) -> None:
+    from .explore import serve
+
+    serve(args.port, open_browser=not args.no_browser)
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ballplate`` command, one subcommand per task."""
     top = _Parser(prog="ballplate", description="Motion planning for a hemisphere rolling on a plane.")
@@ -392,6 +398,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=int, default=30, help="frames per second")
     p.add_argument("--frames-per-step", type=int, default=40, help="frames per movement step")
     p.set_defaults(run=_cmd_animate)
+
+    p = commands.add_parser("explore", help="the interactive explorer in the browser, on 127.0.0.1 (explore extra)")
+    p.add_argument("--port", type=int, default=8765, help="TCP port on 127.0.0.1 (0: any free port)")
+    p.add_argument("--no-browser", action="store_true", help="do not open the page in a browser")
+    p.set_defaults(run=_cmd_explore)
     return top
 
 
