@@ -221,6 +221,11 @@ def drag(page: Any, selector: str, to: tuple[float, float], steps: int = 12) -> 
     page.mouse.up()
 
 
+def shoot(page: Any, path: Path) -> None:
+    """A screenshot of the explorer (the page's heading and margins left out)."""
+    page.locator(".ballplate-explorer").screenshot(path=str(path))
+
+
 def page_numbers(page: Any) -> dict[str, str]:
     cells = page.locator("[data-number]")
     return {cells.nth(i).get_attribute("data-number"): cells.nth(i).inner_text() for i in range(cells.count())}
@@ -267,7 +272,7 @@ def set_field(page: Any, setting: str, value: str) -> None:
 
 def test_page(browser: Any, url: str, shots: Path) -> None:
     page = open_page(browser, url)
-    page.screenshot(path=str(shots / "explorer_opened.png"))
+    shoot(page, shots / "explorer_opened.png")
     plane = page.locator("svg.plane").bounding_box()
     # Three drags of the goal, each checked against ballplate.plan for the goal the page holds.
     for k, (fx, fy) in enumerate([(0.70, 0.30), (0.35, 0.25), (0.62, 0.62)]):
@@ -279,7 +284,18 @@ def test_page(browser: Any, url: str, shots: Path) -> None:
         assert scene["plan"] == plan.to_dict()
         check_numbers(page, plan)
         assert math.dist(path_end(page), svg_point(page, to)) <= 1.0  # the drawn path ends at the goal
-        page.screenshot(path=str(shots / f"explorer_drag_{k + 1}.png"))
+        shoot(page, shots / f"explorer_drag_{k + 1}.png")
+    # A contact area limited to a cap: the plan keeps within it, the cap is drawn on the body.
+    set_field(page, "max_polar_angle", "1.2")
+    scene = settled(page)
+    x, y, psi = goal_of(page)
+    plan = ballplate.plan((x, y), psi, "auto", method="viviani", radius=0.2, max_polar_angle=1.2)
+    assert scene["plan"] == plan.to_dict()
+    check_numbers(page, plan)
+    assert page.locator("svg.body polyline.cap").count() == 1
+    shoot(page, shots / "explorer_cap.png")
+    set_field(page, "max_polar_angle", "")
+    settled(page)
     # The heading handle turns psi.
     gx, gy = handle_centre(page, ".goal-handle")
     drag(page, ".heading-handle", (gx, gy - 50))
@@ -295,7 +311,7 @@ def test_page(browser: Any, url: str, shots: Path) -> None:
     check_numbers(page, plan)
     timings = page.locator("select[data-setting=timing] option").all_inner_texts()
     assert timings == list(ballplate.TIMINGS["circles"])
-    page.screenshot(path=str(shots / "explorer_circles_n6.png"))
+    shoot(page, shots / "explorer_circles_n6.png")
     # Play to the end.
     set_field(page, "duration", "1.0")
     settled(page)
@@ -304,7 +320,7 @@ def test_page(browser: Any, url: str, shots: Path) -> None:
     frames = 6 * ballplate.explore.FRAMES_PER_STEP + 1  # a frame a second of 30 would be fewer
     assert page.locator(".ballplate-explorer").get_attribute("data-frame") == f"{frames}/{frames}"
     assert page.locator(".status").inner_text() == "t = 1.00 s of 1.00 s"
-    page.screenshot(path=str(shots / "explorer_played.png"))
+    shoot(page, shots / "explorer_played.png")
     # Downloads: the plan's JSON equals to_dict(), the trajectory's CSV the library's, PNG and SVG.
     with page.expect_download() as download:
         page.click("button[data-action=json]")
@@ -332,7 +348,7 @@ def test_page(browser: Any, url: str, shots: Path) -> None:
     assert page.locator(".message").inner_text() == f"infeasible: {reason.value}"
     assert page.locator("svg.plane g.path polyline").count() == 0
     assert page.locator("svg.plane g.ghost polyline[stroke='#888']").count() > 0
-    page.screenshot(path=str(shots / "explorer_infeasible.png"))
+    shoot(page, shots / "explorer_infeasible.png")
     # Bad parameters typed in: a message on the page, and the page goes on planning.
     set_field(page, "radius", "-1")
     settled(page)

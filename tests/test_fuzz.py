@@ -450,14 +450,12 @@ def test_explore_scene_and_frames(value):
 
 
 @budget("plot")
-@given(explorer_settings)
+@given(st.fixed_dictionaries({}, optional=SETTING_VALUES))
 def test_explorer_widget(value):
     pytest.importorskip("anywidget")
     from ballplate.widgets import Explorer
 
-    widget = outcome(
-        lambda: Explorer(**value) if isinstance(value, dict) else Explorer(value), *SETTING_VALUES, "settings", "goal"
-    )
+    widget = outcome(lambda: Explorer(**value), *SETTING_VALUES, "settings", "goal")
     if widget is not REFUSED:
         assert widget.plan is None or widget.plan.residual <= 1e-8
 

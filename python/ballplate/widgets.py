@@ -17,7 +17,7 @@ from .planning import Plan
 __all__ = ["Explorer"]
 
 
-class Explorer(anywidget.AnyWidget):  # type: ignore[misc]
+class Explorer(anywidget.AnyWidget):
     """The interactive explorer as a Jupyter widget: drag the goal, and the plan, its reachable
     set and the rolling redraw follow.
 

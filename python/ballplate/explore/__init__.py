@@ -206,7 +206,7 @@ def scene(settings: dict[str, Any]) -> dict[str, Any]:
     parking = _parking(p)
     steps = parking.n if parking is not None else 1
     sim = simulate(p, max(8, min(PATH_SAMPLES, MAX_PATH_SAMPLES // max(steps, 1))))
-    pieces = list(_pieces(p, sim))
+    pieces = [] if isinstance(p, Plan) and p.n == 0 else list(_pieces(p, sim))  # the empty plan: no path
     path = [{"colour": c, "points": np.round(np.c_[sim.u_a[k], sim.v_a[k]], 9).tolist()} for k, c in pieces]
     # The body path of the parking plan: every step traces the same curve, one step is drawn;
     # a geodesic stage is drawn whole.
@@ -254,6 +254,8 @@ def frames(settings: dict[str, Any]) -> dict[str, Any]:
     try:
         s = _settings(settings)
         p = _plan_of(s)
+        if isinstance(p, Plan) and p.n == 0:
+            raise ValueError("goal: is the start, the empty plan has no motion to play")
         trajectory = p.trajectory(s["duration"], s["timing"])
     except InfeasibleTarget as error:
         return {"ok": False, "kind": "infeasible", "error": str(error)}
@@ -264,10 +266,13 @@ def frames(settings: dict[str, Any]) -> dict[str, Any]:
     t = np.linspace(0.0, s["duration"], count)
     state = trajectory.state(t)
     rotation = orientation(state.u_o, state.v_o, state.psi).reshape(count, 9)
-    return _json({
-        "ok": True, "error": None, "t": t.tolist(), "contact": np.c_[state.u_a, state.v_a].tolist(),
-        "body": (state.body(s["radius"]) / s["radius"]).tolist(), "rotation": rotation.tolist(),
-    })  # fmt: skip
+    contact, body = np.c_[state.u_a, state.v_a], state.body(s["radius"]) / s["radius"]
+    if not all(np.isfinite(x).all() for x in (contact, body, rotation)):  # JSON has no NaN
+        return {"ok": False, "kind": "invalid", "error": "settings: the maneuver has undefined states"}
+    return {
+        "ok": True, "error": None, "t": t.tolist(), "contact": contact.tolist(), "body": body.tolist(),
+        "rotation": rotation.tolist(),
+    }  # fmt: skip
 
 
 def trajectory_csv(settings: dict[str, Any], rate: float = 100.0) -> str:
@@ -300,22 +305,16 @@ def trajectory_csv(settings: dict[str, Any], rate: float = 100.0) -> str:
     s = _settings(settings)
     p = _parking(_plan_of(s))
     if p is None or p.n == 0:
-        raise ValueError("settings: the plan has no movement steps to sample")
+        raise ValueError("goal: the plan has no movement steps to sample")
     out = io.StringIO()
     np.savetxt(out, p.trajectory(s["duration"], s["timing"]).sample(rate).table(), delimiter=",",
                header=",".join(CSV_COLUMNS), comments="", fmt="%.17g")  # fmt: skip
     return out.getvalue()
 
 
-def _server() -> Any:
-    """The server module, which needs the ``explore`` extra."""
-    try:
-        from . import server
-    except ImportError as error:
-        raise ImportError(
-            f"the explorer's page needs the explore extra (pip install 'ballplate[explore]'): {error}"
-        ) from None
-    return server
+def _needs_extra(error: ImportError) -> ImportError:
+    """The error of a missing server library: the ``explore`` extra installs them."""
+    return ImportError(f"the explorer's page needs the explore extra (pip install 'ballplate[explore]'): {error}")
 
 
 def app(allowed_origins: tuple[str, ...] | None = None) -> Starlette:
@@ -331,7 +330,11 @@ def app(allowed_origins: tuple[str, ...] | None = None) -> Starlette:
     -------
     starlette.applications.Starlette
     """
-    return _server().make_app(allowed_origins)
+    try:
+        from .server import make_app
+    except ImportError as error:
+        raise _needs_extra(error) from None
+    return make_app(allowed_origins)
 
 
 def serve(port: int = 8765, *, open_browser: bool = True) -> None:
@@ -344,4 +347,10 @@ def serve(port: int = 8765, *, open_browser: bool = True) -> None:
     open_browser : bool
         Open the page in the default browser once the server listens.
     """
-    _server().run(_checks.count(port, "port", minimum=0, maximum=65535), _checks.flag(open_browser, "open_browser"))
+    port = _checks.count(port, "port", minimum=0, maximum=65535)
+    open_browser = _checks.flag(open_browser, "open_browser")
+    try:
+        from .server import run
+    except ImportError as error:
+        raise _needs_extra(error) from None
+    run(port, open_browser)

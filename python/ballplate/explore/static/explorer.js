@@ -311,6 +311,10 @@ export function render({ model, el }) {
   }
 
   function draw() {
+    if (!playing) { // the trace of a finished play belongs to the plan it played
+      trace.setAttribute("points", "");
+      contactDot.setAttribute("visibility", "hidden");
+    }
     drawGrid();
     if (scene && !scene.ok) showMessage(scene.kind === "infeasible" ? `infeasible: ${scene.error}` : scene.error, scene.kind);
     else showMessage("", "");
