@@ -1,6 +1,6 @@
 """The explorer's latency: from a drag event to the frame that shows its plan, in the browser.
 
-The page (``ballplate explore``'s server, in this process) in Debian's Chromium driven by
+The page (``ballplate explore``, in a process of its own) in Debian's Chromium driven by
 Playwright. Two measurements, over the same page:
 
 * 200 drags, one at a time: the goal is held and moved once, and the page times the move's
@@ -23,24 +23,21 @@ from __future__ import annotations
 import argparse
 import shutil
 import statistics
+import subprocess
 import sys
-import threading
 import time
 
-import uvicorn
 from playwright.sync_api import sync_playwright
-
-from ballplate.explore.server import make_app
 
 BAR_MS = 50.0
 
 
-def serve() -> tuple[uvicorn.Server, int]:
-    server = uvicorn.Server(uvicorn.Config(make_app(), host="127.0.0.1", port=0, log_level="warning"))
-    threading.Thread(target=server.run, daemon=True).start()
-    while not server.started:
-        time.sleep(0.02)
-    return server, server.servers[0].sockets[0].getsockname()[1]
+def serve() -> tuple[subprocess.Popen[str], str]:
+    """``ballplate explore`` in a process of its own, as a user runs it; its URL."""
+    command = [sys.executable, "-c", "from ballplate.cli import main; main()", "explore", "--port", "0", "--no-browser"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    assert process.stdout is not None
+    return process, process.stdout.readline().split()[2]
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -53,11 +50,11 @@ def main() -> int:
     parser.add_argument("--drags", type=int, default=200)
     parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
     args = parser.parse_args()
-    server, port = serve()
+    server, url = serve()
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=args.chromium, args=["--no-sandbox", "--disable-gpu"])
         page = browser.new_page(viewport={"width": 1300, "height": 900})
-        page.goto(f"http://127.0.0.1:{port}/")
+        page.goto(url)
         page.wait_for_selector(".ballplate-explorer[data-ok=true]")
         box = page.locator(".goal-handle").bounding_box()
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
@@ -70,6 +67,7 @@ def main() -> int:
             page.mouse.move(x + dx, y + dy)
             page.wait_for_function(f"{latencies}.length > {done}")
         single = page.evaluate(latencies)[: args.drags]
+        phases = page.evaluate("document.getElementById('explorer').ballplate.phases")[: args.drags]
         page.evaluate(f"{latencies}.length = 0")
         drawn = "Number(document.querySelector('.ballplate-explorer').dataset.drawn)"
         before = page.evaluate(drawn)
@@ -83,9 +81,15 @@ def main() -> int:
         stream = page.evaluate(latencies)
         frames = page.evaluate(drawn) - before
         browser.close()
-    server.should_exit = True
+    server.terminate()
+    server.wait(10)
     median, p95 = statistics.median(single), percentile(single, 0.95)
     print(f"{len(single)} drags, drag event to redrawn frame: median {median:.1f} ms, 95th percentile {p95:.1f} ms")
+    round_trip, drawing, frame = (statistics.median(p[i] for p in phases) for i in range(3))
+    print(
+        f"  medians of its parts: event to the plan's arrival (socket, planning, JSON) {round_trip:.1f} ms, "
+        f"drawing {drawing:.1f} ms, waiting for the frame {frame:.1f} ms"
+    )
     print(
         f"100 events/s for 3 s: 300 events, {frames} plans drawn (the rest coalesced); latency of the events "
         f"answered: median {statistics.median(stream):.1f} ms, 95th percentile {percentile(stream, 0.95):.1f} ms, "

@@ -12,8 +12,15 @@ import re
 import pytest
 
 import ballplate
+import ballplate.explore
 import ballplate.plot
 import ballplate.trajectory
+
+# The widget needs the widgets extra (anywidget); without it its page is not checked.
+try:
+    import ballplate.widgets as widgets
+except ImportError:
+    widgets = None
 
 ROOT = pathlib.Path(__file__).parent.parent
 DOCS, EXAMPLES = ROOT / "docs", ROOT / "examples"
@@ -52,7 +59,11 @@ def public_names(module) -> set[str]:
     return {f"{module.__name__}.{name}" for name in own}
 
 
-MODULES = {module.__name__: module for module in (ballplate, ballplate.plot, ballplate.trajectory)}
+MODULES = {
+    module.__name__: module
+    for module in (ballplate, ballplate.plot, ballplate.trajectory, ballplate.explore, widgets)
+    if module is not None
+}
 
 
 def resolve(qualified: str):
@@ -72,6 +83,8 @@ def test_public_names_have_api_pages():
 
 def test_api_pages_name_real_objects():
     for name in sorted(documented_names()):
+        if widgets is None and name.startswith("ballplate.widgets."):
+            continue  # the widgets extra is not installed
         resolve(name)  # raises AttributeError for a name that is not there
 
 

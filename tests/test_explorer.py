@@ -7,6 +7,7 @@ The browser tests skip where Playwright or Chromium is missing. Screenshots of e
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -33,7 +34,7 @@ pytestmark = pytest.mark.timeout(120)
 
 @pytest.fixture(scope="module")
 def url() -> Iterator[str]:
-    config = uvicorn.Config(explore_server.make_app(), host="127.0.0.1", port=0, log_level="warning")
+    config = uvicorn.Config(explore_server.make_app(), host="127.0.0.1", port=0, **explore_server.UVICORN)
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
@@ -53,6 +54,14 @@ def connect(url: str, origin: str | None = None) -> Any:
 
 def receive(socket: Any) -> dict[str, Any]:
     message: dict[str, Any] = json.loads(socket.recv(timeout=30))
+    return message
+
+
+def receive_answer(socket: Any) -> dict[str, Any]:
+    """The next answer, past the reachable sets sent before the scenes that use them."""
+    message = receive(socket)
+    while message["kind"] == "reach":
+        message = receive(socket)
     return message
 
 
@@ -107,7 +116,7 @@ def test_bad_parameters_get_messages_not_server_errors(url: str) -> None:
             assert not answer["scene"]["ok"]
             assert answer["scene"]["kind"] == "invalid"
             assert expected in answer["scene"]["error"], (name, answer["scene"]["error"])
-        for text in ("not json", "[1, 2]", json.dumps({"kind": "shutdown"}), "x" * 70000):
+        for text in ("not json", "[1, 2]", json.dumps({"kind": "shutdown"}), json.dumps({"settings": {}})):
             socket.send(text)
             assert receive(socket)["kind"] == "error"
         socket.send(json.dumps({"kind": "frames", "settings": {"radius": 0}}))
@@ -116,7 +125,18 @@ def test_bad_parameters_get_messages_not_server_errors(url: str) -> None:
         assert "settings: must be a dict" in receive(socket)["error"]
         # The socket still plans after all that.
         socket.send(json.dumps({"kind": "scene", "seq": 99, "settings": {}}))
-        assert receive(socket)["scene"]["ok"]
+        assert receive_answer(socket)["scene"]["ok"]
+    # A message past the size limit closes its socket (1009, message too big); others go on.
+    from websockets.exceptions import ConnectionClosedError
+
+    with connect(url) as socket, connect(url) as other:
+        receive(socket), receive(other)
+        socket.send("x" * (explore_server.MAX_MESSAGE + 1))
+        with pytest.raises(ConnectionClosedError) as closed:
+            receive(socket)
+        assert closed.value.rcvd.code == 1009
+        other.send(json.dumps({"kind": "scene", "seq": 1, "settings": {}}))
+        assert receive_answer(other)["scene"]["ok"]
 
 
 def test_messages_are_coalesced_to_the_latest(url: str) -> None:
@@ -125,10 +145,17 @@ def test_messages_are_coalesced_to_the_latest(url: str) -> None:
         receive(socket)
         for seq, goal in enumerate(goals):
             socket.send(json.dumps({"kind": "scene", "seq": seq, "settings": {"goal": goal}}))
-        answers = [receive(socket)]
-        while answers[-1]["seq"] != len(goals) - 1:
-            answers.append(receive(socket))
+        messages = [receive(socket)]
+        while messages[-1].get("seq") != len(goals) - 1:
+            messages.append(receive(socket))
+        answers = [m for m in messages if m["kind"] == "scene"]
         seqs = [a["seq"] for a in answers]
+        # A reachable set is sent once, before the first scene of its n; scenes after it say "same".
+        assert messages[0]["kind"] == "reach"
+        for before, after in itertools.pairwise(messages):
+            if after["kind"] == "reach":
+                assert before["kind"] == "scene" and before["scene"]["numbers"]["n"] != after["reach"]["n"]
+        assert all(a["scene"]["reach"] == "same" for a in answers)
         assert seqs == sorted(seqs)
         assert len(answers) < len(goals)  # some were replaced before they were planned
         assert answers[-1]["scene"]["settings"]["goal"] == goals[-1]

@@ -25,8 +25,12 @@ from . import DEFAULTS, STATIC, frames, methods, scene, trajectory_csv
 #: The only host the server binds to.
 HOST = "127.0.0.1"
 
-#: The largest message a tab may send [bytes]; a larger one closes its socket.
+#: The largest message a tab may send [bytes]; uvicorn closes the socket of a larger one (1009).
 MAX_MESSAGE = 65536
+
+#: uvicorn's settings: quiet, a bound on a message's size, and no compression (on localhost it
+#: costs more time than it saves).
+UVICORN: dict[str, Any] = {"log_level": "warning", "ws_max_size": MAX_MESSAGE, "ws_per_message_deflate": False}
 
 #: The WebSocket close code of a refused origin or a malformed message (policy violation).
 POLICY_VIOLATION = 1008
@@ -78,6 +82,19 @@ async def _socket(websocket: WebSocket, origins: tuple[str, ...] | None) -> None
     await websocket.send_text(_dumps({"kind": "hello", "methods": methods(), "defaults": DEFAULTS}))
     latest: dict[str, Any] = {}  # kind -> the newest message of that kind not yet answered
     ready = asyncio.Event()
+    sent_reach: list[str] = []  # the reachable set the tab has, by its JSON text
+
+    async def send_scene(reply: dict[str, Any]) -> None:
+        # The reachable set changes only with the method, n and the limit: it is sent when it
+        # changes, as its own message, and a scene says the tab has it already ("reach": "same").
+        scene = reply["scene"]
+        if scene.get("reach") is not None:
+            text = _dumps(scene["reach"])
+            if sent_reach != [text]:
+                await websocket.send_text(f'{{"kind": "reach", "reach": {text}}}')
+                sent_reach[:] = [text]
+            reply = {**reply, "scene": {**scene, "reach": "same"}}
+        await websocket.send_text(_dumps(reply))
 
     async def work() -> None:
         while True:
@@ -88,7 +105,10 @@ async def _socket(websocket: WebSocket, origins: tuple[str, ...] | None) -> None
                 message = latest.pop(kind)
                 reply = await asyncio.to_thread(answer, message)
                 reply["seq"] = message.get("seq")
-                await websocket.send_text(_dumps(reply))
+                if reply["kind"] == "scene":
+                    await send_scene(reply)
+                else:
+                    await websocket.send_text(_dumps(reply))
 
     worker = asyncio.create_task(work())
     OPEN.add(websocket)
@@ -96,8 +116,6 @@ async def _socket(websocket: WebSocket, origins: tuple[str, ...] | None) -> None
         while True:
             text = await websocket.receive_text()
             try:
-                if len(text) > MAX_MESSAGE:
-                    raise ValueError(f"message: longer than {MAX_MESSAGE} bytes")
                 message = json.loads(text)
                 if not isinstance(message, dict) or message.get("kind") not in KINDS:
                     raise ValueError(f"message: must be a JSON object with a kind in {KINDS}")
@@ -135,7 +153,7 @@ def run(port: int, open_browser: bool) -> None:
     """Serve on ``HOST:port`` until interrupted; see :func:`ballplate.explore.serve`."""
     import uvicorn
 
-    config = uvicorn.Config(make_app(), host=HOST, port=port, log_level="warning", ws_max_size=MAX_MESSAGE)
+    config = uvicorn.Config(make_app(), host=HOST, port=port, **UVICORN)
     server = uvicorn.Server(config)
 
     def announce() -> None:

@@ -169,9 +169,10 @@ export function render({ model, el }) {
   let playing = null; // {frames, start, k} while the play button animates
   let dragStarted = []; // performance.now() of drag events not yet drawn
   const latencies = [];
+  const phases = [];
   // For tests and benchmarks: whether the scene shown answers the latest change.
   const settled = () => !inFlight && !pending && scene !== null;
-  el.ballplate = { latencies, settings: () => settings, scene: () => scene, settled, toPixel, toPlane };
+  el.ballplate = { latencies, phases, settings: () => settings, scene: () => scene, settled, toPixel, toPlane };
 
   function toPixel([x, y]) {
     const s = PLANE / (2 * extent);
@@ -199,6 +200,7 @@ export function render({ model, el }) {
   }
 
   model.on("change:scene", () => {
+    const arrived = performance.now();
     inFlight = false;
     if (pending) send(pending);
     scene = model.get("scene");
@@ -207,9 +209,12 @@ export function render({ model, el }) {
     const asked = dragStarted;
     dragStarted = [];
     root.dataset.drawn = String(Number(root.dataset.drawn || 0) + 1); // scenes drawn
+    const drawn = performance.now();
     if (asked.length) requestAnimationFrame(() => {
       const now = performance.now();
       for (const t of asked) latencies.push(now - t);
+      // The last event's time to the answer's arrival, the drawing, the wait for the frame.
+      phases.push([arrived - asked[asked.length - 1], drawn - arrived, now - drawn]);
     });
   });
   model.on("change:settings", () => {
@@ -341,7 +346,10 @@ export function render({ model, el }) {
     svg("polyline", { points: pts(piece.points.map(toPixel)), fill: "none", stroke: colour, "stroke-width": 1.6, class: "piece" }, layer);
   }
 
+  let gridExtent = null;
   function drawGrid() {
+    if (gridExtent === extent) return;
+    gridExtent = extent;
     grid.replaceChildren();
     const step = Math.pow(10, Math.floor(Math.log10(extent)));
     for (let v = -Math.ceil(extent / step) * step; v <= extent; v += step) {

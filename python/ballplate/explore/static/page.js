@@ -8,6 +8,7 @@ function connect() {
   const state = {};
   const listeners = {};
   let seq = 0;
+  let reach = null;
   const emit = (name, value) => (listeners[name] || []).forEach((f) => f(value));
   const model = {
     get: (name) => state[name],
@@ -26,8 +27,11 @@ function connect() {
       state.scene = null;
       render({ model, el });
       model.save_changes();
+    } else if (msg.kind === "reach") {
+      reach = msg.reach; // the reachable set of the scenes that follow, sent when it changes
     } else if (msg.kind === "scene") {
-      state.scene = { ...msg.scene, serial: msg.seq };
+      const scene = msg.scene.reach === "same" ? { ...msg.scene, reach } : msg.scene;
+      state.scene = { ...scene, serial: msg.seq };
       emit("change:scene");
     } else if (msg.kind === "error") {
       el.dataset.socketError = msg.error;
