@@ -431,3 +431,14 @@ def test_cli_serves_on_localhost_only(tmp_path: Path) -> None:
     finally:
         process.terminate()
         process.wait(10)
+
+
+def test_cli_refuses_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
+    from ballplate import cli
+
+    assert cli.main(["explore", "--port", "70000", "--no-browser"]) == 1
+    assert capsys.readouterr().err == "ballplate: error: port: must be an integer from 0 to 65535, not 70000\n"
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["explore", "--port", "eighty"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err.count("\n") == 1  # one line, no usage block

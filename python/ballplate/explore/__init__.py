@@ -187,7 +187,8 @@ def scene(settings: dict[str, Any]) -> dict[str, Any]:
         plan's ``to_dict()``), ``numbers`` (``n, a, b, theta, residual, max_polar_angle_reached``
         of the parking plan and ``time_ms``, the planning call's time), ``path`` and ``body``
         (pieces ``{"colour", "points"}`` on the plane and on the body), ``reach`` (the bands of
-        :func:`~ballplate.reachable` of the plan's ``n``) and ``dot`` (the goal's
+        :func:`~ballplate.reachable` of the plan's ``n``, None for ``n`` above
+        :data:`MAX_REACH_N`) and ``dot`` (the goal's
         ``(h_des / R, psi_des)`` of the parking stage). ``settings`` echoes the checked settings.
         Non-finite numbers are None.
     """
