@@ -376,6 +376,18 @@ def test_page(browser: Any, url: str, shots: Path) -> None:
     assert page.locator("svg.plane g.path polyline").count() == 0
     assert page.locator("svg.plane g.ghost polyline[stroke='#888']").count() > 0
     shoot(page, shots / "explorer_infeasible.png")
+    # Another start state: plan_between, its geodesic stages drawn in green.
+    set_field(page, "n", "auto")
+    set_field(page, "start.0", "0.3")
+    scene = settled(page)
+    x, y, psi = goal_of(page)
+    expected = ballplate.plan_between((0.3, 0, 0, 0, 0), (0, 0, x, y, psi), method="circles", radius=0.2)
+    assert scene["kind"] == "between"
+    assert scene["plan"] == json.loads(json.dumps(expected.to_dict()))
+    assert page.locator("svg.plane g.path polyline").first.get_attribute("stroke") == "green"
+    shoot(page, shots / "explorer_between.png")
+    set_field(page, "start.0", "0")
+    settled(page)
     # Bad parameters typed in: a message on the page, and the page goes on planning.
     set_field(page, "radius", "-1")
     settled(page)
