@@ -454,3 +454,80 @@ def test_cli_refuses_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
         cli.main(["explore", "--port", "eighty"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1  # one line, no usage block
+
+
+# The Jupyter widget's front end in the browser: explorer.js with an anywidget-like model whose
+# changes go to a ballplate.widgets.Explorer in this process as comm state updates, and whose
+# state follows the widget's, as the kernel sends it.
+WIDGET_HOST = """
+import { render } from "./explorer.js";
+const state = JSON.parse(await window.widgetState());
+const listeners = {};
+let changed = {};
+const emit = (name, value) => (listeners[name] || []).forEach((f) => f(value));
+const apply = (update) => { for (const [k, v] of Object.entries(update)) { state[k] = v; emit(`change:${k}`); } };
+const model = {
+  get: (name) => state[name],
+  set: (name, value) => { state[name] = value; changed[name] = value; emit(`change:${name}`); },
+  on: (name, f) => (listeners[name] = listeners[name] || []).push(f),
+  save_changes: async () => {
+    const c = changed;
+    changed = {};
+    apply(JSON.parse(await window.widgetUpdate(JSON.stringify(c))));
+  },
+  send: async (content) => emit("msg:custom", JSON.parse(await window.widgetCustom(JSON.stringify(content)))),
+};
+window.widgetPush = apply;
+render({ model, el: document.getElementById("explorer") });
+"""
+
+
+def test_widget_front_end(browser: Any, url: str) -> None:
+    pytest.importorskip("anywidget", reason="the widgets extra (anywidget) is not installed")
+    from ballplate.widgets import Explorer
+
+    explorer = Explorer(method="viviani", n="auto")
+    sent: list[Any] = []
+    explorer.send = sent.append
+
+    def update(text: str) -> str:  # a state update through the comm, then the state the kernel sends back
+        state = json.loads(text)
+        explorer._handle_msg(
+            {"content": {"data": {"method": "update", "state": state, "buffer_paths": []}}, "buffers": []}
+        )
+        return json.dumps({"scene": explorer.scene})
+
+    def custom(text: str) -> str:
+        explorer._handle_msg({"content": {"data": {"method": "custom", "content": json.loads(text)}}, "buffers": []})
+        return json.dumps(sent[-1])
+
+    page = browser.new_page(viewport={"width": 1300, "height": 900})
+    page.expose_function(
+        "widgetState", lambda: json.dumps({k: getattr(explorer, k) for k in ("settings", "methods", "scene")})
+    )
+    page.expose_function("widgetUpdate", update)
+    page.expose_function("widgetCustom", custom)
+    page.route("**/static/page.js", lambda route: route.fulfill(body=WIDGET_HOST, content_type="text/javascript"))
+    page.goto(f"http://{url}/")
+    page.wait_for_selector(".ballplate-explorer[data-ok=true]", timeout=20000)
+    # Setting the goal from Python moves the handle (the kernel sends the new settings and scene).
+    explorer.goal = (0.3, -0.1, 1.2)
+    page.evaluate("(state) => window.widgetPush(state)", {"settings": explorer.settings, "scene": explorer.scene})
+    pixel = page.evaluate("document.getElementById('explorer').ballplate.toPixel([0.3, -0.1])")
+    handle = page.locator(".goal-handle")
+    assert float(handle.get_attribute("cx")) == pytest.approx(pixel[0]) and float(
+        handle.get_attribute("cy")
+    ) == pytest.approx(pixel[1])
+    assert float(page.locator("[data-number=a]").inner_text()) == float(f"{explorer.plan.a:.6g}")
+    # A drag in the browser: explorer.plan follows.
+    box = page.locator("svg.plane").bounding_box()
+    drag(page, ".goal-handle", (box["x"] + 0.3 * box["width"], box["y"] + 0.3 * box["height"]))
+    settled(page)
+    x, y, psi = goal_of(page)
+    assert explorer.goal == (x, y, psi)
+    assert explorer.plan == ballplate.plan((x, y), psi, "auto", radius=0.2)
+    check_numbers(page, explorer.plan)
+    # Play, answered through the widget's custom messages.
+    page.click("button[data-action=play]")
+    page.wait_for_selector(".ballplate-explorer[data-playing=ended]", timeout=30000)
+    page.close()
