@@ -91,7 +91,7 @@ def main() -> int:
         f"drawing {drawing:.1f} ms, waiting for the frame {frame:.1f} ms"
     )
     print(
-        f"100 events/s for 3 s: 300 events, {frames} plans drawn (the rest coalesced); latency of the events "
+        f"100 events/s for 3 s: 300 events, {frames} plans drawn for them; latency of the events "
         f"answered: median {statistics.median(stream):.1f} ms, 95th percentile {percentile(stream, 0.95):.1f} ms, "
         f"max {max(stream):.1f} ms"
     )
