@@ -22,9 +22,13 @@
 //!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
 //!    parking, geodesic);
 //! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 10. [`execution`]: plans executed under disturbances, open loop and with replanning from the
+//! 10. [`body`], [`dynamics`] and [`feedforward`]: the physical hemisphere and its load (the model
+//!     and its statics), the equations of motion and their RK4 integration with the inverse
+//!     dynamics at an instant, and the load path that makes the dynamics follow a trajectory
+//!     (stable inversion);
+//! 11. [`execution`]: plans executed under disturbances, open loop and with replanning from the
 //!     measured state, and Monte Carlo over many runs;
-//! 11. `bindings`: the Python extension.
+//! 12. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
@@ -60,6 +64,10 @@ pub mod planner;
 
 pub mod maps;
 pub mod trajectory;
+
+pub mod body;
+pub mod dynamics;
+pub mod feedforward;
 
 pub mod execution;
 
