@@ -713,5 +713,247 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
     m.add("PHI_RATE", execution::PHI_RATE)?;
     m.add("MAX_SPEED_GAIN", execution::MAX_SPEED_GAIN)?;
+    add_dynamics(m)
+}
+
+// The hemisphere's dynamics (issue 20): the body, the statics, the forward and inverse dynamics,
+// and the feedforward.
+
+use crate::body::{Hemisphere, Parameters};
+use crate::dynamics::{self as rolling, Load, Motion};
+use crate::feedforward as inversion;
+use rayon::prelude::*;
+
+/// A body as Python passes it: radius, mass, load mass, load height, face radius, friction,
+/// gravity, centre of mass and inertia (the last four `None` for the defaults).
+type BodyArgs = (f64, f64, f64, f64, Option<f64>, Option<f64>, f64, Option<[f64; 3]>, Option<[[f64; 3]; 3]>);
+
+fn hemisphere_of(args: BodyArgs) -> PyResult<Hemisphere> {
+    let (radius, mass, load_mass, load_height, face_radius, friction, gravity, center_of_mass, inertia) = args;
+    let p = Parameters { radius, mass, load_mass, load_height, face_radius, friction, gravity, center_of_mass, inertia };
+    Hemisphere::new(&p).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+fn rows<'a, const N: usize>(array: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; N]>> {
+    let shape = array.shape();
+    if shape[1] != N {
+        return Err(PyValueError::new_err(format!("{name}: must have {N} columns, not {}", shape[1])));
+    }
+    let flat = array.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))?;
+    Ok(flat.chunks_exact(N).map(|r| std::array::from_fn(|k| r[k])).collect())
+}
+
+fn matrix<'py, const N: usize>(py: Python<'py>, rows: impl Iterator<Item = [f64; N]>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = rows.flat_map(|r| r.into_iter()).collect();
+    let count = flat.len() / N;
+    PyArray1::from_vec(py, flat).reshape([count, N])
+}
+
+fn same_rows(lengths: &[(usize, &str)]) -> PyResult<usize> {
+    let first = lengths[0].0;
+    match lengths.iter().find(|(n, _)| *n != first) {
+        Some((n, name)) => Err(PyValueError::new_err(format!("{name}: must have {first} rows, not {n}"))),
+        None => Ok(first),
+    }
+}
+
+fn load_of(row: &[f64; 6]) -> Load {
+    Load { position: [row[0], row[1]], velocity: [row[2], row[3]], acceleration: [row[4], row[5]] }
+}
+
+fn load_row(load: &Load) -> [f64; 6] {
+    let (p, v, a) = (load.position, load.velocity, load.acceleration);
+    [p[0], p[1], v[0], v[1], a[0], a[1]]
+}
+
+fn motions(radius: f64, states: &[[f64; 5]], velocity: &[[f64; 2]], acceleration: &[[f64; 2]]) -> Vec<Motion> {
+    states
+        .iter()
+        .zip(velocity.iter().zip(acceleration))
+        .map(|(s, (v, a))| Motion::of_plane_path(&contact_state((s[0], s[1], s[2], s[3], s[4])), *v, *a, radius))
+        .collect()
+}
+
+fn reactions_dict<'py>(py: Python<'py>, out: &Bound<'py, PyDict>, reactions: &[rolling::Reaction]) -> PyResult<()> {
+    out.set_item("force", matrix(py, reactions.iter().map(|r| [r.force.x, r.force.y, r.force.z]))?)?;
+    out.set_item("torsion", reactions.iter().map(|r| r.torsion).collect::<Vec<_>>().into_pyarray(py))?;
+    out.set_item("residual", matrix(py, reactions.iter().map(|r| r.residual))?)?;
+    out.set_item("friction_ratio", reactions.iter().map(|r| r.friction_ratio()).collect::<Vec<_>>().into_pyarray(py))?;
+    Ok(())
+}
+
+/// Checks a body; its resolved face radius, centre of mass and inertia, and its polar limit.
+#[pyfunction]
+fn hemisphere(py: Python<'_>, body: BodyArgs) -> PyResult<Bound<'_, PyDict>> {
+    let b = hemisphere_of(body)?;
+    let out = PyDict::new(py);
+    out.set_item("face_radius", b.face_radius())?;
+    out.set_item("center_of_mass", b.center_of_mass().as_slice().to_vec())?;
+    let inertia: Vec<Vec<f64>> = (0..3).map(|i| (0..3).map(|j| b.inertia()[(i, j)]).collect()).collect();
+    out.set_item("inertia", inertia)?;
+    out.set_item("max_polar_angle", b.max_polar_angle())?;
+    Ok(out)
+}
+
+/// The equilibrium loads `(N, 2)` of contact points `(u_o, v_o)`; NaN off the lower hemisphere.
+#[pyfunction]
+fn equilibrium_load<'py>(
+    py: Python<'py>,
+    body: BodyArgs,
+    u_o: PyReadonlyArray1<'py, f64>,
+    v_o: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let b = hemisphere_of(body)?;
+    let (u, v) = (slice(&u_o, "u_o")?, slice(&v_o, "v_o")?);
+    same_rows(&[(u.len(), "u_o"), (v.len(), "v_o")])?;
+    let loads = guarded(py, || {
+        u.iter()
+            .zip(v)
+            .map(|(&u, &v)| if u.cos() * v.cos() > 0.0 { b.equilibrium_load(u, v) } else { [f64::NAN; 2] })
+            .collect::<Vec<_>>()
+    })?;
+    matrix(py, loads.into_iter())
+}
+
+/// The equilibrium load and its velocity and acceleration `(N, 6)` along a trajectory: its
+/// contact states `(N, 5)`, plane velocities and accelerations `(N, 2)`.
+#[pyfunction]
+fn equilibrium_load_jets<'py>(
+    py: Python<'py>,
+    body: BodyArgs,
+    states: PyReadonlyArray2<'py, f64>,
+    velocity: PyReadonlyArray2<'py, f64>,
+    acceleration: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let b = hemisphere_of(body)?;
+    let (s, v, a) = (rows::<5>(&states, "states")?, rows::<2>(&velocity, "velocity")?, rows::<2>(&acceleration, "acceleration")?);
+    same_rows(&[(s.len(), "states"), (v.len(), "velocity"), (a.len(), "acceleration")])?;
+    let out = guarded(py, || {
+        s.par_iter()
+            .zip(v.par_iter().zip(&a))
+            .map(|(s, (v, a))| {
+                let jet = rolling::contact_jet(&contact_state((s[0], s[1], s[2], s[3], s[4])), *v, *a, b.radius());
+                let [p, dp, ddp] = b.equilibrium_load_jet(&jet);
+                [p[0], p[1], dp[0], dp[1], ddp[0], ddp[1]]
+            })
+            .collect::<Vec<_>>()
+    })?;
+    matrix(py, out.into_iter())
+}
+
+/// The inverse dynamics at instants: the contact force `(N, 3)`, torsional torque and moment
+/// residual `(N, 2)` of a trajectory's motion with the loads `(N, 6)`.
+#[pyfunction]
+fn inverse_dynamics<'py>(
+    py: Python<'py>,
+    body: BodyArgs,
+    states: PyReadonlyArray2<'py, f64>,
+    velocity: PyReadonlyArray2<'py, f64>,
+    acceleration: PyReadonlyArray2<'py, f64>,
+    loads: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let b = hemisphere_of(body)?;
+    let (s, v, a) = (rows::<5>(&states, "states")?, rows::<2>(&velocity, "velocity")?, rows::<2>(&acceleration, "acceleration")?);
+    let l = rows::<6>(&loads, "loads")?;
+    same_rows(&[(s.len(), "states"), (v.len(), "velocity"), (a.len(), "acceleration"), (l.len(), "loads")])?;
+    let reactions = guarded(py, || {
+        motions(b.radius(), &s, &v, &a)
+            .iter()
+            .zip(&l)
+            .map(|(m, l)| rolling::inverse_dynamics(&b, m, &load_of(l)))
+            .collect::<Vec<_>>()
+    })?;
+    let out = PyDict::new(py);
+    reactions_dict(py, &out, &reactions)?;
+    Ok(out)
+}
+
+/// Integrates the equations of motion by RK4 from `start` (at `angular_velocity`) at `t0`, step
+/// `step`, with the loads `(2 K + 1, 6)` at the nodes and midpoints.
+#[pyfunction]
+fn roll_dynamics<'py>(
+    py: Python<'py>,
+    body: BodyArgs,
+    start: State,
+    angular_velocity: [f64; 2],
+    t0: f64,
+    step: f64,
+    loads: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let b = hemisphere_of(body)?;
+    let loads: Vec<Load> = rows::<6>(&loads, "loads")?.iter().map(load_of).collect();
+    let start = rolling::Start { state: contact_state(start), angular_velocity };
+    let sim = guarded(py, || rolling::roll_dynamics(&b, &start, t0, step, &loads))?;
+    let out = PyDict::new(py);
+    out.set_item("t", sim.t.into_pyarray(py))?;
+    out.set_item("states", states_array(py, sim.states.into_iter())?)?;
+    out.set_item("angular_velocity", matrix(py, sim.angular_velocity.into_iter())?)?;
+    reactions_dict(py, &out, &sim.reactions)?;
+    out.set_item("lift_off", sim.lift_off.into_pyarray(py))?;
+    out.set_item("slip", sim.slip.into_pyarray(py))?;
+    out.set_item("rim", sim.rim)?;
+    out.set_item("rocking", sim.rocking)?;
+    Ok(out)
+}
+
+/// The dynamic feedforward of a trajectory sampled at `t_i = i step` (contact states `(N, 5)`,
+/// plane velocities and accelerations `(N, 2)`): the loads `(M, 6)` from `t0`, the reactions, and
+/// `limit`/`time` where the body cannot execute it.
+#[pyfunction]
+fn feedforward<'py>(
+    py: Python<'py>,
+    body: BodyArgs,
+    step: f64,
+    states: PyReadonlyArray2<'py, f64>,
+    velocity: PyReadonlyArray2<'py, f64>,
+    acceleration: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let b = hemisphere_of(body)?;
+    let (s, v, a) = (rows::<5>(&states, "states")?, rows::<2>(&velocity, "velocity")?, rows::<2>(&acceleration, "acceleration")?);
+    same_rows(&[(s.len(), "states"), (v.len(), "velocity"), (a.len(), "acceleration")])?;
+    let result = guarded(py, || inversion::feedforward(&b, step, &motions(b.radius(), &s, &v, &a)))?;
+    let out = PyDict::new(py);
+    let message = result.as_ref().err().map(ToString::to_string);
+    match result {
+        Ok(ff) => {
+            out.set_item("t0", ff.t0)?;
+            out.set_item("step", ff.step)?;
+            out.set_item("loads", matrix(py, ff.loads.iter().map(load_row))?)?;
+            reactions_dict(py, &out, &ff.reactions)?;
+            out.set_item("tail", ff.tail)?;
+            out.set_item("iterations", ff.iterations)?;
+        }
+        Err(inversion::FeedforwardError::Limit { limit, time }) => {
+            out.set_item("limit", limit.name())?;
+            out.set_item("time", time)?;
+            out.set_item("message", message)?;
+        }
+        Err(inversion::FeedforwardError::NoConvergence { .. }) => {
+            out.set_item("limit", "convergence")?;
+            out.set_item("time", f64::NAN)?;
+            out.set_item("message", message)?;
+        }
+        Err(inversion::FeedforwardError::TooLarge(e)) => return Err(too_large(e)),
+        Err(e) => return Err(PyValueError::new_err(e.to_string())),
+    }
+    Ok(out)
+}
+
+/// The decay rate of the feedforward's tails at rest at `state`.
+#[pyfunction]
+fn tail_rate(body: BodyArgs, state: State) -> PyResult<f64> {
+    let b = hemisphere_of(body)?;
+    Ok(inversion::tail_rate(&b, &Motion::at_rest(rolling::orientation(&contact_state(state), b.radius()))))
+}
+
+fn add_dynamics(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("FEEDFORWARD_TAIL", inversion::TAIL)?;
+    m.add_function(wrap_pyfunction!(hemisphere, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibrium_load, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibrium_load_jets, m)?)?;
+    m.add_function(wrap_pyfunction!(inverse_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(roll_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(feedforward, m)?)?;
+    m.add_function(wrap_pyfunction!(tail_rate, m)?)?;
     Ok(())
 }

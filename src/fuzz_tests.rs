@@ -146,4 +146,20 @@ proptest! {
             prop_assert!(e.bytes > e.available as u128);
         }
     }
+
+    #[test]
+    fn bodies_and_their_dynamics_never_panic(radius in number(), mass in number(), load_mass in number(), h in number(),
+                                             face in number(), x in number(), y in number(), step in number(),
+                                             n in 0..6usize) {
+        let p = crate::body::Parameters { load_height: h, face_radius: Some(face), ..crate::body::Parameters::solid(radius, mass, load_mass) };
+        let Ok(body) = crate::body::Hemisphere::new(&p) else { return Ok(()) };
+        prop_assert!(body.max_polar_angle() > 0.0 && body.max_polar_angle() < 0.5 * PI);
+        let start = crate::dynamics::Start { state: crate::geodesic::ContactState { u_o: x, v_o: y, u_a: 0.0, v_a: 0.0, psi: 0.0 }, angular_velocity: [y, x] };
+        let loads = vec![crate::dynamics::Load::still([x, y]); 2 * n + 1];
+        let sim = crate::dynamics::roll_dynamics(&body, &start, 0.0, step, &loads);
+        prop_assert!(sim.t.len() == n + 1);
+        let q = crate::dynamics::orientation(&start.state, body.radius());
+        let motions = vec![crate::dynamics::Motion::at_rest(q); n];
+        let _ = crate::feedforward::feedforward(&body, step, &motions);
+    }
 }

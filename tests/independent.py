@@ -150,3 +150,121 @@ def between_closure(composite) -> float:
     miss = np.hypot(u_a - goal.u_a, v_a - goal.v_a) / radius
     turn = abs((psi - goal.psi + np.pi) % (2 * np.pi) - np.pi)
     return max(miss, abs(u_o - goal.u_o), abs(v_o - goal.v_o), turn)
+
+
+# -- The hemisphere's dynamics (issue 20) ------------------------------------------------------
+#
+# Newton-Euler in maximal coordinates: the body's centre of mass, orientation quaternion, velocity
+# and angular velocity are integrated by DOP853; at every evaluation the constraint forces (contact
+# force, torsional torque, the load's drive force) are solved as Lagrange multipliers together
+# with the accelerations, from the constraints at the acceleration level: the centre moves with the
+# rolling velocity (no slip, height R), no spin about the vertical, and the load on its path.
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _rotation(q: np.ndarray) -> np.ndarray:
+    """The rotation matrix of the quaternion ``(w, x, y, z)`` (normalized here)."""
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])  # fmt: skip
+
+
+def contact_orientation(u_o: float, v_o: float, psi: float, radius: float) -> np.ndarray:
+    """The body's orientation at a contact state: the chart's unit frame at the contact point
+    (``c_u / |c_u|``, ``c_v / |c_v|``, ``c / R``) is carried to where (3)-(4) put the plane
+    velocity of each chart direction, ``(-cos psi, sin psi, 0)``, ``(sin psi, cos psi, 0)``, and the
+    downward normal."""
+    su, cu, sv, cv = np.sin(u_o), np.cos(u_o), np.sin(v_o), np.cos(v_o)
+    body = np.column_stack([[-cu, 0.0, su], [su * sv, cv, cu * sv], [-su * cv, sv, -cu * cv]])
+    plane = np.column_stack([[-np.cos(psi), np.sin(psi), 0.0], [np.sin(psi), np.cos(psi), 0.0], [0.0, 0.0, -1.0]])
+    return plane @ body.T
+
+
+def newton_euler(body, load, start, t_eval: np.ndarray, *, rtol: float = 1e-11) -> dict:
+    """The body's motion under ``load(t) -> (p, p', p'')`` (each ``(2,)``, the load on the face)
+    from the contact state ``start`` at rest, by Newton-Euler with Lagrange multipliers.
+
+    Returns the centre ``O`` ``(T, 3)``, the orientation ``Q`` ``(T, 3, 3)``, the contact force
+    ``(T, 3)`` and the torsional torque ``(T,)`` at ``t_eval``.
+    """
+    M, m, R, g = body.mass, body.load_mass, body.radius, body.gravity
+    com = np.array(body.center_of_mass)
+    inertia = np.array(body.inertia)
+    h = body.load_height
+    gravity = np.array([0.0, 0.0, -g])
+    up = np.array([0.0, 0.0, R])
+
+    def solve(t, y):
+        x_g, q, omega = y[:3], y[3:7], y[10:13]
+        Q = _rotation(q)
+        p, dp, ddp = load(t)
+        o = x_g - Q @ com
+        contact, point = o - up, o + Q @ np.array([p[0], p[1], h])
+        inertia_w = Q @ inertia @ Q.T
+        rel_v, rel_a = Q @ np.array([dp[0], dp[1], 0.0]), Q @ np.array([ddp[0], ddp[1], 0.0])
+        # Unknowns: a_G, alpha, a_L, F (contact), tau (torsion), F_L (on the load).
+        A = np.zeros((16, 16))
+        b = np.zeros(16)
+        eye = np.eye(3)
+        A[0:3, 0:3], A[0:3, 9:12], A[0:3, 13:16] = M * eye, -eye, eye  # M a_G = F - F_L + M g
+        b[0:3] = M * gravity
+        # I alpha + w x I w = (P - G) x F + tau z - (L - G) x F_L
+        A[3:6, 3:6], A[3:6, 9:12] = inertia_w, -_skew(contact - x_g)
+        A[3:6, 12], A[3:6, 13:16] = -up / R, _skew(point - x_g)
+        b[3:6] = -np.cross(omega, inertia_w @ omega)
+        A[6:9, 6:9], A[6:9, 13:16] = m * eye, -eye  # m a_L = F_L + m g
+        b[6:9] = m * gravity
+        # a_O = alpha x R z, with a_O = a_G + alpha x (O - G) + w x (w x (O - G)).
+        A[9:12, 0:3], A[9:12, 3:6] = eye, -_skew(contact - x_g)
+        b[9:12] = -np.cross(omega, np.cross(omega, o - x_g))
+        A[12, 5] = 1.0  # no spin: alpha_z = 0
+        # The load on its path: a_L = a_G + alpha x (L - G) + w x (w x (L - G)) + 2 w x Q p' + Q p''.
+        A[13:16, 6:9], A[13:16, 0:3], A[13:16, 3:6] = eye, -eye, _skew(point - x_g)
+        b[13:16] = np.cross(omega, np.cross(omega, point - x_g)) + 2 * np.cross(omega, rel_v) + rel_a
+        return np.linalg.solve(A, b), q
+
+    def rate(t, y):
+        z, q = solve(t, y)
+        omega = y[10:13]
+        w, x, yy, zz = q
+        ox, oy, oz = omega
+        dq = 0.5 * np.array([-ox * x - oy * yy - oz * zz, ox * w + oy * zz - oz * yy,
+                             oy * w + oz * x - ox * zz, oz * w + ox * yy - oy * x])  # fmt: skip
+        return np.concatenate([y[7:10], dq, z[0:3], z[3:6]])
+
+    Q0 = contact_orientation(start.u_o, start.v_o, start.psi, R)
+    w = 0.5 * np.sqrt(max(1.0 + np.trace(Q0), 0.0))
+    q0 = np.array([w, Q0[2, 1] - Q0[1, 2], Q0[0, 2] - Q0[2, 0], Q0[1, 0] - Q0[0, 1]]) / np.array(
+        [1, 4 * w, 4 * w, 4 * w]
+    )
+    x0 = np.array([start.u_a, start.v_a, R]) + Q0 @ com
+    y0 = np.concatenate([x0, q0, np.zeros(6)])
+    sol = solve_ivp(rate, (t_eval[0], t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=rtol, atol=rtol * 1e-2)
+    Qs = np.array([_rotation(q) for q in sol.y[3:7].T])
+    centers = sol.y[0:3].T - np.einsum("tij,j->ti", Qs, com)
+    forces = np.array([solve(t, y)[0][9:13] for t, y in zip(sol.t, sol.y.T, strict=True)])
+    return {"center": centers, "orientation": Qs, "force": forces[:, :3], "torsion": forces[:, 3]}
+
+
+def mechanical_energy(body, state, omega: np.ndarray, load: np.ndarray, load_velocity: np.ndarray) -> np.ndarray:
+    """Kinetic and potential energy of the body and the load at contact states (arrays), with the
+    body's angular velocity ``(N, 3)`` and the load's position and velocity on the face ``(N, 2)``."""
+    R = body.radius
+    out = []
+    com, inertia = np.array(body.center_of_mass), np.array(body.inertia)
+    for i in range(len(omega)):
+        Q = contact_orientation(state.u_o[i], state.v_o[i], state.psi[i], R)
+        w = omega[i]
+        g_arm = np.array([0.0, 0.0, R]) + Q @ com  # from the contact point, which is at rest
+        l_arm = np.array([0.0, 0.0, R]) + Q @ np.array([load[i, 0], load[i, 1], body.load_height])
+        v_g = np.cross(w, g_arm)
+        v_l = np.cross(w, l_arm) + Q @ np.array([load_velocity[i, 0], load_velocity[i, 1], 0.0])
+        kinetic = 0.5 * (body.mass * v_g @ v_g + body.load_mass * v_l @ v_l + w @ Q @ inertia @ Q.T @ w)
+        out.append(kinetic + body.gravity * (body.mass * g_arm[2] + body.load_mass * l_arm[2]))
+    return np.array(out)

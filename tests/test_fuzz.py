@@ -400,3 +400,53 @@ def test_cli(tmp_path_factory, capsys, data):
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("ballplate"), (argv, err)
         assert "Traceback" not in err
+
+
+# -- the hemisphere's dynamics (issue 20) ------------------------------------------------------
+
+EXAMPLES["dynamics"] = 60
+body_numbers = st.floats(0.05, 2.0)
+
+
+@budget("cheap")
+@given(maybe(body_numbers), maybe(body_numbers), maybe(body_numbers), maybe(st.floats(0, 0.05)),
+       maybe(st.none() | body_numbers), maybe(st.none() | body_numbers), maybe(st.floats(1, 20)),
+       maybe(arrays(elements=st.floats(-1.5, 1.5))), maybe(arrays(elements=st.floats(-1.5, 1.5))))  # fmt: skip
+def test_hemisphere_and_equilibrium_load(radius, mass, load_mass, height, face, friction, gravity, u, v):
+    names = ("radius", "mass", "load_mass", "load_height", "face_radius", "friction", "gravity")
+    body = outcome(lambda: ballplate.Hemisphere(radius, mass, load_mass, load_height=height, face_radius=face,
+                                                friction=friction, gravity=gravity), *names)  # fmt: skip
+    if body is REFUSED:
+        return
+    assert 0 < body.max_polar_angle < math.pi / 2
+    out = outcome(lambda: ballplate.equilibrium_load(body, u, v), "u_o", "v_o")
+    assert out is REFUSED or out.shape[-1] == 2
+
+
+@budget("dynamics")
+@given(maybe(st.floats(0.1, 1.5)), maybe(st.floats(1, 300)), maybe(times), maybe(st.integers(0, 2)),
+       maybe(st.floats(-0.05, 0.05)), maybe(states))  # fmt: skip
+def test_roll_dynamics_and_actuation(duration, rate, t, k, offset, start):
+    body = ballplate.Hemisphere(0.2, 1.0, 1.0)
+    samples = np.linspace(0.0, 1.0, 11)
+    position = np.column_stack([np.full(11, offset if isinstance(offset, float) else 0.0), np.zeros(11)])
+    load = (samples, position, np.zeros((11, 2)), np.zeros((11, 2)))
+    sim = outcome(lambda: ballplate.roll_dynamics(body, load, ballplate.ContactState(*start) if isinstance(start, tuple)
+                                                  else start, duration=duration, rate=rate),
+                  "start", "duration", "rate")  # fmt: skip
+    assert sim is REFUSED or len(sim.t) == len(sim.normal_force)
+    trajectory = ballplate.plan(method="viviani", **EXAMPLE).trajectory(40.0)
+    act = trajectory.actuation(body)
+    out = outcome(lambda: act.evaluate(t, k), "t", "k")
+    assert out is REFUSED or out.shape == (np.size(t), 2)
+    out = outcome(lambda: act.sample(rate).t, "rate")
+
+
+@budget("plot")
+@given(maybe(st.floats(8, 40)), maybe(timings, 5), maybe(st.floats(100, 2000)))
+def test_dynamic_error(duration, timing, rate):
+    body = ballplate.Hemisphere(0.2, 1.0, 1.0)
+    plan = ballplate.plan(method="viviani", **EXAMPLE)
+    out = outcome(lambda: ballplate.dynamic_error(plan, body, [duration], timing, rate=rate),
+                  "durations", "timing", "rate")  # fmt: skip
+    assert out is REFUSED or out.miss.shape == (1, 5)

@@ -8,6 +8,17 @@ the contact point is steered on the body along two circles or a generalized Vivi
 from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between
+from .dynamics import (
+    Actuation,
+    ActuationLimit,
+    ActuationSamples,
+    DynamicError,
+    DynamicSimulation,
+    Hemisphere,
+    dynamic_error,
+    equilibrium_load,
+    roll_dynamics,
+)
 from .execution import FEEDBACKS, PHI_RATE, Disturbance, Execution, MonteCarlo, execute, monte_carlo
 from .parallel import get_num_threads, set_num_threads
 from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many, simulate
@@ -23,13 +34,19 @@ __all__ = [
     "PHI_RATE",
     "SOLVE_STEPS",
     "TIMINGS",
+    "Actuation",
+    "ActuationLimit",
+    "ActuationSamples",
     "CompositePlan",
     "CompositeTrajectory",
     "ContactState",
     "Continuity",
     "Disturbance",
+    "DynamicError",
+    "DynamicSimulation",
     "Execution",
     "Geodesic",
+    "Hemisphere",
     "InfeasibleTarget",
     "MonteCarlo",
     "Plan",
@@ -41,6 +58,8 @@ __all__ = [
     "Trajectory",
     "animate",
     "circle_step",
+    "dynamic_error",
+    "equilibrium_load",
     "execute",
     "get_num_threads",
     "monte_carlo",
@@ -49,6 +68,7 @@ __all__ = [
     "plan_many",
     "reachable",
     "reachable_mask",
+    "roll_dynamics",
     "set_num_threads",
     "simulate",
     "step_map",

@@ -57,6 +57,7 @@ class _Simulation(_States):
     stage: npt.NDArray[np.int64]
 
 __all__ = [
+    "FEEDFORWARD_TAIL",
     "MAX_N",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
@@ -66,9 +67,14 @@ __all__ = [
     "InfeasibleTarget",
     "body_curve",
     "check_memory",
+    "equilibrium_load",
+    "equilibrium_load_jets",
     "execute",
+    "feedforward",
     "geodesic_states",
     "get_num_threads",
+    "hemisphere",
+    "inverse_dynamics",
     "monte_carlo",
     "movement_steps",
     "path_points",
@@ -77,10 +83,12 @@ __all__ = [
     "plan_many",
     "reachable",
     "reachable_mask",
+    "roll_dynamics",
     "set_num_threads",
     "simd",
     "simulate",
     "simulate_between",
+    "tail_rate",
     "viviani_admissible",
 ]
 
@@ -193,3 +201,38 @@ def monte_carlo(
     max_steps: int | None,
     runs: int,
 ) -> dict[str, Any]: ...
+
+# The hemisphere's dynamics (issue 20).
+
+_Body = tuple[
+    float,
+    float,
+    float,
+    float,
+    float | None,
+    float | None,
+    float,
+    tuple[float, float, float] | None,
+    tuple[tuple[float, float, float], ...] | None,
+]
+
+FEEDFORWARD_TAIL: float
+
+def hemisphere(body: _Body) -> dict[str, Any]: ...
+def equilibrium_load(body: _Body, u_o: _Floats, v_o: _Floats) -> _Floats: ...
+def equilibrium_load_jets(body: _Body, states: _Floats, velocity: _Floats, acceleration: _Floats) -> _Floats: ...
+def inverse_dynamics(
+    body: _Body, states: _Floats, velocity: _Floats, acceleration: _Floats, loads: _Floats
+) -> dict[str, _Floats]: ...
+def roll_dynamics(
+    body: _Body,
+    start: tuple[float, float, float, float, float],
+    angular_velocity: tuple[float, float],
+    t0: float,
+    step: float,
+    loads: _Floats,
+) -> dict[str, Any]: ...
+def feedforward(
+    body: _Body, step: float, states: _Floats, velocity: _Floats, acceleration: _Floats
+) -> dict[str, Any]: ...
+def tail_rate(body: _Body, state: tuple[float, float, float, float, float]) -> float: ...

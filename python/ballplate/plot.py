@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
     from .between import CompositePlan
+    from .dynamics import Actuation, DynamicError, Hemisphere
     from .execution import Execution, MonteCarlo
     from .planning import Simulation
     from .trajectory import Trajectory
@@ -574,4 +575,81 @@ def final_errors(results: Sequence[MonteCarlo], ax: Axes | None = None) -> Axes:
     ax.set_yscale("log")
     ax.set(ylabel="final position error / R")
     ax.grid(True, axis="y", linewidth=0.3)
+    return ax
+
+
+def actuation(
+    actuation: Actuation, body: Hemisphere | None = None, ax: Axes | None = None, samples: int = 2000
+) -> Axes:
+    """The load's path on the face disc, coloured by time.
+
+    Parameters
+    ----------
+    actuation : Actuation
+    body : Hemisphere, optional
+        Whose face is drawn; default the actuation's.
+    ax : matplotlib.axes.Axes, optional
+    samples : int
+        Times sampled over the actuation's span.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With the face's rim, the load's path (colour: time, with a colour bar) and its start.
+    """
+    from .dynamics import Actuation, Hemisphere
+
+    if not isinstance(actuation, Actuation):
+        raise TypeError(f"actuation: must be an Actuation, not {type(actuation).__name__}")
+    body = actuation.body if body is None else body
+    if not isinstance(body, Hemisphere):
+        raise TypeError(f"body: must be a Hemisphere, not {type(body).__name__}")
+    samples = _checks.count(samples, "samples", minimum=2, maximum=10**7)
+    ax = _axes(ax)
+    rim = np.linspace(0.0, _TWO_PI, 361)
+    face = float(body.face_radius or body.radius)
+    ax.plot(face * np.cos(rim), face * np.sin(rim), color="0.4", linewidth=1.0, label="face rim")
+    t = np.linspace(actuation.start, actuation.end, samples)
+    load = actuation.evaluate(t)
+    points = ax.scatter(load[:, 0], load[:, 1], c=t, s=2, cmap="viridis")
+    ax.plot(load[0, 0], load[0, 1], "ko", markersize=4, label="start")
+    ax.figure.colorbar(points, ax=ax, label="t [s]")
+    kind = "dynamic feedforward" if actuation.dynamic else "quasi-static"
+    ax.set(xlabel="load $x$ on the face [m]", ylabel="load $y$ [m]", aspect="equal", title=f"load path, {kind}")
+    ax.legend(fontsize="small", loc="upper right")
+    return ax
+
+
+def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
+    """The final miss of a quasi-static actuation against the duration, on log axes.
+
+    Parameters
+    ----------
+    result : DynamicError
+        From :func:`ballplate.dynamic_error`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With the largest of the five misses, the position miss ``|u_ca - goal| / R``, the rocking
+        amplitude left after the end [rad], and a ``1 / T`` line through the longest duration's miss.
+    """
+    from .dynamics import DynamicError
+
+    if not isinstance(result, DynamicError):
+        raise TypeError(f"result: must be a DynamicError, not {type(result).__name__}")
+    ax = _axes(ax)
+    T = result.durations
+    ax.loglog(T, result.largest, "o-", color="tab:red", label="largest miss (5 coordinates)")
+    ax.loglog(T, np.hypot(result.miss[:, 2], result.miss[:, 3]), "s--", color="tab:blue", markersize=4,
+              label=r"$|u_{ca} - goal| / R$")  # fmt: skip
+    ax.loglog(T, result.rocking, "^:", color="tab:green", markersize=4, label="rocking left [rad]")
+    finite = np.isfinite(result.largest)
+    if finite.any():
+        last = np.flatnonzero(finite)[-1]
+        ax.loglog(T, result.largest[last] * T[last] / T, color="0.6", linewidth=0.8, label="$1/T$")
+    ax.set(xlabel="duration $T$ [s]", ylabel="miss", title="quasi-static actuation under the dynamics")
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize="small")
     return ax

@@ -26,6 +26,7 @@ from .planning import ContactState, Plan
 
 if TYPE_CHECKING:
     from .between import CompositePlan, Geodesic
+    from .dynamics import Actuation, Hemisphere
 
 #: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
 _Jet = Sequence[np.ndarray] | np.ndarray
@@ -574,6 +575,34 @@ class Trajectory:
         speed = np.linalg.norm(left["derivatives"][:, 1], axis=1)
         return Continuity(junctions=t, jumps=jumps, scale=scale, speed=speed, tolerance=CONTINUITY_TOLERANCE)
 
+    def actuation(self, body: Hemisphere, dynamic: bool = False) -> Actuation:
+        """The load's path on the face that drives the body along this trajectory.
+
+        Parameters
+        ----------
+        body : Hemisphere
+        dynamic : bool
+            False: the quasi-static actuation, the equilibrium load of every contact point
+            (:func:`~ballplate.equilibrium_load`), from 0 to the duration, with its velocity and
+            acceleration from the trajectory's jets. True: the dynamic feedforward, the load path
+            for which the dynamics follow the trajectory exactly (stable inversion, solved in the
+            core); it starts before 0 and ends after the duration, where its tails are within
+            ``1e-9 R`` of the rests.
+
+        Returns
+        -------
+        Actuation
+
+        Raises
+        ------
+        ActuationLimit
+            The load would leave the face (the contact point goes beyond what it can hold) or,
+            for the feedforward, the body would lift off or slip; it gives the time and the reason.
+        """
+        from . import dynamics
+
+        return dynamics._actuation(self, body, dynamic)
+
 
 def _turned(psi: float, v: np.ndarray) -> np.ndarray:
     """``R_z(-psi) v`` for vectors ``v`` along the last axis: how a stage that starts at relative
@@ -712,3 +741,31 @@ class CompositeTrajectory:
 
         self._each(t, visit)
         return ContactState(*result)
+
+    def actuation(self, body: Hemisphere, dynamic: bool = False) -> Actuation:
+        """The load's path on the face that drives the body along this trajectory.
+
+        Parameters
+        ----------
+        body : Hemisphere
+        dynamic : bool
+            False: the quasi-static actuation, the equilibrium load of every contact point
+            (:func:`~ballplate.equilibrium_load`), from 0 to the duration, with its velocity and
+            acceleration from the trajectory's jets. True: the dynamic feedforward, the load path
+            for which the dynamics follow the trajectory exactly (stable inversion, solved in the
+            core); it starts before 0 and ends after the duration, where its tails are within
+            ``1e-9 R`` of the rests.
+
+        Returns
+        -------
+        Actuation
+
+        Raises
+        ------
+        ActuationLimit
+            The load would leave the face (the contact point goes beyond what it can hold) or,
+            for the feedforward, the body would lift off or slip; it gives the time and the reason.
+        """
+        from . import dynamics
+
+        return dynamics._actuation(self, body, dynamic)
