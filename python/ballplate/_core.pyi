@@ -212,8 +212,8 @@ _Body = tuple[
     float | None,
     float | None,
     float,
-    tuple[float, float, float] | None,
-    tuple[tuple[float, float, float], ...] | None,
+    tuple[float, ...] | None,
+    tuple[tuple[float, ...], ...] | None,
 ]
 
 FEEDFORWARD_TAIL: float
@@ -226,7 +226,7 @@ def inverse_dynamics(
 ) -> dict[str, _Floats]: ...
 def roll_dynamics(
     body: _Body,
-    start: tuple[float, float, float, float, float],
+    start: tuple[float, ...],
     angular_velocity: tuple[float, float],
     t0: float,
     step: float,
