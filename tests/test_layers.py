@@ -23,7 +23,9 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"planning", "steps", "reach", "paper"}),  # plan types, the maps of steps, the paper's plans
     frozenset({"between"}),  # plans between contact states
     frozenset({"trajectory"}),  # plans in time
+    frozenset({"dynamics"}),  # the body's dynamics and the load that actuates a trajectory
     frozenset({"execution", "dask", "plot", "animate", "figures"}),  # execution, batches, plots
+    frozenset({"explore", "widgets"}),  # the explorer: its page (a subpackage) and its Jupyter widget
     frozenset({"cli"}),
     frozenset({"__init__"}),
 )
@@ -34,7 +36,12 @@ LAYERS: tuple[frozenset[str], ...] = (
 IN_FUNCTION: dict[tuple[str, str], str] = {
     ("planning", "Plan.trajectory"): "trajectory",
     ("between", "CompositePlan.trajectory"): "trajectory",
-    ("cli", "_map_on_dask"): "dask",  # ballplate.dask raises ImportError without the dask extra
+    ("trajectory", "Trajectory.actuation"): "dynamics",
+    ("trajectory", "CompositeTrajectory.actuation"): "dynamics",
+    ("cli", "_map_on_dask"): "dask",
+    # the explorer's server needs the explore extra (starlette, uvicorn)
+    ("explore", "app"): "server",
+    ("explore", "serve"): "server",  # ballplate.dask raises ImportError without the dask extra
 }
 
 #: Third-party packages of optional extras, which a module imports where it needs them.
@@ -150,7 +157,9 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def package_sources() -> dict[str, str]:
-    return {path.stem: path.read_text() for path in sorted(PACKAGE.glob("*.py"))}
+    """The package's modules and subpackages (by their ``__init__``), name -> source."""
+    modules = {path.stem: path.read_text() for path in sorted(PACKAGE.glob("*.py"))}
+    return modules | {path.parent.name: path.read_text() for path in sorted(PACKAGE.glob("*/__init__.py"))}
 
 
 def test_the_package_imports_run_one_way():
@@ -175,4 +184,4 @@ def test_the_check_finds_cycles_upward_imports_and_imports_in_functions():
     assert "trajectory.py:5: imports csv inside write" in found
     assert "import cycle: between -> planning -> between" in found
     assert len(found) == 4, found  # between's CompositePlan.trajectory is the allowed kind
-    assert problems({**sources, "widgets": ""}) == ["widgets: in no layer of LAYERS"]
+    assert problems({**sources, "gadgets": ""}) == ["gadgets: in no layer of LAYERS"]

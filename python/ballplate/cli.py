@@ -17,6 +17,7 @@ from . import plot
 from .animate import animate
 from .between import plan_between
 from .execution import Disturbance, execute, monte_carlo
+from .explore import serve
 from .figures import write_paper_figures
 from .paper import EXAMPLE, example_plans, table
 from .planning import Plan, plan, plan_many
@@ -299,8 +300,6 @@ def _map_on_dask(args: argparse.Namespace) -> None:
 
 
 def _cmd_explore(args: argparse.Namespace) -> None:
-    from .explore import serve
-
     serve(args.port, open_browser=not args.no_browser)
 
 

@@ -640,8 +640,8 @@ def dynamic_error(
     if not isinstance(plan, (Plan, CompositePlan)):
         raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(plan).__name__}")
     values = np.atleast_1d(_checks.float_array(durations, "durations")).ravel()
-    if not (np.isfinite(values).all() and (values > 0).all()):
-        raise ValueError(f"durations: must be finite numbers > 0, got {values.tolist()[:8]}")
+    if values.size == 0 or not (np.isfinite(values).all() and (values > 0).all()):
+        raise ValueError(f"durations: must be one or more finite numbers > 0, got {values.tolist()[:8]}")
     rate = _checks.positive(rate, "rate")
     start = plan.start if isinstance(plan, CompositePlan) else None
     rows, rocking, rim = [], [], []

@@ -16,6 +16,7 @@ import numpy as np
 
 from . import _checks, _core
 from .between import CompositePlan, simulate
+from .dynamics import Actuation, DynamicError, Hemisphere
 from .execution import Execution, MonteCarlo
 from .planning import Plan
 from .reach import reachable as reachable_set
@@ -25,7 +26,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from .dynamics import Actuation, DynamicError, Hemisphere
     from .planning import Simulation
     from .trajectory import Trajectory
 
@@ -590,8 +590,6 @@ def actuation(
     matplotlib.axes.Axes
         With the face's rim, the load's path (colour: time, with a colour bar) and its start.
     """
-    from .dynamics import Actuation, Hemisphere
-
     if not isinstance(actuation, Actuation):
         raise TypeError(f"actuation: must be an Actuation, not {type(actuation).__name__}")
     body = actuation.body if body is None else body
@@ -628,8 +626,6 @@ def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
         With the largest of the five misses, the position miss ``|u_ca - goal| / R``, the rocking
         amplitude left after the end [rad], and a ``1 / T`` line through the longest duration's miss.
     """
-    from .dynamics import DynamicError
-
     if not isinstance(result, DynamicError):
         raise TypeError(f"result: must be a DynamicError, not {type(result).__name__}")
     ax = _axes(ax)

@@ -12,6 +12,7 @@ widget :class:`ballplate.widgets.Explorer` (the ``widgets`` extra).
 from __future__ import annotations
 
 import functools
+import io
 import math
 import time
 from pathlib import Path
@@ -22,12 +23,12 @@ import numpy as np
 from .. import _checks
 from .._core import InfeasibleTarget
 from ..animate import orientation
-from ..between import CompositePlan, plan_between
+from ..between import CompositePlan, plan_between, simulate
 from ..paper import EXAMPLE
-from ..planning import MAX_N, Plan, plan, simulate
+from ..planning import MAX_N, Plan, plan
 from ..plot import GEODESIC_COLOUR, HALF_STEP_COLOURS, _pieces
 from ..reach import reachable
-from ..trajectory import TIMINGS
+from ..trajectory import CSV_COLUMNS, TIMINGS
 
 if TYPE_CHECKING:
     from starlette.applications import Starlette
@@ -299,10 +300,6 @@ def trajectory_csv(settings: dict[str, Any], rate: float = 100.0) -> str:
     ValueError, TypeError
         A bad setting or rate, or a plan without movement steps; the message names it.
     """
-    import io
-
-    from ..trajectory import CSV_COLUMNS
-
     s = _settings(settings)
     p = _parking(_plan_of(s))
     if p is None or p.n == 0:
