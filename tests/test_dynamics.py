@@ -97,7 +97,13 @@ def test_at_the_pole_with_psi_zero_the_body_axes_are_the_planes():
     assert np.dot(velocity, load) / (np.linalg.norm(velocity) * np.linalg.norm(load)) > 0.999
 
 
-@pytest.mark.xfail(strict=True, reason="the quasi-static actuation's velocity and acceleration from the trajectory's jets disagree with central differences of its positions (issue 20: not yet diagnosed)")
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "the quasi-static actuation's velocity and acceleration from the trajectory's jets disagree"
+        " with central differences of its positions (issue 20: not yet diagnosed)"
+    ),
+)
 def test_the_actuation_derivatives_are_the_positions():
     act = paper_plan().trajectory(20.0).actuation(BODY)
     assert (act.start, act.end, act.dynamic) == (0.0, 20.0, False)
@@ -124,7 +130,13 @@ def test_sample_and_csv(tmp_path):
     assert np.allclose(table[:, 1:3], act.evaluate(table[:, 0]), rtol=0, atol=1e-15)
 
 
-@pytest.mark.xfail(strict=True, reason="the test's own plan is infeasible under the body's max_polar_angle (needs n = 249): its inputs are to be chosen again (issue 20)")
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "the test's own plan is infeasible under the body's max_polar_angle (needs n = 249): its "
+        "inputs are to be chosen again (issue 20)"
+    ),
+)
 def test_a_contact_beyond_what_the_load_holds_is_refused_with_its_time():
     small = ballplate.Hemisphere(0.2, 1.0, 1.0, face_radius=0.03)
     with pytest.raises(ballplate.ActuationLimit, match="at t = ") as info:
@@ -135,7 +147,13 @@ def test_a_contact_beyond_what_the_load_holds_is_refused_with_its_time():
     plan.trajectory(10.0).actuation(small)
 
 
-@pytest.mark.xfail(strict=True, reason="the composite trajectory's contact reaches 1.2122 rad, beyond the body's max_polar_angle 1.2120: the test's body or plan is to be chosen again (issue 20)")
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "the composite trajectory's contact reaches 1.2122 rad, beyond the body's max_polar_angle "
+        "1.2120: the test's body or plan is to be chosen again (issue 20)"
+    ),
+)
 def test_a_composite_trajectory_is_actuated_from_its_start():
     start = ballplate.ContactState(0.2, -0.1, 0.1, 0.05, 0.3)
     goal = ballplate.ContactState(0.0, 0.0, 0.3, 0.2, 0.5)
@@ -267,7 +285,13 @@ def test_the_dynamic_error_falls_at_least_as_fast_as_one_over_the_duration():
     assert (result.rocking[past] < 0.1).all() and np.isnan(result.rim[past]).all()
 
 
-@pytest.mark.xfail(strict=True, reason="the dynamic feedforward does not yet meet 1e-6 R on the paper's plan from Python (issue 20's open bar; the Rust test on a 3 s roll meets it)")
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "the dynamic feedforward does not yet meet 1e-6 R on the paper's plan from Python (issue "
+        "20's open bar; the Rust test on a 3 s roll meets it)"
+    ),
+)
 def test_the_feedforward_meets_the_plan_where_quasi_statics_miss():
     duration = 32.0
     result = paper_dynamic_error()
