@@ -750,7 +750,7 @@ fn hemisphere_of(args: BodyArgs) -> PyResult<Hemisphere> {
     Hemisphere::new(&p).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-fn rows<'a, const N: usize>(array: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; N]>> {
+fn rows<const N: usize>(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; N]>> {
     let shape = array.shape();
     if shape[1] != N {
         return Err(PyValueError::new_err(format!("{name}: must have {N} columns, not {}", shape[1])));

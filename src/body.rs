@@ -125,7 +125,7 @@ impl Hemisphere {
         }
         let body = Self { radius, mass, load_mass, load_height, face_radius, friction, gravity, center_of_mass, inertia };
         let depth = body.moment_depth();
-        if !(depth > 0.0) {
+        if depth.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             let reason = format!(
                 "the total centre of mass is not below the sphere's centre (load_mass * load_height = {} must be below \
                  -mass * center_of_mass[2] = {}): the body would be unstable",
@@ -134,7 +134,7 @@ impl Hemisphere {
             );
             return Err(BodyError { argument: "load_height", reason });
         }
-        if !(body.max_polar_angle() > 0.0) {
+        if body.max_polar_angle().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             let reason = format!(
                 "the load cannot balance the body's centre of mass off the axis even at the pole (load_mass * face_radius = \
                  {} must exceed mass * |(center_of_mass[0], center_of_mass[1])| = {})",

@@ -262,9 +262,9 @@ fn loads_of(positions: &[[f64; 2]], ends: [[f64; 2]; 2], step: f64) -> Vec<Load>
             let mut load = Load::still(at(i));
             for (k, (first, second)) in FIRST.iter().zip(&SECOND).enumerate() {
                 let p = at(i + k as isize - HALF_WIDTH as isize);
-                for c in 0..2 {
-                    load.velocity[c] += first * p[c] / step;
-                    load.acceleration[c] += second * p[c] / (step * step);
+                for (c, value) in p.iter().enumerate() {
+                    load.velocity[c] += first * value / step;
+                    load.acceleration[c] += second * value / (step * step);
                 }
             }
             load
@@ -335,7 +335,7 @@ pub fn feedforward(body: &Hemisphere, step: f64, motions: &[Motion]) -> Result<F
     }
     let (start, end) = (Motion::at_rest(first.orientation), Motion::at_rest(last.orientation));
     let rate = tail_rate(body, &start).min(tail_rate(body, &end));
-    if !(rate > 0.0) {
+    if rate.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         let reason = "the load's equation has no decaying tails at the rests".into();
         return Err(FeedforwardError::InvalidArgument { argument: "motions", reason });
     }
