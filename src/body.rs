@@ -36,13 +36,13 @@ impl std::error::Error for BodyError {}
 /// The description of a body, before it is checked by [`Hemisphere::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters {
-    /// The sphere's radius `R` [m].
+    /// The sphere's radius `R` \[m\].
     pub radius: f64,
-    /// The hemisphere's mass `M` [kg].
+    /// The hemisphere's mass `M` \[kg\].
     pub mass: f64,
-    /// The point load's mass `m` [kg].
+    /// The point load's mass `m` \[kg\].
     pub load_mass: f64,
-    /// The load's height `h >= 0` above the flat face [m].
+    /// The load's height `h >= 0` above the flat face \[m\].
     pub load_height: f64,
     /// The radius of the flat face that the load moves on; `None`: `R`.
     pub face_radius: Option<f64>,
