@@ -488,7 +488,7 @@ def test_hemisphere_and_equilibrium_load(radius, mass, load_mass, height, face, 
                                                 friction=friction, gravity=gravity), *names)  # fmt: skip
     if body is REFUSED:
         return
-    assert 0 < body.max_polar_angle < math.pi / 2
+    assert 0 < body.max_polar_angle <= math.pi / 2  # pi / 2 where the centre of mass is just below the centre
     out = outcome(lambda: ballplate.equilibrium_load(body, u, v), "u_o", "v_o")
     assert out is REFUSED or out.shape[-1] == 2
 
