@@ -153,7 +153,8 @@ proptest! {
                                              n in 0..6usize) {
         let p = crate::body::Parameters { load_height: h, face_radius: Some(face), ..crate::body::Parameters::solid(radius, mass, load_mass) };
         let Ok(body) = crate::body::Hemisphere::new(&p) else { return Ok(()) };
-        prop_assert!(body.max_polar_angle() > 0.0 && body.max_polar_angle() < 0.5 * PI);
+        // pi / 2 where the load's moment dwarfs the depth (the planners' domain is (0, pi / 2]).
+        prop_assert!(body.max_polar_angle() > 0.0 && body.max_polar_angle() <= 0.5 * PI);
         let start = crate::dynamics::Start { state: crate::geodesic::ContactState { u_o: x, v_o: y, u_a: 0.0, v_a: 0.0, psi: 0.0 }, angular_velocity: [y, x] };
         let loads = vec![crate::dynamics::Load::still([x, y]); 2 * n + 1];
         let sim = crate::dynamics::roll_dynamics(&body, &start, 0.0, step, &loads);

@@ -483,9 +483,7 @@ body_numbers = st.floats(0.05, 2.0)
        maybe(st.none() | body_numbers), maybe(st.none() | body_numbers), maybe(st.floats(1, 20)),
        maybe(arrays(elements=st.floats(-1.5, 1.5))), maybe(arrays(elements=st.floats(-1.5, 1.5))))  # fmt: skip
 def test_hemisphere_and_equilibrium_load(radius, mass, load_mass, height, face, friction, gravity, u, v):
-    # "inertia": a mass so small that the default inertia is subnormal is refused under that name (a defect: it
-    # should name mass; issue 20)
-    names = ("radius", "mass", "load_mass", "load_height", "face_radius", "friction", "gravity", "inertia")
+    names = ("radius", "mass", "load_mass", "load_height", "face_radius", "friction", "gravity")
     body = outcome(lambda: ballplate.Hemisphere(radius, mass, load_mass, load_height=height, face_radius=face,
                                                 friction=friction, gravity=gravity), *names)  # fmt: skip
     if body is REFUSED:
