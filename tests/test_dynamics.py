@@ -97,13 +97,6 @@ def test_at_the_pole_with_psi_zero_the_body_axes_are_the_planes():
     assert np.dot(velocity, load) / (np.linalg.norm(velocity) * np.linalg.norm(load)) > 0.999
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the quasi-static actuation's velocity and acceleration from the trajectory's jets disagree"
-        " with central differences of its positions (issue 20: not yet diagnosed)"
-    ),
-)
 def test_the_actuation_derivatives_are_the_positions():
     act = paper_plan().trajectory(20.0).actuation(BODY)
     assert (act.start, act.end, act.dynamic) == (0.0, 20.0, False)
@@ -115,7 +108,9 @@ def test_the_actuation_derivatives_are_the_positions():
         assert np.abs(difference - act.evaluate(t, k)).max() < 1e-6 * scale
     # The load is the equilibrium load of the trajectory's contact point.
     s = act.trajectory.state(t)
-    assert np.array_equal(act.evaluate(t), ballplate.equilibrium_load(BODY, s.u_o, s.v_o))
+    # (to rounding: the jets take the body point from the state, equilibrium_load from (u_o, v_o))
+    direct = ballplate.equilibrium_load(BODY, s.u_o, s.v_o)
+    assert np.abs(act.evaluate(t) - direct).max() <= 4 * np.finfo(float).eps * BODY.radius
     assert np.isnan(act.evaluate([-1.0, 21.0])).all()
 
 
@@ -130,34 +125,21 @@ def test_sample_and_csv(tmp_path):
     assert np.allclose(table[:, 1:3], act.evaluate(table[:, 0]), rtol=0, atol=1e-15)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the test's own plan is infeasible under the body's max_polar_angle (needs n = 249): its "
-        "inputs are to be chosen again (issue 20)"
-    ),
-)
 def test_a_contact_beyond_what_the_load_holds_is_refused_with_its_time():
-    small = ballplate.Hemisphere(0.2, 1.0, 1.0, face_radius=0.03)
+    small = ballplate.Hemisphere(0.2, 1.0, 1.0, face_radius=0.1)  # max_polar_angle = atan(4 / 3)
     with pytest.raises(ballplate.ActuationLimit, match="at t = ") as info:
         paper_plan().trajectory(10.0).actuation(small)
     assert info.value.reason == "face" and 0 < info.value.time < 10.0
     # A plan made with the body's polar limit is one the load holds.
-    plan = ballplate.plan(method="viviani", **(EXAMPLE | {"n": 8}), max_polar_angle=small.max_polar_angle)
+    plan = ballplate.plan(method="viviani", **(EXAMPLE | {"n": "auto"}), max_polar_angle=small.max_polar_angle)
+    assert plan.n > EXAMPLE["n"]
     plan.trajectory(10.0).actuation(small)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the composite trajectory's contact reaches 1.2122 rad, beyond the body's max_polar_angle "
-        "1.2120: the test's body or plan is to be chosen again (issue 20)"
-    ),
-)
 def test_a_composite_trajectory_is_actuated_from_its_start():
     start = ballplate.ContactState(0.2, -0.1, 0.1, 0.05, 0.3)
     goal = ballplate.ContactState(0.0, 0.0, 0.3, 0.2, 0.5)
-    composite = ballplate.plan_between(start, goal, method="viviani", radius=0.2)
+    composite = ballplate.plan_between(start, goal, method="viviani", radius=0.2, max_polar_angle=BODY.max_polar_angle)
     act = composite.trajectory(30.0).actuation(BODY)
     first = act.evaluate([0.0])[0]
     assert np.allclose(first, ballplate.equilibrium_load(BODY, start.u_o, start.v_o), atol=1e-15)
