@@ -56,6 +56,9 @@ def test_plan_json_is_the_plan():
         (["plan", "--target", "1"], "target"),
         (["nonsense"], "invalid choice"),
         (["plan-between", "--start", "1.7", "0", "0", "0", "0", "--goal", "0", "0", "0", "0", "0"], "start:"),
+        (["dynamics", "--mass", "-1", "--out", "unwritten"], "mass:"),
+        (["dynamics", "--durations", "0", "--out", "unwritten"], "durations:"),
+        (["dynamics", "--duration", "0.5", "--durations", "64", "--out", "unwritten"], "leave the face"),
     ],
 )
 def test_errors_are_one_line_and_non_zero(args, text):
@@ -74,3 +77,18 @@ def test_plan_between_json_reaches_the_goal():
     assert plan["goal"]["u_o"] == -0.4 and plan["residual"] < 1e-8
     text = run("plan-between", "--start", *start, "--goal", *goal, "--radius", "0.2")
     assert text.returncode == 0 and "parking: n = " in text.stdout, text.stderr  # n = "auto" by default
+
+
+def test_dynamics_writes_the_load_paths_the_errors_and_the_threshold(tmp_path):
+    out = run("dynamics", "--durations", "48", "64", "--duration", "48", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert all((tmp_path / f"{name}.png").stat().st_size > 10_000 for name in ("load_path", "dynamic_error"))
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["durations"] == [48.0, 64.0]
+    assert summary["body"]["max_polar_angle"] == pytest.approx(math.atan(8 / 3))  # tan P = m R / (3 M R / 8)
+    # Past the threshold the quasi-static miss falls at least as 1 / T; the feedforward meets the plan.
+    largest = summary["largest_miss"]
+    assert summary["threshold"] == 48.0 and largest[1] * 64 <= largest[0] * 48
+    assert summary["final_miss"]["quasi_static"] == largest[0] > 1e-2
+    assert summary["final_miss"]["feedforward"] < 1e-6
+    assert "quasi-static threshold 48 s" in out.stdout

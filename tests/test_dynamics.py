@@ -264,16 +264,25 @@ def test_the_dynamic_error_falls_at_least_as_fast_as_one_over_the_duration():
     past = DURATIONS >= 64.0
     ratios = largest[past][1:] / largest[past][:-1]
     assert (ratios <= 0.5).all(), (largest, ratios)
+    assert result.threshold <= 64.0
     assert (result.rocking[past] < 0.1).all() and np.isnan(result.rim[past]).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the dynamic feedforward does not yet meet 1e-6 R on the paper's plan from Python (issue "
-        "20's open bar; the Rust test on a 3 s roll meets it)"
-    ),
-)
+def test_the_threshold_is_where_the_miss_starts_falling_as_one_over_the_duration():
+    def threshold(durations, largest):
+        miss = np.column_stack([largest, np.zeros((len(largest), 4))])
+        nothing = np.full(len(largest), np.nan)
+        return ballplate.DynamicError(np.array(durations), miss, nothing, nothing).threshold
+
+    # miss * T: nan, 4, 2, 2, 1 (1 / T or faster from 2 s); the order of the durations does not matter.
+    assert threshold([1.0, 2.0, 4.0, 8.0, 16.0], [np.nan, 2.0, 0.5, 0.25, 1 / 16]) == 2.0
+    assert threshold([16.0, 4.0, 1.0, 8.0, 2.0], [1 / 16, 0.5, np.nan, 0.25, 2.0]) == 2.0
+    assert threshold([1.0, 2.0, 4.0], [1.0, 0.6, 0.2]) == 2.0  # 1, 1.2, 0.8: slower than 1 / T at first
+    assert math.isnan(threshold([1.0, 2.0], [1.0, 0.6]))  # the longest two: slower than 1 / T
+    assert math.isnan(threshold([1.0, 2.0], [1.0, np.nan]))  # the longest reached the rim
+    assert math.isnan(threshold([1.0], [1.0]))
+
+
 def test_the_feedforward_meets_the_plan_where_quasi_statics_miss():
     duration = 32.0
     result = paper_dynamic_error()
@@ -286,12 +295,13 @@ def test_the_feedforward_meets_the_plan_where_quasi_statics_miss():
     assert np.abs(ends).max() < 1e-9 * BODY.radius
     sim = ballplate.roll_dynamics(BODY, act)
     goal = trajectory.state([duration])
-    miss = ballplate.dynamics._miss(sim.final, goal, BODY.radius)
+    miss = sim.miss(goal, BODY.radius)
     assert miss.max() < 1e-6, miss
-    # The contact point stays put while the load moves ahead of the body.
-    before = np.flatnonzero(sim.t < -0.5)
-    assert np.abs(np.asarray(sim.state.u_a)[before]).max() < 1e-8 * BODY.radius
-    assert np.abs(sim.load[before]).max() > 1e-6
+    # Before t = 0 the contact point stays put (measured: 4e-12 R) while the load moves ahead of
+    # the body (to 1e-4 R): the stable inversion's pre-actuation.
+    before = np.flatnonzero(sim.t < 0.0)
+    assert np.abs(np.column_stack([sim.state.u_a, sim.state.v_a])[before]).max() < 1e-9 * BODY.radius
+    assert np.abs(sim.load[before]).max() > 1e-5 * BODY.radius
 
 
 def test_a_feedforward_the_body_cannot_make_is_refused_with_its_time_and_reason():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import secrets
 import sys
@@ -16,6 +17,7 @@ import numpy as np
 from . import plot
 from .animate import animate
 from .between import plan_between
+from .dynamics import Hemisphere, dynamic_error, roll_dynamics
 from .execution import Disturbance, execute, monte_carlo
 from .explore import serve
 from .figures import write_paper_figures
@@ -123,6 +125,43 @@ def _cmd_execute(args: argparse.Namespace) -> None:
     medians = [r.to_dict()["median_position_error"] for r in results]
     print(f"{args.runs} runs each: median final position error / R open loop {medians[0]:.2e}, "
           f"feedback {args.feedback} {medians[1]:.2e}; wrote {args.out}")  # fmt: skip
+
+
+def _cmd_dynamics(args: argparse.Namespace) -> None:
+    body = Hemisphere(args.radius, args.mass, args.load_mass, load_height=args.load_height,
+                      face_radius=args.face_radius, friction=args.friction)  # fmt: skip
+    limit = body.max_polar_angle if args.max_polar_angle is None else args.max_polar_angle
+    planned = plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=limit)
+    result = dynamic_error(planned, body, args.durations)
+    trajectory = planned.trajectory(args.duration)
+    loads = {"quasi_static": trajectory.actuation(body), "feedforward": trajectory.actuation(body, dynamic=True)}
+    goal = trajectory.state([args.duration])
+    misses = {name: float(roll_dynamics(body, load).miss(goal, body.radius).max()) for name, load in loads.items()}
+    os.makedirs(args.out, exist_ok=True)
+    pyplot = plot._pyplot()
+    figures = {name: os.path.join(args.out, f"{name}.png") for name in ("load_path", "dynamic_error")}
+    paths = pyplot.figure(figsize=(11.0, 4.4), layout="constrained")
+    for k, load in enumerate(loads.values()):
+        plot.actuation(load, ax=paths.add_subplot(1, 2, k + 1))
+    error = pyplot.figure()
+    plot.dynamic_error(result, ax=error.add_subplot())
+    for figure, path in zip((paths, error), figures.values(), strict=True):
+        figure.savefig(path, dpi=120, bbox_inches="tight")
+        pyplot.close(figure)
+    nan_to_none = lambda values: [None if math.isnan(v) else float(v) for v in values]  # noqa: E731
+    summary = {
+        "plan": planned.to_dict(), "body": {"radius": body.radius, "mass": body.mass, "load_mass": body.load_mass,
+        "load_height": body.load_height, "face_radius": body.face_radius, "friction": body.friction,
+        "max_polar_angle": body.max_polar_angle}, "durations": result.durations.tolist(),
+        "largest_miss": nan_to_none(result.largest), "rocking": nan_to_none(result.rocking),
+        "rim": nan_to_none(result.rim), "threshold": None if math.isnan(result.threshold) else result.threshold,
+        "duration": args.duration, "final_miss": misses, "figures": figures,
+    }  # fmt: skip
+    with open(os.path.join(args.out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    print(f"quasi-static threshold {result.threshold:g} s; at {args.duration:g} s the largest final miss is "
+          f"{misses['quasi_static']:.2e} quasi-static, {misses['feedforward']:.2e} with the feedforward; "
+          f"wrote {args.out}")  # fmt: skip
 
 
 def _cmd_trajectory(args: argparse.Namespace) -> None:
@@ -346,6 +385,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=100, help="Monte Carlo runs of each mode")
     p.add_argument("--out", required=True, help="directory for execution.png, final_errors.png, summary.json")
     p.set_defaults(run=_cmd_execute)
+
+    p = commands.add_parser("dynamics", help="a plan executed by the hemisphere's dynamics (figures, JSON)")
+    _plan_arguments(p)
+    p.add_argument("--mass", type=float, default=1.0, help="the hemisphere's mass [kg]")
+    p.add_argument("--load-mass", type=float, default=1.0, help="the load's mass [kg]")
+    p.add_argument("--load-height", type=float, default=0.0, help="the load's height above the face [m]")
+    p.add_argument("--face-radius", type=float, default=None, help="the face's usable radius (default: radius)")
+    p.add_argument("--friction", type=float, default=None, help="the friction coefficient (default: no slip)")
+    durations = [16.0, 24.0, 32.0, 48.0, 64.0, 96.0, 128.0, 256.0, 512.0]
+    p.add_argument("--durations", nargs="+", type=float, default=durations, help="durations to execute [s]")
+    p.add_argument("--duration", type=float, default=32.0, help="the duration of the load paths drawn [s]")
+    p.add_argument("--out", required=True, help="directory for load_path.png, dynamic_error.png, summary.json")
+    p.set_defaults(run=_cmd_dynamics)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz or .zarr")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")

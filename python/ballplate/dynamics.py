@@ -482,6 +482,24 @@ class DynamicSimulation:
     rim: float | None
     rocking: float
 
+    def miss(self, goal: ContactState, radius: float) -> np.ndarray:
+        """The final state's miss against a goal, in the units of :attr:`DynamicError.miss`.
+
+        Parameters
+        ----------
+        goal : ContactState
+            Of scalars or of one-element arrays, e.g. ``trajectory.state([duration])``.
+        radius : float
+            The body's radius ``R``, which scales the position misses.
+
+        Returns
+        -------
+        ndarray, shape (5,)
+            ``|u_o - goal|``, ``|v_o - goal|`` [rad], ``|u_a - goal| / R``, ``|v_a - goal| / R``
+            and ``|psi - psi_goal|`` (mod ``2 pi``) [rad].
+        """
+        return _miss(self.final, goal, _checks.positive(radius, "radius"))
+
 
 def roll_dynamics(
     body: Hemisphere,
@@ -578,6 +596,8 @@ class DynamicError:
         When the contact point reached the rim, NaN where it did not.
     largest : ndarray, shape (D,)
         The largest of the five misses (a property).
+    threshold : float
+        The quasi-static threshold (a property).
     """
 
     durations: np.ndarray
@@ -590,6 +610,22 @@ class DynamicError:
         """The largest of the five misses at each duration: shape (D,)."""
         largest: np.ndarray = self.miss.max(axis=1)
         return largest
+
+    @property
+    def threshold(self) -> float:
+        """The quasi-static threshold among the durations: the shortest one past which the largest
+        miss falls at least as fast as ``1 / T`` (``miss * T`` never grows from one duration to the
+        next longer one, and the body never reaches its rim); NaN if the longest two durations
+        do not."""
+        order = np.argsort(self.durations)
+        durations, largest = self.durations[order], self.largest[order]
+        scaled = largest * durations  # miss * T: non-increasing where the miss falls as 1 / T or faster
+        first = len(durations) - 1
+        while first > 0 and np.isfinite(scaled[first - 1]) and scaled[first] <= scaled[first - 1]:
+            first -= 1
+        if first == len(durations) - 1 or not np.isfinite(scaled[-1]):
+            return math.nan
+        return float(durations[first])
 
 
 def _miss(final: ContactState, goal: ContactState, radius: float) -> np.ndarray:
@@ -648,7 +684,7 @@ def dynamic_error(
     for duration in values:
         trajectory = plan.trajectory(float(duration), timing)
         sim = roll_dynamics(body, trajectory.actuation(body), start, rate=rate)
-        rows.append(_miss(sim.final, trajectory.state([float(duration)]), body.radius))
+        rows.append(sim.miss(trajectory.state([float(duration)]), body.radius))
         rocking.append(sim.rocking)
         rim.append(np.nan if sim.rim is None else sim.rim)
     return DynamicError(durations=values, miss=np.array(rows).reshape(len(values), 5), rocking=np.array(rocking),

@@ -624,7 +624,8 @@ def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
     -------
     matplotlib.axes.Axes
         With the largest of the five misses, the position miss ``|u_ca - goal| / R``, the rocking
-        amplitude left after the end [rad], and a ``1 / T`` line through the longest duration's miss.
+        amplitude left after the end [rad], a ``1 / T`` line through the longest duration's miss,
+        and the quasi-static threshold (:attr:`DynamicError.threshold`).
     """
     if not isinstance(result, DynamicError):
         raise TypeError(f"result: must be a DynamicError, not {type(result).__name__}")
@@ -638,6 +639,12 @@ def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
     if finite.any():
         last = np.flatnonzero(finite)[-1]
         ax.loglog(T, result.largest[last] * T[last] / T, color="0.6", linewidth=0.8, label="$1/T$")
+    if np.isfinite(result.threshold):
+        ax.axvline(result.threshold, color="0.3", linestyle="-.", linewidth=0.8,
+                   label=f"quasi-static threshold {result.threshold:g} s")  # fmt: skip
+    # The durations as plain numbers (the span is often under two decades: no 10^k labels).
+    ax.set_xticks(T, [f"{t:g}" for t in T])
+    ax.xaxis.set_minor_formatter("")
     ax.set(xlabel="duration $T$ [s]", ylabel="miss", title="quasi-static actuation under the dynamics")
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize="small")
