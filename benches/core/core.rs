@@ -1,5 +1,5 @@
 //! Criterion benches of the core: the Viviani map, the planner, and the kernels they are made of.
-//! `cargo bench --bench core` (add `-- NAME` to run some). Numbers for the README come from
+//! `cd benches/core && cargo bench` (add `-- NAME` to run some). Numbers for the README come from
 //! `benches/peers.py`, which times the peers on the same work in the same process.
 
 use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
