@@ -176,6 +176,9 @@ fn plan_many<'py>(
     if columns != 2 || psis.len() != rows || n.len() != rows || chunk == 0 {
         return Err(PyValueError::new_err("targets: must have shape (N, 2), with psis and n of shape (N,)"));
     }
+    // The arguments every row shares are checked once: an invalid one is the call's error, not each row's.
+    let shared = planner::Request { method, radius, n: planner::Steps::Auto, target: [0.0; 2], psi: 0.0, max_polar_angle };
+    planner::validate(&shared).map_err(plan_error)?;
     let requests = (0..rows)
         .map(|i| {
             let steps = match usize::try_from(n[i]) {

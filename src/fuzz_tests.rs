@@ -1,8 +1,8 @@
 //! Property tests over the core's public functions with arbitrary numbers: nothing panics (inside
 //! each function's documented domain of indices and lengths), every plan returned closes within
 //! [`MAX_RESIDUAL`] under a second, independent re-simulation (plain RK4 at a fine fixed
-//! resolution), and outputs too large for memory are refused. Budgets are fixed for CI: `cases`
-//! per test and a minute per case.
+//! resolution), outputs too large for memory are refused, and no call takes more than a second
+//! ([`CALL_BOUND`]). Budgets are fixed for CI: `cases` per test and a minute per case.
 
 use crate::budget;
 use crate::circles::{circle_step, solve_radii};
@@ -14,8 +14,9 @@ use crate::planner::{closure_residual, composition, plan, simulate, wrap_angle, 
 use crate::trajectory::Maneuver;
 use crate::viviani::{solve_shape, step_grid};
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
+use proptest::test_runner::{RngSeed, TestCaseError};
 use std::f64::consts::PI;
+use std::time::{Duration, Instant};
 
 /// Any `f64`, with the awkward ones often: zeros, subnormals, huge, infinite, NaN.
 fn number() -> impl Strategy<Value = f64> {
@@ -55,6 +56,20 @@ fn config(cases: u32) -> ProptestConfig {
     ProptestConfig { cases, timeout: 60_000, failure_persistence: None, rng_seed, ..defaults }
 }
 
+/// The time bound of every call: no call of an entry point, whatever its input, takes longer than
+/// this beyond what its output needs (a case's outputs here are small: at most a few thousand
+/// values).
+const CALL_BOUND: Duration = Duration::from_secs(1);
+
+/// `call()`, failing the case if it takes longer than [`CALL_BOUND`].
+fn timed<T>(what: &str, call: impl FnOnce() -> T) -> Result<T, TestCaseError> {
+    let clock = Instant::now();
+    let out = call();
+    let spent = clock.elapsed();
+    prop_assert!(spent <= CALL_BOUND, "{what} took {spent:?}");
+    Ok(out)
+}
+
 /// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's
 /// verification but the kinematics.
 fn rk4_end(step: &MovementStep, n: usize, steps: usize) -> PlaneState<f64> {
@@ -77,7 +92,7 @@ proptest! {
                                    x in number(), y in number(), psi in number(), limit in number()) {
         let steps = if auto { Steps::Auto } else { Steps::Given(n) };
         let request = Request { method, radius, n: steps, target: [x, y], psi, max_polar_angle: limit };
-        if let Ok(p) = plan(&request) {
+        if let Ok(p) = timed("plan", || plan(&request))? {
             let n = p.n;
             prop_assert!(p.residual <= MAX_RESIDUAL, "{p:?}");
             // Plain RK4's own error at 8192 steps a step is far below 1e-9 for the plans it
@@ -91,7 +106,7 @@ proptest! {
     fn plans_from_the_paper_neighbourhood_close(method in method(), x in 0.05..0.35f64, y in -0.35..0.35f64,
                                                 psi in -3.2..3.2f64, n in 2..7usize) {
         let request = Request::new(method, 0.2, n, [x, y], psi);
-        if let Ok(p) = plan(&request) {
+        if let Ok(p) = timed("plan", || plan(&request))? {
             prop_assert!(p.residual <= MAX_RESIDUAL);
             prop_assert!(closure_residual(&rk4_end(&p.step, n, 8192), &request) <= 1e-7, "{p:?}");
         }
@@ -107,7 +122,7 @@ proptest! {
         let step = MovementStep { method: Method::Viviani, a, b, radius, theta };
         for method in [Method::Circles, Method::Viviani] {
             let step = MovementStep { method, ..step };
-            match simulate(&step, n.min(4), samples) {
+            match timed("simulate", || simulate(&step, n.min(4), samples))? {
                 Ok(sim) => prop_assert_eq!(sim.phi.len(), sim.psi.len()),
                 Err(e) => prop_assert!(e.name == "samples_per_step" && e.bytes > e.available as u128),
             }
@@ -115,14 +130,15 @@ proptest! {
             let _ = step.admissible();
         }
         let _ = circle_step(a, b, radius);
-        let _ = solve_radii(a, b, radius, theta);
-        let _ = solve_shape(a, b, &step_grid(64), theta);
+        let _ = timed("solve_radii", || solve_radii(a, b, radius, theta))?;
+        let _ = timed("solve_shape", || solve_shape(a, b, &step_grid(64), theta))?;
         let _ = composition(n.clamp(1, 1 << 20), a);
         prop_assert!(wrap_angle(a).is_nan() || wrap_angle(a).abs() <= PI);
         let (h, eta) = circle_steps(&[a, b], &[b, a], radius);
         prop_assert!(h.len() == 2 && eta.len() == 2);
         // Extrapolation takes an even count (the bindings check it); a huge one is refused by the budget.
-        match viviani_steps(&[a, 0.15], &[b, 0.01], radius, steps.max(1).saturating_mul(2), Scheme::Extrapolated) {
+        let steps = steps.max(1).saturating_mul(2);
+        match timed("viviani_steps", || viviani_steps(&[a, 0.15], &[b, 0.01], radius, steps, Scheme::Extrapolated))? {
             Ok((h, _)) => prop_assert!(h[0].is_nan() || h[0] >= 0.0),
             Err(e) => prop_assert!(e.name == "steps"),
         }

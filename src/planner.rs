@@ -86,6 +86,9 @@ impl std::error::Error for PlanError {}
 
 /// The largest `n` a request may ask for: verification integrates every one of the `n` steps.
 pub const MAX_N: usize = 10_000;
+/// The radii a request may have: (40)-(42) take the squares of body coordinates (up to `R^2`),
+/// which must neither overflow nor underflow (with a margin of `1e8` each way).
+pub const RADIUS_RANGE: (f64, f64) = (1e-150, 1e150);
 /// The largest `n` that `Steps::Auto` tries, and that an infeasible request is searched up to
 /// for the smallest `n` that reaches its target.
 pub const MAX_SEARCHED_N: usize = 256;
@@ -272,6 +275,10 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
     if !(request.radius.is_finite() && request.radius > 0.0) {
         return invalid("radius", "must be a finite number > 0");
     }
+    let (smallest, largest) = RADIUS_RANGE;
+    if !(smallest..=largest).contains(&request.radius) {
+        return invalid("radius", &format!("must lie in [{smallest:e}, {largest:e}], not {:e}", request.radius));
+    }
     if let Steps::Given(n) = request.n {
         if !(1..=MAX_N).contains(&n) {
             return invalid("n", &format!("must be an integer from 1 to {MAX_N}, not {n}"));
@@ -294,15 +301,17 @@ pub fn validate(request: &Request) -> Result<(), PlanError> {
 /// [`MAX_RESIDUAL`]. A branch is solved only where the image of the admissible region
 /// ([`Image`]) says a step may meet it; an infeasible request is told from the image alone (a
 /// solve runs only within the image's error of its boundary), with the smallest `n` that works.
-/// The target at the origin with `psi_des = 0 mod 2 pi` gives the empty plan.
+/// The target at the origin with `psi_des = 0 mod 2 pi` gives the empty plan, and so does a
+/// target whose `h_des / R` underflows (below the smallest normal number; its residual is that).
 pub fn plan(request: &Request) -> Result<Plan, PlanError> {
     validate(request)?;
     let h_des = Vector2::from(request.target).norm();
-    if h_des == 0.0 {
+    if h_des / request.radius < f64::MIN_POSITIVE {
+        // The origin, to the planner's arithmetic in units of R: h_des / R underflows.
         // (18) asks h(a, b) = 0 on every regular branch, and the singular ones (n eta = 2 pi m)
         // need psi_des = 0 mod 2 pi, where there is nothing to do.
         return if wrap_angle(request.psi) == 0.0 {
-            Ok(Plan::empty(request))
+            Ok(Plan { residual: h_des / request.radius, ..Plan::empty(request) })
         } else {
             Err(PlanError::TurnOnTheSpot { psi: wrap_angle(request.psi) })
         };
@@ -420,10 +429,12 @@ fn solve_grid() -> &'static PhiGrid {
 /// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
 /// body curve, so its rates are evaluated once per level and the `n` steps then taken one after
 /// another from the states they start at, the first from `start`. `None` if no two levels up to
-/// [`MAX_VERIFY_STEPS`] agree.
+/// [`MAX_VERIFY_STEPS`] agree, found as soon as the levels stop converging ([`Convergence`]):
+/// levels at their rounding floor, or at a target that underflows, never agree, and running them
+/// to the last level took a minute.
 pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Option<VerifiedEnd> {
     let segments = step.segments();
-    let mut steps = 2 * SOLVE_STEPS;
+    let (mut steps, mut convergence) = (2 * SOLVE_STEPS, Convergence::default());
     while steps <= MAX_VERIFY_STEPS {
         let built;
         let grids = if steps == 2 * SOLVE_STEPS {
@@ -443,14 +454,62 @@ pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Op
             psi: f.psi + (f.psi - c.psi) / 15.0,
         };
         let (level, previous) = (extrapolate(fine, mid), extrapolate(mid, coarse));
-        let moved = Vector2::new(level.u_a - previous.u_a, level.v_a - previous.v_a).norm() / step.radius;
-        if moved.max((level.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
+        let gap = level_gap(&level, &previous, step.radius);
+        if gap <= VERIFY_AGREEMENT {
             // The two agreeing levels, combined once more (as the solve's model is).
             return Some(VerifiedEnd { end: romberg(fine, mid, coarse), steps });
+        }
+        if convergence.stopped(gap) {
+            return None;
         }
         steps *= 2;
     }
     None
+}
+
+/// Whether a verification's levels still converge: they stop at a gap that is not finite, or when
+/// [`STALLED_LEVELS`] levels in a row came no closer than the closest gap so far. One level is not
+/// enough: near the chart's poles (a circle touching the equator) the first levels are not yet in
+/// RK4's asymptotic range, and a gap may grow once before it shrinks.
+#[derive(Debug)]
+struct Convergence {
+    closest: f64,
+    stalled: usize,
+}
+
+/// Levels in a row that may come no closer before a verification stops.
+const STALLED_LEVELS: usize = 2;
+
+impl Default for Convergence {
+    fn default() -> Self {
+        Self { closest: f64::INFINITY, stalled: 0 }
+    }
+}
+
+impl Convergence {
+    fn stopped(&mut self, gap: f64) -> bool {
+        if gap.is_nan() {
+            return true;
+        }
+        if gap < self.closest {
+            (self.closest, self.stalled) = (gap, 0);
+        } else {
+            self.stalled += 1;
+        }
+        self.stalled >= STALLED_LEVELS
+    }
+}
+
+/// How far two verification levels lie apart: `max(|u_ca - u_ca'| / R, |psi - psi'|)`, NaN where
+/// either is not finite.
+fn level_gap(level: &PlaneState<f64>, previous: &PlaneState<f64>, radius: f64) -> f64 {
+    let moved = Vector2::new(level.u_a - previous.u_a, level.v_a - previous.v_a).norm() / radius;
+    let turned = (level.psi - previous.psi).abs();
+    if moved.is_finite() && turned.is_finite() {
+        moved.max(turned)
+    } else {
+        f64::NAN
+    }
 }
 
 /// The grids of the first verification level of `method`, built once (the trigonometry of their
@@ -705,7 +764,13 @@ fn validate_between(request: &BetweenRequest) -> Result<(), PlanError> {
         target: [0.0; 2],
         psi: 0.0,
         max_polar_angle: limit,
-    })
+    })?;
+    let (start, goal) = (&request.start, &request.goal);
+    let distance = (goal.u_a - start.u_a).hypot(goal.v_a - start.v_a) / request.radius;
+    if !distance.is_finite() {
+        return invalid("goal", format!("its distance from start over radius overflows ({distance})"));
+    }
+    Ok(())
 }
 
 /// Plans `request`: the geodesic from the start's contact point to the pole and the one from the
@@ -771,15 +836,19 @@ pub fn between_residual(end: &ContactState, goal: &ContactState, radius: f64) ->
 const GEODESIC_STEPS: usize = 256;
 
 /// A geodesic stage's end by integration: Romberg-combined RK4 levels, doubled until two agree
-/// within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`), up to [`MAX_VERIFY_STEPS`].
+/// within [`VERIFY_AGREEMENT`] (times `R`, and in `psi`), up to [`MAX_VERIFY_STEPS`], stopped
+/// as [`verified_end`] is.
 fn verified_geodesic_end(g: &Geodesic, start: PlaneState<f64>) -> Option<PlaneState<f64>> {
     let mut previous = g.rolled_end(start, GEODESIC_STEPS);
-    let mut steps = 2 * GEODESIC_STEPS;
+    let (mut steps, mut convergence) = (2 * GEODESIC_STEPS, Convergence::default());
     while steps <= MAX_VERIFY_STEPS {
         let level = g.rolled_end(start, steps);
-        let moved = (level.u_a - previous.u_a).hypot(level.v_a - previous.v_a) / g.radius;
-        if moved.max((level.psi - previous.psi).abs()) <= VERIFY_AGREEMENT {
+        let gap = level_gap(&level, &previous, g.radius);
+        if gap <= VERIFY_AGREEMENT {
             return Some(level);
+        }
+        if convergence.stopped(gap) {
+            return None;
         }
         previous = level;
         steps *= 2;
@@ -899,11 +968,57 @@ mod tests {
     }
 
     #[test]
+    fn a_verification_stops_when_its_levels_stall_or_are_not_finite() {
+        let stops = |gaps: &[f64]| {
+            let mut convergence = Convergence::default();
+            gaps.iter().position(|&gap| convergence.stopped(gap))
+        };
+        assert_eq!(stops(&[1e-3, 2e-3, 1e-4, 1e-6]), None); // one level further apart: not yet
+        assert_eq!(stops(&[1e-3, 2e-3, 1e-3, 1e-4]), Some(2)); // two in a row no closer than 1e-3
+        assert_eq!(stops(&[1e-3, f64::NAN]), Some(1));
+        assert_eq!(stops(&[1e-3, 1e-3, 1e-4, 1e-4, 1e-5]), None); // stalls, each followed by progress
+    }
+
+    #[test]
+    fn requests_whose_scaled_quantities_underflow_or_overflow_are_answered_at_once() {
+        // Once 67 s: at R = f64::MAX every body coordinate's square overflows, no two verification
+        // levels agreed, and every n up to 256 ran its verification to the last level.
+        let request = Request {
+            method: Method::Circles,
+            radius: f64::MAX,
+            n: Steps::Auto,
+            target: [0.89, 0.17],
+            psi: -0.0,
+            max_polar_angle: 0.71,
+        };
+        let clock = std::time::Instant::now();
+        let answer = plan(&request);
+        assert!(clock.elapsed() < std::time::Duration::from_millis(10), "{:?}", clock.elapsed());
+        match answer {
+            Err(e @ PlanError::InvalidArgument { name: "radius", .. }) => assert!(e.to_string().contains("1e150"), "{e}"),
+            other => panic!("{other:?}"),
+        }
+        // h_des / R below the smallest normal number is the origin to the planner: the empty plan
+        // with that residual, or a turn on the spot.
+        let tiny = Request { radius: 1e150, target: [0.89e-159, 0.17e-159], max_polar_angle: FRAC_PI_2, ..request };
+        let p = plan(&tiny).unwrap();
+        assert!(p.n == 0 && p.residual > 0.0 && p.residual < f64::MIN_POSITIVE, "{p:?}");
+        assert!(matches!(plan(&Request { psi: 0.5, ..tiny }), Err(PlanError::TurnOnTheSpot { .. })));
+        // A verification whose levels are not finite stops at its first level.
+        let step = MovementStep { method: Method::Circles, a: 0.3 * f64::MAX, b: 0.2 * f64::MAX, radius: f64::MAX, theta: 0.0 };
+        let clock = std::time::Instant::now();
+        assert!(verified_end(&step, 16, PlaneState::origin()).is_none()); // 0.5 s to the last level
+        assert!(clock.elapsed() < std::time::Duration::from_millis(100), "{:?}", clock.elapsed());
+    }
+
+    #[test]
     fn invalid_requests_name_the_argument() {
         let base = paper_example(Method::Viviani);
         for (request, name) in [
             (Request { radius: -1.0, ..base }, "radius"),
             (Request { radius: f64::NAN, ..base }, "radius"),
+            (Request { radius: 2.0 * RADIUS_RANGE.1, ..base }, "radius"),
+            (Request { radius: 0.5 * RADIUS_RANGE.0, ..base }, "radius"),
             (Request { n: Steps::Given(0), ..base }, "n"),
             (Request { n: Steps::Given(MAX_N + 1), ..base }, "n"),
             (Request { n: Steps::Given(usize::MAX), ..base }, "n"),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import time
 import warnings
 
 import numpy as np
@@ -112,18 +113,28 @@ def maybe(valid, weight: int = 3):
 
 REFUSED = object()
 
+#: No call takes more than this [s] beyond what its output needs (``needs`` of :func:`outcome`).
+#: It is CPU time of the whole process (every thread of the core's), which the other work of a
+#: shared machine does not stretch as it does wall time.
+CALL_BOUND = 1.0
 
-def outcome(call, *names: str):
-    """Run ``call``: its result, or ``REFUSED`` if it raised an allowed error naming one of ``names``."""
+
+def outcome(call, *names: str, needs: float = 0.0):
+    """Run ``call``: its result, or ``REFUSED`` if it raised an allowed error naming one of ``names``;
+    it fails if the call took more than ``CALL_BOUND`` plus the ``needs`` of its output [s]."""
+    clock = time.process_time()
+    result = REFUSED
     try:
-        return call()
+        result = call()
     except ballplate.InfeasibleTarget as error:
         assert str(error).startswith(("no admissible movement step", "a turn on the spot")), error
     except (ValueError, TypeError, MemoryError) as error:
         message = str(error)
         assert "\n" not in message, message
         assert any(message.startswith(f"{name}:") for name in names), f"{type(error).__name__}: {message}"
-    return REFUSED
+    spent = time.process_time() - clock
+    assert spent <= CALL_BOUND + needs, f"the call took {spent:.2f} s"
+    return result
 
 
 def test_every_array_numpy_converts_is_accepted():
@@ -156,6 +167,7 @@ targets = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
 @example((0.2, 0.3), 0.5, 2**63, "viviani", 0.2)
 @example((0.2, 0.3), 10**400, 4, "viviani", 0.2)
 @example((1e308, 1e308), 0.5, 4, "viviani", 0.2)
+@example((0.89, 0.17), -0.0, "auto", "circles", 1.7976931348623157e308)  # once 67 s (with a limit of 0.71)
 @given(maybe(targets), maybe(st.floats(-7, 7)), maybe(st.integers(1, 8)), maybe(methods, 8), maybe(st.floats(0.2, 2)))
 def test_plan(target, psi, n, method, radius):
     p = outcome(
@@ -353,8 +365,10 @@ def test_plots(plan, radius, a, grid, quantity, shape):
        maybe(st.integers(1, 2)), maybe(st.integers(8, 12)))  # fmt: skip
 def test_animate(tmp_path_factory, plan, name, fps, frames_per_step, dpi):
     path = tmp_path_factory.mktemp("anim") / name if isinstance(name, str) else name
+    # Its output is frames: a second each at most (a few 3-D frames of at most 12 dpi take less).
+    frames = plan.n * frames_per_step if isinstance(plan, ballplate.Plan) and type(frames_per_step) is int else 0
     out = outcome(lambda: ballplate.animate(plan, path, fps, frames_per_step=frames_per_step, dpi=dpi),
-                  "plan", "path", "fps", "frames_per_step", "dpi")  # fmt: skip
+                  "plan", "path", "fps", "frames_per_step", "dpi", needs=frames)  # fmt: skip
     assert out is REFUSED or out.exists()
 
 
@@ -392,10 +406,14 @@ def test_cli(tmp_path_factory, capsys, data):
     argv = data.draw(command_lines(directory))
     if argv[0] == "map" and "--grid" not in argv:
         argv += ["--grid", "4"]  # the default 256 x 256 map takes a second
+    clock = time.process_time()
     try:
         code = cli.main(argv)
     except SystemExit as exit_:  # argparse: usage errors and --help
         code = exit_.code
+    spent = time.process_time() - clock
+    written = sum(path.stat().st_size for path in directory.rglob("*") if path.is_file())
+    assert spent <= CALL_BOUND + 1e-6 * written, (argv, spent, written)  # a microsecond a byte written
     err = capsys.readouterr().err
     if code:
         lines = err.strip().splitlines()

@@ -3,6 +3,8 @@
 import json
 import math
 import re
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -107,6 +109,21 @@ def test_the_extension_refuses_arrays_of_different_lengths():
         _core.movement_steps("viviani", np.zeros(3), np.zeros(4), 1.0, 16)
 
 
+def test_a_radius_whose_squares_overflow_is_refused_at_once():
+    # Once 67 s to be found infeasible: no two verification levels agreed at R = f64::MAX.
+    clock = time.perf_counter()
+    with pytest.raises(ValueError, match=r"^radius: must lie in \[1e-150, 1e150\]"):
+        ballplate.plan((0.89, 0.17), -0.0, "auto", method="circles", radius=sys.float_info.max, max_polar_angle=0.71)
+    assert time.perf_counter() - clock < 0.01
+
+
+def test_a_target_whose_scaled_distance_underflows_is_the_origin():
+    p = ballplate.plan((1e-160, 0.0), 2 * math.pi, "auto", radius=1e150)
+    assert p.n == 0 and 0 < p.residual < sys.float_info.min
+    with pytest.raises(ballplate.InfeasibleTarget, match="turn on the spot"):
+        ballplate.plan((1e-160, 0.0), 1.0, "auto", radius=1e150)
+
+
 def test_infeasible_target_is_a_value_error():
     assert issubclass(ballplate.InfeasibleTarget, ValueError)
     with pytest.raises(ValueError):
@@ -126,6 +143,8 @@ def test_angles_are_taken_mod_two_pi():
         (dict(radius=0.0), ValueError, "radius"),
         (dict(radius=-1.0), ValueError, "radius"),
         (dict(radius=float("nan")), ValueError, "radius"),
+        (dict(radius=1e151), ValueError, "radius"),
+        (dict(radius=1e-151), ValueError, "radius"),
         (dict(radius="big"), TypeError, "radius"),
         (dict(n=0), ValueError, "n"),
         (dict(n=2.5), ValueError, "n"),
