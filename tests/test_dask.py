@@ -96,8 +96,19 @@ def test_4096_map_through_zarr_matches(client, tmp_path):
     group = zarr.open_group(path, mode="r")
     assert dict(group.attrs) == {"method": "viviani", "radius": RADIUS}
     assert group["h"].shape == (4096, 4096) and group["h"].chunks == (1024, 1024)
-    expected = ballplate.step_map("viviani", RADIUS, 4096)
-    assert_same_map({name: group[name][...] for name in ("a", "b", "h", "eta")}, expected)
+    # The lattice of Fig. 9 in full: the cell centres of a / R in (1/2, 1) and b / R in (-1/4, 1/4).
+    centres = (np.arange(4096) + 0.5) / 4096
+    a, b = np.meshgrid((0.5 + 0.5 * centres) * RADIUS, (-0.25 + 0.5 * centres) * RADIUS, indexing="ij")
+    for name, expected in (("a", a), ("b", b)):
+        np.testing.assert_array_equal(bits(group[name][...]), bits(expected), err_msg=name)
+    # The step at 65536 cells drawn across the map (all 16 chunks), from the in-process kernel, bit
+    # for bit: the whole map in process would take as long again as the cluster's.
+    i, j = np.random.default_rng(4096).integers(4096, size=(2, 65536))
+    expected = ballplate.viviani_step(a[i, j], b[i, j], RADIUS)
+    assert np.isnan(expected[0]).any() and np.isfinite(expected[0]).any()  # cells outside the region too
+    assert len(set(zip(i // 1024, j // 1024, strict=True))) == 16
+    for name, values in zip(("h", "eta"), expected, strict=True):
+        np.testing.assert_array_equal(bits(group[name][...][i, j]), bits(values), err_msg=name)
     with pytest.raises(FileExistsError, match="path"):
         bd.step_map("circles", RADIUS, 8, chunks=4).to_zarr(path)
 
