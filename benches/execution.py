@@ -5,12 +5,15 @@ speed_gain = 0.05, heading = 0.02, slip = 0.02 and no measurement noise, over 10
 (``monte_carlo``, in parallel in the core). Prints the median final position error of both modes
 and their ratio, the planning time per replan (median over the runs of each run's mean), and for
 ``feedback="rate"`` at 100 Hz the ratio of simulated to wall-clock time (median over executions).
-Run from the repository root:
+Then the random starts of seeds 0-19 (``_random_start(default_rng(seed))``), step feedback under the
+same disturbance: each start's median final position error and the share of its runs that stop at
+``max_steps``. Run from the repository root:
 
     python benches/execution.py [--quick]
 
-Exits non-zero if step feedback is not 10x better than open loop, or rate feedback at 100 Hz is
-not faster than real time.
+Exits non-zero if step feedback is not 10x better than open loop, rate feedback at 100 Hz is not
+faster than real time, a start's median final error exceeds 2.5e-4 R, or more than 2 % of the
+runs over all starts stop at ``max_steps``.
 """
 
 from __future__ import annotations
@@ -27,6 +30,34 @@ import ballplate
 
 R = 0.2
 GOAL = (0.0, 0.0, 0.2, 0.3, math.pi / 6)
+#: The bars of the random starts: each start's median final error / R, the share of all runs
+#: that stop at max_steps.
+MEDIAN_BAR, MAX_STEPS_BAR = 2.5e-4, 0.02
+
+
+def _random_start(rng: np.random.Generator) -> tuple[float, float, float, float, float]:
+    """A start state: the contact point within 0.4 rad of the pole in each chart coordinate, the
+    plane point within 0.3 m of the origin, any psi."""
+    return (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
+            rng.uniform(-math.pi, math.pi))  # fmt: skip
+
+
+def random_starts(runs: int, disturbance: ballplate.Disturbance) -> bool:
+    """Step feedback from the starts of seeds 0-19: whether both bars hold."""
+    print(f"step feedback from the random starts of seeds 0-19, {runs} runs each:")
+    medians, stopped = [], 0
+    for seed in range(20):
+        start = _random_start(np.random.default_rng(seed))
+        r = ballplate.monte_carlo(start, GOAL, disturbance, runs, feedback="step", radius=R)
+        medians.append(float(np.median(r.position_errors)))
+        at_limit = r.stops.count("max_steps")
+        stopped += at_limit
+        print(f"  seed {seed:2d}: median final error / R {medians[-1]:.2e}, max_steps {at_limit}/{runs}, "
+              f"steps run {r.steps.min()}-{r.steps.max()}")  # fmt: skip
+    share = stopped / (20 * runs)
+    print(f"  worst median {max(medians):.2e} (bar {MEDIAN_BAR:.1e}), max_steps share {100 * share:.1f} % "
+          f"(bar {100 * MAX_STEPS_BAR:.0f} %)")  # fmt: skip
+    return max(medians) <= MEDIAN_BAR and share <= MAX_STEPS_BAR
 
 
 def main() -> int:
@@ -34,9 +65,7 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="fewer runs")
     args = parser.parse_args()
     runs, executions = (20, 3) if args.quick else (100, 7)
-    rng = np.random.default_rng(20261214)
-    start = (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
-             rng.uniform(-math.pi, math.pi))  # fmt: skip
+    start = _random_start(np.random.default_rng(20261214))
     d = ballplate.Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
     print(f"{runs} runs from {tuple(round(x, 3) for x in start)} to the paper's example, "
           "speed_gain 0.05, heading 0.02, slip 0.02, measurement 0")  # fmt: skip
@@ -60,7 +89,8 @@ def main() -> int:
                   f"{1e3 * np.median(run.planning_times):.3f} ms per plan (median)")  # fmt: skip
     speed = statistics.median(real_time)
     print(f"  rate 100 Hz: simulated / wall-clock time {speed:.1f} (median of {executions} executions)")
-    return 0 if ratio >= 10 and speed > 1 else 1
+    starts_hold = random_starts(runs, d)
+    return 0 if ratio >= 10 and speed > 1 and starts_hold else 1
 
 
 if __name__ == "__main__":
