@@ -31,6 +31,18 @@
 //! the chance of a smaller miss while steps are left, never starts one it has no steps left to
 //! finish, and stops ([`Stop::Settled`]) at a miss that going on is not expected to improve.
 //!
+//! # What a plan costs
+//!
+//! Every arrival at the pole under a speed gain or heading error misses it: a parking step ends
+//! where its curve, continued or cut short by `4 pi g` in `phi`, has got to, and a geodesic from
+//! polar angle `x` ends about `x |(g, delta)|` from the pole. The execution chases the pole with
+//! geodesics until one ends within the resolution (about four after each parking step at the
+//! issue's 5 % gain and 2 % heading, from 0.1 rad to 1e-6 rad), each a movement step. So the
+//! budget counts what a plan is expected to take: its units and, after each arrival at the pole,
+//! the expected length of the chase (the first passage of a random walk of `-ln |(g, delta)|`,
+//! by Wald's identity and the renewal theorem). The default `max_steps` is that of the first plan
+//! plus [`EXTRA_STEPS`], and the corrections left are the steps left over that of a correction.
+//!
 //! # The disturbance model
 //!
 //! Every kind is a standard deviation of zero-mean Gaussian draws; the draws are standard normals
@@ -78,7 +90,9 @@ pub const MAX_SPEED_GAIN: f64 = 1.0;
 pub const MAX_RATE: f64 = 1e4;
 /// The RK4 steps of the true system per movement step (at least one per tick).
 pub const STEPS_PER_STEP: usize = 512;
-/// Units that the feedback modes may run beyond the first plan's when `max_steps` is not given.
+/// Movement steps that the feedback modes may run beyond the ones the first plan is expected to
+/// take (its units and the geodesics that chase the pole after each arrival there, module doc)
+/// when `max_steps` is not given.
 pub const EXTRA_STEPS: usize = 48;
 
 /// The standard deviations of the disturbances and the seed of their draws (module doc).
@@ -142,7 +156,8 @@ pub struct ExecutionRequest {
     pub rate: f64,
     /// Stop once the measured state is within this of the goal ([`between_residual`]).
     pub tolerance: f64,
-    /// Stop after this many movement steps; `None`: the first plan's and [`EXTRA_STEPS`] more.
+    /// Stop after this many movement steps; `None`: the ones the first plan is expected to take
+    /// (module doc) and [`EXTRA_STEPS`] more.
     pub max_steps: Option<usize>,
 }
 
@@ -639,38 +654,107 @@ fn geodesics_only(request: &ExecutionRequest, from: ContactState) -> Result<Comp
     Ok(plan)
 }
 
+/// Where a speed gain of standard deviation `speed_gain` ends a parking step, over the gain's
+/// normal distribution: its curve continued beyond the pole, or cut short of it, by `4 pi |g|` in
+/// `phi` (the midpoint rule on `|g| / sigma` in `[0, 6]`): `(weight, polar angles of the two
+/// ends)` (a heading error turns the step about the pole, where it starts, so its end stays put).
+fn step_ends(step: MovementStep, speed_gain: f64, radius: f64) -> impl Iterator<Item = (f64, [f64; 2])> {
+    let pole = step.point(0.0);
+    // The polar angle of the step's point at `phi`: the arc angle of its chord.
+    let polar = move |phi: f64| {
+        let p = step.point(phi);
+        let chord = (0..3).map(|i| (p[i] - pole[i]).powi(2)).sum::<f64>().sqrt() / radius;
+        2.0 * (0.5 * chord).min(1.0).asin()
+    };
+    const NODES: usize = 48;
+    let width = 6.0 / NODES as f64;
+    (0..NODES).map(move |k| {
+        let t = width * (k as f64 + 0.5);
+        let reach = 4.0 * PI * speed_gain * t;
+        // Twice the standard normal density: |g| / sigma is half-normal.
+        let weight = 2.0 * (-0.5 * t * t).exp() / (2.0 * PI).sqrt() * width;
+        (weight, [polar(reach), polar(4.0 * PI - reach)])
+    })
+}
+
 /// The mean miss a correction by the parking stage `parking` is predicted to leave (positions over
 /// `R`): the slip and heading errors (both proportional to the motion, the plane error of a roll
 /// of length `l` has independent components of standard deviations `slip l` and `heading l`, so
 /// a mean length of `sqrt(slip^2 + heading^2) l / sqrt 2`) of its last step's own displacement
-/// and of the geodesics back to the pole from where the speed gain ends that step: its curve
-/// continued beyond the pole, or cut short of it, by `4 pi |g|` in `phi`, averaged over the
-/// gain's normal distribution (the midpoint rule on `|g| / sigma` in `[0, 6]`). Near the goal
-/// the second dominates: a step that moves the plane by `e` has a polar extent of about
-/// `e^(1/3)`, so the miss left falls only as the cube root of the miss corrected, and below some
-/// miss a correction leaves more than it removes.
+/// and of the geodesics back to the pole from where the speed gain ends that step
+/// ([`step_ends`]; a geodesic rolls the plane by `R` times its arc angle). Near the goal the
+/// second dominates: a step that moves the plane by `e` has a polar extent of about `e^(1/3)`,
+/// so the miss left falls only as the cube root of the miss corrected, and below some miss a
+/// correction leaves more than it removes.
 fn predicted_miss(parking: &Plan, disturbance: &Disturbance, radius: f64) -> f64 {
     if parking.n == 0 {
         return 0.0;
     }
-    let pole = parking.step.point(0.0);
-    let chord = |phi: f64| {
-        let p = parking.step.point(phi);
-        (0..3).map(|i| (p[i] - pole[i]).powi(2)).sum::<f64>().sqrt() / radius
-    };
-    const NODES: usize = 48;
-    let width = 6.0 / NODES as f64;
-    let back: f64 = (0..NODES)
-        .map(|k| {
-            let t = width * (k as f64 + 0.5);
-            let reach = 4.0 * PI * disturbance.speed_gain * t;
-            // Twice the standard normal density: |g| / sigma is half-normal.
-            let weight = 2.0 * (-0.5 * t * t).exp() / (2.0 * PI).sqrt() * width;
-            weight * 0.5 * (chord(reach) + chord(4.0 * PI - reach))
-        })
-        .sum();
+    let back: f64 = step_ends(parking.step, disturbance.speed_gain, radius).map(|(w, [a, b])| w * 0.5 * (a + b)).sum();
     let own = parking.request.target[0].hypot(parking.request.target[1]) / radius / parking.n as f64;
     disturbance.slip.hypot(disturbance.heading) / SQRT_2 * (own + back)
+}
+
+/// The moments `(E[Y], E[Y^2])` of `Y = -ln rho`, `rho` the factor by which a geodesic to the pole
+/// shrinks the contact point's polar angle, or `None` without speed gain and heading error (every
+/// geodesic ends at the pole). A geodesic from polar angle `x` (small) runs `(1 + g) x` in a
+/// direction turned by `delta` and ends at `x |1 - (1 + g) e^(i delta)|`, about `x |(g, delta)|`
+/// from the pole: with `g = sigma_g r cos t`, `delta = sigma_delta r sin t`, `r` Rayleigh and `t`
+/// uniform, independent, `ln rho = ln r + A(t)`, `A = ln(sigma_g^2 cos^2 t + sigma_delta^2 sin^2
+/// t) / 2`: `E[ln r] = (ln 2 - gamma) / 2`, `Var[ln r] = pi^2 / 24`, `E[A] = ln((sigma_g +
+/// sigma_delta) / 2)`, and `E[A^2]` by the midpoint rule over `t` in `[0, pi / 2]`.
+fn chase_moments(disturbance: &Disturbance) -> Option<(f64, f64)> {
+    let (sg, sd) = (disturbance.speed_gain, disturbance.heading);
+    if sg == 0.0 && sd == 0.0 {
+        return None;
+    }
+    const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+    let log_r = 0.5 * (2.0f64.ln() - EULER_GAMMA);
+    let mean_a = (0.5 * (sg + sd)).ln();
+    const NODES: usize = 512;
+    let second_a = (0..NODES)
+        .map(|k| {
+            let t = FRAC_PI_2 * (k as f64 + 0.5) / NODES as f64;
+            (0.5 * (sg * t.cos()).hypot(sd * t.sin()).powi(2).ln()).powi(2)
+        })
+        .sum::<f64>()
+        / NODES as f64;
+    let mean = -(log_r + mean_a);
+    Some((mean, PI * PI / 24.0 + log_r * log_r + 2.0 * log_r * mean_a + second_a))
+}
+
+/// The expected number of geodesics to the pole that the execution runs from a contact point at
+/// polar angle `polar` until one ends within the [`resolution`] of the pole (from where it plans
+/// from the pole): each shrinks the polar angle by a factor `rho` ([`chase_moments`]), so the
+/// count is the first passage of the random walk of `Y = -ln rho` over `L = ln(polar /
+/// resolution)`, whose mean is `(L + E[overshoot]) / E[Y]` (Wald), the overshoot's mean `E[Y^2] /
+/// (2 E[Y])` (the renewal theorem); at least one from beyond the resolution, none from within.
+fn chase(polar: f64, request: &ExecutionRequest) -> f64 {
+    let resolution = resolution(request);
+    if polar <= resolution {
+        return 0.0;
+    }
+    chase_moments(&request.disturbance)
+        .map_or(1.0, |(mean, second)| ((polar / resolution).ln() / mean + second / (2.0 * mean * mean)).max(1.0))
+}
+
+/// The movement steps a plan is expected to take under the request's disturbance: each
+/// repetition of its parking step and the geodesics that chase the pole from where the speed gain
+/// ends it ([`step_ends`], [`chase`]), its geodesic to the pole with the ones that chase the pole
+/// after it, and its geodesic from the pole.
+fn expected_steps(plan: &CompositePlan, request: &ExecutionRequest) -> f64 {
+    let radius = request.plan.radius;
+    plan.motions()
+        .iter()
+        .map(|motion| match motion {
+            Motion::Geodesic(g) if g.way == Way::ToPole => chase(g.polar_angle(), request).max(1.0),
+            Motion::Geodesic(_) => 1.0,
+            Motion::Steps(step, n) => {
+                let after: f64 = step_ends(*step, request.disturbance.speed_gain, radius).map(|(w, [a, b])| w * 0.5 * (chase(a, request) + chase(b, request))).sum();
+                *n as f64 * (1.0 + after)
+            }
+        })
+        .sum()
 }
 
 /// Optimal stopping of the corrections: the expected final miss of going on optimally when each
@@ -698,17 +782,16 @@ fn stopping_threshold(miss: f64, corrections: usize) -> f64 {
 /// The plan without its parking stage where the correction it makes is not worth making: its
 /// target (over `R`) and `psi_des` within the execution's resolution, or, for a correction with
 /// `budget` movement steps left, within the [`stopping_threshold`] of its [`predicted_miss`] with
-/// as many corrections left as the budget holds of this plan's units and (under a speed gain,
-/// which ends a step off the pole) one geodesic back: none, and it is not made. The residual then
-/// bounds the miss by them.
+/// as many corrections left as the budget holds of what this plan is expected to take
+/// ([`expected_steps`]: its units and the geodesics that chase the pole after its parking step):
+/// none, and it is not made. The residual then bounds the miss by them.
 fn without_needless_parking(mut plan: CompositePlan, request: &ExecutionRequest, budget: Option<usize>) -> CompositePlan {
     if let Some(p) = plan.parking {
         let radius = request.plan.radius;
         let size = (p.request.target[0].hypot(p.request.target[1]) / radius).max(wrap_angle(p.request.psi).abs());
         let mut threshold = resolution(request);
         if let Some(budget) = budget {
-            let back = usize::from(request.disturbance.speed_gain > 0.0);
-            let corrections = budget / (units_of(&plan).len() + back);
+            let corrections = (budget as f64 / expected_steps(&plan, request)).floor() as usize;
             threshold = threshold.max(stopping_threshold(predicted_miss(&p, &request.disturbance, radius), corrections));
         }
         if size <= threshold {
@@ -748,7 +831,7 @@ pub fn execute(request: &ExecutionRequest, run: u64) -> Result<Execution, PlanEr
     let first = first?;
     out.plans.push(PlanRecord { time, plan: first, seconds });
     let mut queue: Queue = units_of(&first).into_iter().map(|(u, s, k)| (u, 0, s, k)).collect();
-    let max_steps = request.max_steps.unwrap_or(queue.len() + EXTRA_STEPS);
+    let max_steps = request.max_steps.unwrap_or(expected_steps(&first, request).ceil() as usize + EXTRA_STEPS);
     let dt = 1.0 / request.rate;
     let mut walk = [0.0; 3];
     // Where the commanded curve of the next unit starts differs from the true contact point by
@@ -976,6 +1059,58 @@ mod tests {
             }
             let mean = sum / runs as f64;
             assert!((mean / predicted - 1.0).abs() < 0.15, "miss {miss:e}: predicted {predicted:e}, observed {mean:e}");
+        }
+    }
+
+    #[test]
+    fn the_chase_moments_are_the_closed_forms_of_a_half_normal_and_a_rayleigh_factor() {
+        // A gain alone: rho = |g|, E[-ln |Z|] = (gamma + ln 2) / 2, Var[ln |Z|] = pi^2 / 8; equal
+        // deviations: rho = sigma r, E[-ln r] = (gamma - ln 2) / 2, Var[ln r] = pi^2 / 24.
+        let gamma = 0.577_215_664_901_532_9;
+        let d = |speed_gain, heading| Disturbance { speed_gain, heading, ..Disturbance::none() };
+        assert_eq!(chase_moments(&Disturbance::none()), None);
+        for (disturbance, mean, variance) in [
+            (d(0.05, 0.0), -(0.05f64).ln() + 0.5 * (gamma + 2.0f64.ln()), PI * PI / 8.0),
+            (d(0.0, 0.02), -(0.02f64).ln() + 0.5 * (gamma + 2.0f64.ln()), PI * PI / 8.0),
+            (d(0.03, 0.03), -(0.03f64).ln() + 0.5 * (gamma - 2.0f64.ln()), PI * PI / 24.0),
+        ] {
+            let (m, second) = chase_moments(&disturbance).unwrap();
+            assert!((m - mean).abs() < 1e-9, "{disturbance:?}: {m} against {mean}");
+            assert!((second - m * m - variance).abs() < 1e-3, "{disturbance:?}: {} against {variance}", second - m * m);
+        }
+    }
+
+    #[test]
+    fn a_parking_step_and_its_chase_of_the_pole_take_the_expected_steps() {
+        // One parking step from the pole, then geodesics to the pole from where each arrival ended,
+        // until one ends within the resolution: the mean count over 300 draws of the true system
+        // against the expected steps of the plan of that step.
+        let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };
+        let d = Disturbance { speed_gain: 0.05, heading: 0.02, slip: 0.02, noise: 0.0, measurement: 0.0, seed: 9 };
+        for miss in [1e-3, 3e-2, 0.5] {
+            let start = ContactState { u_a: goal.u_a - 0.2 * miss, psi: goal.psi + miss, ..goal };
+            let r = request(start, d, Feedback::Step);
+            let plan = plan_between(&BetweenRequest { start, n: Steps::Given(1), ..r.plan }).unwrap();
+            let step = plan.parking.unwrap().step;
+            assert!(plan.first.is_none() && plan.last.is_none());
+            let quiet = request(start, Disturbance::none(), Feedback::Step);
+            assert_eq!(expected_steps(&plan, &quiet), 1.0, "without disturbance a plan takes its units");
+            let expected = expected_steps(&plan, &r);
+            let runs = 300;
+            let mut draws = Draws::new(d.seed, 0);
+            let mut count = 0;
+            for _ in 0..runs {
+                let mut end = rolled(&Unit::Step(step), &start, &mut draws, &d);
+                count += 1;
+                while end.polar_angle() > resolution(&r) {
+                    let back = Geodesic::new(end.u_o, end.v_o, Way::ToPole, 0.2).unwrap();
+                    end = rolled(&Unit::Geodesic(back), &end, &mut draws, &d);
+                    count += 1;
+                }
+            }
+            let mean = count as f64 / runs as f64;
+            assert!(expected > 3.0, "{expected}");
+            assert!((mean - expected).abs() < 0.25, "miss {miss:e}: expected {expected}, observed {mean}");
         }
     }
 

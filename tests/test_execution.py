@@ -255,7 +255,22 @@ def test_no_run_ends_on_a_correction_it_had_no_steps_left_to_finish():
         last = run.plans[run.unit_plan[-1]].stages[run.unit_stage[-1]]
         assert isinstance(last, Geodesic), (seed, run.stop, last)
         assert run.stop in ("settled", "max_steps")
-        assert run.steps <= len(run.plans[0].stages) - 1 + run.plans[0].stages[1].n + 48
+
+
+def test_the_default_budget_holds_a_long_first_plan_and_its_chases_of_the_pole():
+    # The first plan from this start has 12 parking steps. A 5 % gain ends each off the pole, and
+    # geodesics chase the pole from there (issue 19): a budget of the plan's units and 48 more
+    # ended the run inside the plan, a median 0.2 R from the goal.
+    start = _random_start(np.random.default_rng(3))
+    d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
+    runs = monte_carlo(start, GOAL, d, runs=6, feedback="step", radius=RADIUS)
+    first = execute(start, GOAL, radius=RADIUS, disturbance=d).plans[0]
+    assert first.parking.n == 12 and len(first.stages) == 2  # a geodesic to the pole, the steps
+    assert runs.steps.max() > 12 + 1 + 48  # the old budget would have cut a run short
+    # The plan done, the corrections leave about the floor of 1e-4 R, far below the 0.2 R of a
+    # plan cut short (a parking step moves the plane by about 0.03 R).
+    assert np.all(runs.position_errors < 2e-3), runs.position_errors
+    assert runs.stops.count("max_steps") <= 1, runs.stops
 
 
 def test_disturbance_arguments_are_checked_by_name():

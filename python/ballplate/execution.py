@@ -340,7 +340,12 @@ def execute(
         The feedback modes stop once the measured state is within this of the goal: positions
         over ``R``, ``u_o, v_o`` and ``psi`` (mod 2 pi) in radians, as a plan's residual.
     max_steps : int, optional
-        Stop after this many movement steps; default: the first plan's and 48 more.
+        Stop after this many movement steps; default: the ones the first plan is expected to
+        take under ``disturbance`` and 48 more. Every arrival at the pole under a speed gain or
+        heading error misses it, and the execution chases the pole with geodesics until one ends
+        within the resolution (about four after each parking step at a 5 % gain): the expected
+        steps count them, after each parking step and each geodesic to the pole, as does the rule
+        that a correction is started only where the steps left hold what it is expected to take.
 
     Returns
     -------
