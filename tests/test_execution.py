@@ -226,35 +226,44 @@ def _random_start(rng):
     return (u_o, v_o, u_a, v_a, rng.uniform(-math.pi, math.pi))
 
 
-def test_replanning_after_every_step_beats_open_loop_tenfold():
-    start = _random_start(np.random.default_rng(20261214))
-    d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
-    open_loop = monte_carlo(start, GOAL, d, runs=100, feedback="none", radius=RADIUS)
-    closed = monte_carlo(start, GOAL, d, runs=100, feedback="step", radius=RADIUS)
+_RANDOM_START = _random_start(np.random.default_rng(20261214))
+_BENCH_DISTURBANCE = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
+
+
+@pytest.fixture(scope="module")
+def closed_loop():
+    """Step feedback from the benchmark's random start, 100 runs (shared by the tests below)."""
+    return monte_carlo(_RANDOM_START, GOAL, _BENCH_DISTURBANCE, runs=100, feedback="step", radius=RADIUS)
+
+
+def test_replanning_after_every_step_beats_open_loop_tenfold(closed_loop):
+    open_loop = monte_carlo(_RANDOM_START, GOAL, _BENCH_DISTURBANCE, runs=100, feedback="none", radius=RADIUS)
+    closed = closed_loop
     open_median, closed_median = np.median(open_loop.position_errors), np.median(closed.position_errors)
     assert closed_median * 10 <= open_median, (open_median, closed_median)
     assert open_median > 1e-2  # five per cent of the motion, uncorrected
     assert set(open_loop.stops) == {"plan_done"}
 
 
-def test_replanning_without_measurement_noise_ends_within_a_thousandth_of_r():
-    start = _random_start(np.random.default_rng(20261214))
-    d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=99)
-    closed = monte_carlo(start, GOAL, d, runs=100, feedback="step", radius=RADIUS)
-    assert np.median(closed.position_errors) < 1e-3
-    assert set(closed.stops) <= {"settled", "max_steps"}
+def test_replanning_without_measurement_noise_ends_within_a_thousandth_of_r(closed_loop):
+    assert np.median(closed_loop.position_errors) < 1e-3
+    assert set(closed_loop.stops) <= {"settled", "max_steps"}
 
 
 def test_no_run_ends_on_a_correction_it_had_no_steps_left_to_finish():
-    # A speed gain ends a parking step off the pole, so a correction is the step and the geodesic
-    # back: one started with a single step left would end the run far from the goal.
-    start = _random_start(np.random.default_rng(20261214))
+    # A speed gain ends a parking step off the pole, so a correction is the step and the geodesics
+    # that chase the pole after it, each ending off the pole by a few per cent of its length: one
+    # started without the steps left for the whole chase would end the run off the pole.
+    stops = []
     for seed in range(12):
         d = Disturbance(speed_gain=0.05, heading=0.02, slip=0.02, seed=seed)
-        run = execute(start, GOAL, radius=RADIUS, disturbance=d)
+        run = execute(_RANDOM_START, GOAL, radius=RADIUS, disturbance=d)
         last = run.plans[run.unit_plan[-1]].stages[run.unit_stage[-1]]
         assert isinstance(last, Geodesic), (seed, run.stop, last)
-        assert run.stop in ("settled", "max_steps")
+        stops.append(run.stop)
+        if run.stop == "settled":  # the chase done: within the tolerance of the pole
+            assert math.hypot(run.final_error[0], run.final_error[1]) < 1.001e-6, (seed, run.final_error)
+    assert set(stops) <= {"settled", "max_steps"} and stops.count("max_steps") <= 1, stops
 
 
 def test_the_default_budget_holds_a_long_first_plan_and_its_chases_of_the_pole():
