@@ -750,7 +750,9 @@ fn expected_steps(plan: &CompositePlan, request: &ExecutionRequest) -> f64 {
             Motion::Geodesic(g) if g.way == Way::ToPole => chase(g.polar_angle(), request).max(1.0),
             Motion::Geodesic(_) => 1.0,
             Motion::Steps(step, n) => {
-                let after: f64 = step_ends(*step, request.disturbance.speed_gain, radius).map(|(w, [a, b])| w * 0.5 * (chase(a, request) + chase(b, request))).sum();
+                let after: f64 = step_ends(*step, request.disturbance.speed_gain, radius)
+                    .map(|(w, [a, b])| w * 0.5 * (chase(a, request) + chase(b, request)))
+                    .sum();
                 *n as f64 * (1.0 + after)
             }
         })
