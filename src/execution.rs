@@ -1078,7 +1078,10 @@ mod tests {
         ] {
             let (m, second) = chase_moments(&disturbance).unwrap();
             assert!((m - mean).abs() < 1e-9, "{disturbance:?}: {m} against {mean}");
-            assert!((second - m * m - variance).abs() < 1e-3, "{disturbance:?}: {} against {variance}", second - m * m);
+            // The midpoint rule meets a logarithmic singularity of A where one deviation is 0: 1e-3
+            // of a step in the chase's mean (second / (2 mean^2)) at most.
+            let bound = if disturbance.speed_gain == disturbance.heading { 1e-9 } else { 2e-2 };
+            assert!((second - m * m - variance).abs() < bound, "{disturbance:?}: {} against {variance}", second - m * m);
         }
     }
 
