@@ -116,11 +116,12 @@ impl Hemisphere {
             return Err(BodyError { argument: "center_of_mass", reason: format!("must be finite, not {center_of_mass:?}") });
         }
         let solid = Matrix3::from_diagonal(&Vector3::new(83.0 / 320.0, 83.0 / 320.0, 0.4)) * (mass * radius * radius);
-        if p.inertia.is_none() && !(solid.iter().all(|x| x.is_finite()) && solid.cholesky().is_some()) {
-            // The solid hemisphere's inertia M R^2 diag(83/320, 83/320, 2/5) under- or overflows.
+        if p.inertia.is_none() && !solid.diagonal().iter().all(|x| x.is_normal()) {
+            // The solid hemisphere's inertia M R^2 diag(83/320, 83/320, 2/5) under- or overflows
+            // (subnormal moments of inertia have lost their precision).
             let reason = format!(
-                "gives a solid hemisphere's inertia mass * radius**2 = {} that is not a positive finite number \
-                 (radius = {radius}); pass inertia",
+                "gives a solid hemisphere's inertia mass * radius**2 = {:e} that is not a normal positive finite \
+                 number (radius = {radius}); pass inertia",
                 mass * radius * radius
             );
             return Err(BodyError { argument: "mass", reason });
@@ -332,7 +333,7 @@ mod tests {
     #[test]
     fn bad_bodies_name_their_argument() {
         let base = Parameters::solid(0.2, 1.0, 1.0);
-        let cases: [(Parameters, &str); 10] = [
+        let cases: [(Parameters, &str); 11] = [
             (Parameters { radius: 0.0, ..base }, "radius"),
             (Parameters { mass: f64::NAN, ..base }, "mass"),
             (Parameters { load_mass: -1.0, ..base }, "load_mass"),
@@ -342,7 +343,8 @@ mod tests {
             (Parameters { load_height: 0.08, ..base }, "load_height"), // m h > 3 M R / 8
             (Parameters { inertia: Some([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]), ..base }, "inertia"),
             (Parameters { center_of_mass: Some([0.3, 0.0, -0.075]), ..base }, "face_radius"),
-            (Parameters { mass: 1e-320, ..base }, "mass"), // M R^2 underflows to 0
+            (Parameters { mass: 1e-320, ..base }, "mass"), // M R^2 = 4e-322 (subnormal)
+            (Parameters { mass: 1e300, radius: 1e10, ..base }, "mass"), // M R^2 overflows
         ];
         for (p, argument) in cases {
             assert_eq!(Hemisphere::new(&p).unwrap_err().argument, argument, "{p:?}");
