@@ -113,16 +113,17 @@ def maybe(valid, weight: int = 3):
 
 REFUSED = object()
 
-#: No call takes more than this [s] beyond what its output needs (``needs`` of :func:`outcome`).
-#: It is CPU time of the whole process (every thread of the core's), which the other work of a
-#: shared machine does not stretch as it does wall time.
+#: No call takes more than this [s] beyond what its output needs (``needs`` of :func:`outcome`):
+#: the smaller of its wall time, which other work on a shared machine stretches, and the process's
+#: CPU time (every thread of the core's), which other threads of the process add to (a rayon pool
+#: let go, a server's threads). A call that is slow is slow by both.
 CALL_BOUND = 1.0
 
 
 def outcome(call, *names: str, needs: float = 0.0):
     """Run ``call``: its result, or ``REFUSED`` if it raised an allowed error naming one of ``names``;
     it fails if the call took more than ``CALL_BOUND`` plus the ``needs`` of its output [s]."""
-    clock = time.process_time()
+    clock, wall = time.process_time(), time.perf_counter()
     result = REFUSED
     try:
         result = call()
@@ -132,7 +133,7 @@ def outcome(call, *names: str, needs: float = 0.0):
         message = str(error)
         assert "\n" not in message, message
         assert any(message.startswith(f"{name}:") for name in names), f"{type(error).__name__}: {message}"
-    spent = time.process_time() - clock
+    spent = min(time.process_time() - clock, time.perf_counter() - wall)
     assert spent <= CALL_BOUND + needs, f"the call took {spent:.2f} s"
     return result
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from . import _checks, _core
 
-#: The most threads :func:`set_num_threads` starts.
-MAX_THREADS = 1024
+#: The most threads :func:`set_num_threads` starts: starting 700 took a second on the project's
+#: 2-core machine (issue 19: every request answered fast), 256 about a third of one.
+MAX_THREADS = 256
 
 
 def set_num_threads(threads: int) -> None:
