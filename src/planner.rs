@@ -403,7 +403,8 @@ pub fn plan_many(requests: &[Request]) -> Vec<Result<Plan, PlanError>> {
 /// `max(|u_ca(end) - target| / R, |psi(end) - psi_des| mod 2 pi)`.
 pub fn closure_residual(end: &PlaneState<f64>, request: &Request) -> f64 {
     let miss = Vector2::new(end.u_a - request.target[0], end.v_a - request.target[1]).norm() / request.radius;
-    miss.max(wrap_angle(end.psi - request.psi).abs())
+    // psi_des wrapped first: a huge one (1e272) would swallow end.psi in the difference.
+    miss.max(wrap_angle(end.psi - wrap_angle(request.psi)).abs())
 }
 
 /// The end of a maneuver as verification finds it, and the level that gave it.
@@ -965,6 +966,25 @@ mod tests {
             assert!(farthest <= p.max_polar_angle_reached + 1e-12 && farthest > p.max_polar_angle_reached - 1e-6);
             assert!(plan(&Request { n: Steps::Given(p.n - 1), ..request }).is_err());
         }
+    }
+
+    #[test]
+    fn a_huge_psi_des_plans_as_its_wrapped_angle() {
+        // Found by the fuzz suite's time bound: at psi_des = -1.2e272 every solve's closure
+        // residual lost end.psi in the difference, so every n up to 256 was refused (5 s).
+        let request = Request {
+            method: Method::Circles,
+            radius: 0.8506939640468606,
+            n: Steps::Auto,
+            target: [0.0, 0.6625699617401349],
+            psi: -1.2199923124263707e272,
+            max_polar_angle: 0.7111128900829945,
+        };
+        let (huge, wrapped) = (plan(&request).unwrap(), plan(&Request { psi: wrap_angle(request.psi), ..request }).unwrap());
+        assert_eq!(huge.n, wrapped.n);
+        let (h, w) = (huge.step, wrapped.step);
+        assert!((h.a - w.a).abs().max((h.b - w.b).abs()).max((h.theta - w.theta).abs()) < 1e-12, "{h:?} {w:?}");
+        assert!(huge.residual <= MAX_RESIDUAL);
     }
 
     #[test]
