@@ -524,6 +524,10 @@ def test_roll_dynamics_and_actuation(duration, rate, t, k, offset, start):
                                                   else start, duration=duration, rate=rate),
                   "start", "duration", "rate")  # fmt: skip
     assert sim is REFUSED or len(sim.t) == len(sim.normal_force)
+    if sim is not REFUSED:
+        goal = ballplate.ContactState(*start) if isinstance(start, tuple) else start
+        miss = outcome(lambda: sim.miss(goal, duration), "goal", "radius")  # any values as the radius
+        assert miss is REFUSED or miss.shape == (5,)
     trajectory = ballplate.plan(method="viviani", **EXAMPLE).trajectory(40.0)
     act = trajectory.actuation(body)
     out = outcome(lambda: act.evaluate(t, k), "t", "k")
@@ -539,3 +543,4 @@ def test_dynamic_error(duration, timing, rate):
     out = outcome(lambda: ballplate.dynamic_error(plan, body, [duration], timing, rate=rate),
                   "durations", "timing", "rate")  # fmt: skip
     assert out is REFUSED or out.miss.shape == (1, 5)
+    assert out is REFUSED or math.isnan(out.threshold)  # one duration: no threshold

@@ -498,6 +498,8 @@ class DynamicSimulation:
             ``|u_o - goal|``, ``|v_o - goal|`` [rad], ``|u_a - goal| / R``, ``|v_a - goal| / R``
             and ``|psi - psi_goal|`` (mod ``2 pi``) [rad].
         """
+        if not isinstance(goal, ContactState):
+            raise TypeError(f"goal: must be a ContactState, not {type(goal).__name__}")
         return _miss(self.final, goal, _checks.positive(radius, "radius"))
 
 
