@@ -522,7 +522,7 @@ def test_roll_dynamics_and_actuation(duration, rate, t, k, offset, start):
     load = (samples, position, np.zeros((11, 2)), np.zeros((11, 2)))
     sim = outcome(lambda: ballplate.roll_dynamics(body, load, ballplate.ContactState(*start) if isinstance(start, tuple)
                                                   else start, duration=duration, rate=rate),
-                  "start", "duration", "rate")  # fmt: skip
+                  "load", "start", "duration", "rate")  # fmt: skip
     assert sim is REFUSED or len(sim.t) == len(sim.normal_force)
     if sim is not REFUSED:
         goal = ballplate.ContactState(*start) if isinstance(start, tuple) else start
