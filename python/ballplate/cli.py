@@ -148,7 +148,10 @@ def _cmd_dynamics(args: argparse.Namespace) -> None:
     for figure, path in zip((paths, error), figures.values(), strict=True):
         figure.savefig(path, dpi=120, bbox_inches="tight")
         pyplot.close(figure)
-    nan_to_none = lambda values: [None if math.isnan(v) else float(v) for v in values]  # noqa: E731
+
+    def nan_to_none(values: np.ndarray) -> list[float | None]:  # JSON has no NaN
+        return [None if math.isnan(v) else float(v) for v in values]
+
     summary = {
         "plan": planned.to_dict(), "body": {"radius": body.radius, "mass": body.mass, "load_mass": body.load_mass,
         "load_height": body.load_height, "face_radius": body.face_radius, "friction": body.friction,
