@@ -430,9 +430,10 @@ fn solve_grid() -> &'static PhiGrid {
 /// `N / 4` share their points). Every step of the maneuver is integrated: the `n` steps trace one
 /// body curve, so its rates are evaluated once per level and the `n` steps then taken one after
 /// another from the states they start at, the first from `start`. `None` if no two levels up to
-/// [`MAX_VERIFY_STEPS`] agree, found as soon as the levels stop converging ([`Convergence`]):
-/// levels at their rounding floor, or at a target that underflows, never agree, and running them
-/// to the last level took a minute.
+/// [`MAX_VERIFY_STEPS`] agree, found as soon as the levels stop converging (a gap that is not
+/// finite, or two levels in a row no closer than the closest so far): levels at their rounding
+/// floor, or at a target that underflows, never agree, and running them to the last level took a
+/// minute.
 pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Option<VerifiedEnd> {
     let segments = step.segments();
     let (mut steps, mut convergence) = (2 * SOLVE_STEPS, Convergence::default());
