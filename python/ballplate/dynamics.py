@@ -249,7 +249,14 @@ class ActuationSamples:
     derivatives: np.ndarray
 
     def table(self) -> np.ndarray:
-        """The samples as one array, columns ``ACTUATION_COLUMNS``: shape ``(N, 7)``."""
+        """The samples as one array.
+
+        Returns
+        -------
+        ndarray, shape (N, 7)
+            Columns ``ACTUATION_COLUMNS``: the time, then the position, velocity and
+            acceleration's ``x`` and ``y``.
+        """
         return np.column_stack([self.t, self.derivatives.reshape(len(self.t), 6)])
 
 
@@ -357,6 +364,13 @@ class Actuation:
 
     def to_csv(self, path: str | os.PathLike[str], rate: float) -> int:
         """Write :meth:`sample` ``(rate)`` to a CSV file, columns ``ACTUATION_COLUMNS``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+        rate : float
+            Samples per second, ``> 0``.
 
         Returns
         -------
