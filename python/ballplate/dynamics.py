@@ -221,22 +221,17 @@ def _hermite(t0: float, step: float, nodes: np.ndarray, t: np.ndarray) -> np.nda
     s = (t - t0) / step - i
     a, b = nodes[i], nodes[i + 1]
     out = np.zeros((len(t), 6))
+    powers = np.arange(6)
+    scales = np.array([1, step, step**2])
     with np.errstate(over="ignore", invalid="ignore"):  # velocities near the largest float: inf, then NaN
-        _hermite_into(out, s, step, a, b)
+        for k in range(3):  # the k-th derivative of the basis at s
+            factors = np.array([math.perm(p, k) for p in powers], dtype=float)
+            basis = (_HERMITE * factors) @ (s[None, :] ** np.maximum(powers - k, 0)[:, None])  # (6, N)
+            for side, values in ((0, a), (3, b)):
+                for j in range(3):
+                    out[:, 2 * k : 2 * k + 2] += (basis[side + j] * scales[j])[:, None] * values[:, 2 * j : 2 * j + 2]
+            out[:, 2 * k : 2 * k + 2] /= step**k
     return out
-
-
-def _hermite_into(out: np.ndarray, s: np.ndarray, step: float, a: np.ndarray, b: np.ndarray) -> None:
-    """:func:`_hermite`'s sums into ``out``, at the fractions ``s`` of the intervals from ``a`` to ``b``."""
-    for k in range(3):  # the k-th derivative of the basis at s
-        powers = np.arange(6)
-        factors = np.array([math.perm(p, k) for p in powers], dtype=float)
-        basis = (_HERMITE * factors) @ (s[None, :] ** np.maximum(powers - k, 0)[:, None])  # (6, N)
-        scales = np.array([1, step, step**2])
-        for side, values in ((0, a), (3, b)):
-            for j in range(3):
-                out[:, 2 * k : 2 * k + 2] += (basis[side + j] * scales[j])[:, None] * values[:, 2 * j : 2 * j + 2]
-        out[:, 2 * k : 2 * k + 2] /= step**k
 
 
 @dataclass(frozen=True)
@@ -444,9 +439,8 @@ def _from_samples(body: Hemisphere, load: object) -> Actuation:
         raise ValueError(f"load: positions, velocities and accelerations must each have shape ({len(t)}, 2)")
     if not all(np.isfinite(c).all() for c in columns):
         raise ValueError("load: positions, velocities and accelerations must be finite")
-    face = float(body.face_radius or body.radius)
-    if not (np.hypot(*columns[0].T) <= face).all():
-        raise ValueError(f"load: every position must lie on the face, within {face:g} of its centre")
+    if not (np.hypot(*columns[0].T) <= body.face_radius).all():
+        raise ValueError(f"load: every position must lie on the face, within {body.face_radius:g} of its centre")
     step = (t[-1] - t[0]) / (len(t) - 1)
     if not step > 0 or not np.allclose(np.diff(t), step, rtol=1e-9, atol=0):
         raise ValueError("load: the times must be increasing and equally spaced")

@@ -598,7 +598,7 @@ def actuation(
     samples = _checks.count(samples, "samples", minimum=2, maximum=10**7)
     ax = _axes(ax)
     rim = np.linspace(0.0, _TWO_PI, 361)
-    face = float(body.face_radius or body.radius)
+    face = body.face_radius
     ax.plot(face * np.cos(rim), face * np.sin(rim), color="0.4", linewidth=1.0, label="face rim")
     t = np.linspace(actuation.start, actuation.end, samples)
     load = actuation.evaluate(t)
