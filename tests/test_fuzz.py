@@ -512,6 +512,19 @@ def test_hemisphere_and_equilibrium_load(radius, mass, load_mass, height, face, 
     assert out is REFUSED or out.shape[-1] == 2
 
 
+#: What one sample of an actuation needs at most [s] (measured: 4 to 10 microseconds).
+SAMPLE_SECONDS = 2e-5
+
+
+def sample_count(rate, seconds: float) -> float:
+    """The samples ``rate`` asks for over ``seconds``: 0 where it is not a positive real number."""
+    try:
+        value = float(np.asarray(rate, dtype=float).item()) if np.ndim(rate) == 0 else 0.0
+    except (TypeError, ValueError, OverflowError):
+        return 0.0
+    return value * seconds if math.isfinite(value) and value > 0 else 0.0
+
+
 @budget("dynamics")
 @given(maybe(st.floats(0.1, 1.5)), maybe(st.floats(1, 300)), maybe(times), maybe(st.integers(0, 2)),
        maybe(st.floats(-0.05, 0.05)), maybe(states))  # fmt: skip
@@ -532,7 +545,12 @@ def test_roll_dynamics_and_actuation(duration, rate, t, k, offset, start):
     act = trajectory.actuation(body)
     out = outcome(lambda: act.evaluate(t, k), "t", "k")
     assert out is REFUSED or out.shape == (np.size(t), 2)
-    out = outcome(lambda: act.sample(rate).t, "rate")
+    # Its output is samples, each a few microseconds (the trajectory's state and jets at its time):
+    # a request of millions is valid and needs its seconds, so the suite leaves those out.
+    requested = sample_count(rate, act.end - act.start)
+    if requested < 2e5 or requested > 1e10:  # 1e10 samples fit in no memory: refused at once
+        out = outcome(lambda: act.sample(rate).t, "rate", needs=SAMPLE_SECONDS * requested)
+        assert out is REFUSED or len(out) == math.floor(requested * (1 + 1e-12)) + 1
 
 
 @budget("plot")
