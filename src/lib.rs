@@ -22,10 +22,14 @@
 //!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
 //!    parking, geodesic);
 //! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 9a. [`topp`]: the fastest execution of a path under limits (TOPP-RA over the plan's jets);
-//! 10. [`execution`]: plans executed under disturbances, open loop and with replanning from the
+//! 10. [`body`], [`dynamics`] and [`feedforward`]: the physical hemisphere and its load (the model
+//!     and its statics), the equations of motion and their RK4 integration with the inverse
+//!     dynamics at an instant, and the load path that makes the dynamics follow a trajectory
+//!     (stable inversion);
+//! 11. [`topp`]: the fastest execution of a path under limits (TOPP-RA over the plan's jets);
+//! 12. [`execution`]: plans executed under disturbances, open loop and with replanning from the
 //!     measured state, and Monte Carlo over many runs;
-//! 11. `bindings`: the Python extension.
+//! 13. `bindings`: the Python extension.
 //!
 //! ```
 //! use ballplate::curves::Method;
@@ -61,6 +65,10 @@ pub mod planner;
 
 pub mod maps;
 pub mod trajectory;
+
+pub mod body;
+pub mod dynamics;
+pub mod feedforward;
 
 pub mod topp;
 

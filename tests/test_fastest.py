@@ -143,7 +143,7 @@ def test_too_small_a_grid_names_the_argument(grid, name):
 
 
 def test_the_limits_must_be_limits():
-    with pytest.raises(TypeError, match="^limits:"):
+    with pytest.raises(TypeError, match=r"^limits:"):
         paper_plan("viviani").fastest({"contact_speed": 1.0})  # type: ignore[arg-type]
 
 

@@ -8,8 +8,10 @@ same calls every time; ``BALLPLATE_FUZZ_SCALE`` multiplies the budget for a long
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import time
 import warnings
 
 import numpy as np
@@ -112,18 +114,29 @@ def maybe(valid, weight: int = 3):
 
 REFUSED = object()
 
+#: No call takes more than this [s] beyond what its output needs (``needs`` of :func:`outcome`):
+#: the smaller of its wall time, which other work on a shared machine stretches, and the process's
+#: CPU time (every thread of the core's), which other threads of the process add to (a rayon pool
+#: let go, a server's threads). A call that is slow is slow by both.
+CALL_BOUND = 1.0
 
-def outcome(call, *names: str):
-    """Run ``call``: its result, or ``REFUSED`` if it raised an allowed error naming one of ``names``."""
+
+def outcome(call, *names: str, needs: float = 0.0):
+    """Run ``call``: its result, or ``REFUSED`` if it raised an allowed error naming one of ``names``;
+    it fails if the call took more than ``CALL_BOUND`` plus the ``needs`` of its output [s]."""
+    clock, wall = time.process_time(), time.perf_counter()
+    result = REFUSED
     try:
-        return call()
+        result = call()
     except ballplate.InfeasibleTarget as error:
         assert str(error).startswith(("no admissible movement step", "a turn on the spot")), error
     except (ValueError, TypeError, MemoryError) as error:
         message = str(error)
         assert "\n" not in message, message
         assert any(message.startswith(f"{name}:") for name in names), f"{type(error).__name__}: {message}"
-    return REFUSED
+    spent = min(time.process_time() - clock, time.perf_counter() - wall)
+    assert spent <= CALL_BOUND + needs, f"the call took {spent:.2f} s"
+    return result
 
 
 def test_every_array_numpy_converts_is_accepted():
@@ -156,6 +169,7 @@ targets = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
 @example((0.2, 0.3), 0.5, 2**63, "viviani", 0.2)
 @example((0.2, 0.3), 10**400, 4, "viviani", 0.2)
 @example((1e308, 1e308), 0.5, 4, "viviani", 0.2)
+@example((0.89, 0.17), -0.0, "auto", "circles", 1.7976931348623157e308)  # once 67 s (with a limit of 0.71)
 @given(maybe(targets), maybe(st.floats(-7, 7)), maybe(st.integers(1, 8)), maybe(methods, 8), maybe(st.floats(0.2, 2)))
 def test_plan(target, psi, n, method, radius):
     p = outcome(
@@ -376,8 +390,10 @@ def test_plots(plan, radius, a, grid, quantity, shape):
        maybe(st.integers(1, 2)), maybe(st.integers(8, 12)))  # fmt: skip
 def test_animate(tmp_path_factory, plan, name, fps, frames_per_step, dpi):
     path = tmp_path_factory.mktemp("anim") / name if isinstance(name, str) else name
+    # Its output is frames: a second each at most (a few 3-D frames of at most 12 dpi take less).
+    frames = plan.n * frames_per_step if isinstance(plan, ballplate.Plan) and type(frames_per_step) is int else 0
     out = outcome(lambda: ballplate.animate(plan, path, fps, frames_per_step=frames_per_step, dpi=dpi),
-                  "plan", "path", "fps", "frames_per_step", "dpi")  # fmt: skip
+                  "plan", "path", "fps", "frames_per_step", "dpi", needs=frames)  # fmt: skip
     assert out is REFUSED or out.exists()
 
 
@@ -415,12 +431,158 @@ def test_cli(tmp_path_factory, capsys, data):
     argv = data.draw(command_lines(directory))
     if argv[0] == "map" and "--grid" not in argv:
         argv += ["--grid", "4"]  # the default 256 x 256 map takes a second
+    clock = time.process_time()
     try:
         code = cli.main(argv)
     except SystemExit as exit_:  # argparse: usage errors and --help
         code = exit_.code
+    spent = time.process_time() - clock
+    written = sum(path.stat().st_size for path in directory.rglob("*") if path.is_file())
+    assert spent <= CALL_BOUND + 1e-6 * written, (argv, spent, written)  # a microsecond a byte written
     err = capsys.readouterr().err
     if code:
         lines = err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("ballplate"), (argv, err)
         assert "Traceback" not in err
+
+
+# -- the explorer ------------------------------------------------------------------------------
+
+SETTING_VALUES = {
+    "method": maybe(methods, 8),
+    "radius": maybe(st.floats(0.1, 1)),
+    "n": maybe(st.one_of(st.just("auto"), st.integers(1, 6))),
+    "max_polar_angle": maybe(st.one_of(st.none(), st.floats(0.3, 1.5))),
+    "timing": maybe(st.sampled_from(["cubic", "quintic", "rest", "smooth"])),
+    "duration": maybe(st.floats(0.1, 5)),
+    "goal": maybe(st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3)),
+    "goal_body": maybe(st.lists(st.floats(-0.3, 0.3), min_size=2, max_size=2)),
+    "start": maybe(st.lists(st.floats(-0.3, 0.3), min_size=5, max_size=5)),
+    "unknown": anything,
+}
+explorer_settings = st.one_of(
+    st.fixed_dictionaries({}, optional=SETTING_VALUES),
+    anything,
+    st.dictionaries(st.text(max_size=4), anything, max_size=2),
+)
+
+
+def _one_line_naming(message: str) -> None:
+    assert "\n" not in message, message
+    names = (*SETTING_VALUES, "settings", "x", "y", "psi", "u_o", "v_o", "u_a", "v_a", "target")
+    infeasible = ("no admissible movement step", "a turn on the spot")
+    assert message.startswith(infeasible) or any(message.startswith(f"{name}:") for name in names), message
+
+
+@budget("plan")
+@given(explorer_settings)
+def test_explore_scene_and_frames(value):
+    """The explorer's settings come from a browser: any value gets a scene or a one-line message
+    naming the setting, never an exception."""
+    from ballplate import explore
+
+    scene = explore.scene(value)
+    if scene["ok"]:
+        assert scene["plan"]["residual"] <= 1e-8
+        json.dumps(scene, allow_nan=False)
+    else:
+        _one_line_naming(scene["error"])
+    frames = explore.frames(value)
+    if not frames["ok"]:
+        _one_line_naming(frames["error"])
+
+
+@budget("plot")
+@given(st.fixed_dictionaries({}, optional=SETTING_VALUES))
+def test_explorer_widget(value):
+    pytest.importorskip("anywidget")
+    from ballplate.widgets import Explorer
+
+    widget = outcome(lambda: Explorer(**value), *SETTING_VALUES, "settings", "goal")
+    if widget is not REFUSED:
+        assert widget.plan is None or widget.plan.residual <= 1e-8
+
+
+@budget("cheap")
+@given(anything, anything)
+def test_explore_serve_arguments(port, open_browser):
+    """The explorer's serve refuses a bad port or flag before it listens (a valid pair would serve: not drawn)."""
+    from ballplate import explore
+
+    valid_port = isinstance(port, int) and not isinstance(port, bool) and 0 <= port <= 65535
+    if valid_port and isinstance(open_browser, bool):
+        return
+    assert outcome(lambda: explore.serve(port, open_browser=open_browser), "port", "open_browser") is REFUSED
+
+
+# -- the hemisphere's dynamics (issue 20) ------------------------------------------------------
+
+EXAMPLES["dynamics"] = 60
+body_numbers = st.floats(0.05, 2.0)
+
+
+@budget("cheap")
+@given(maybe(body_numbers), maybe(body_numbers), maybe(body_numbers), maybe(st.floats(0, 0.05)),
+       maybe(st.none() | body_numbers), maybe(st.none() | body_numbers), maybe(st.floats(1, 20)),
+       maybe(arrays(elements=st.floats(-1.5, 1.5))), maybe(arrays(elements=st.floats(-1.5, 1.5))))  # fmt: skip
+def test_hemisphere_and_equilibrium_load(radius, mass, load_mass, height, face, friction, gravity, u, v):
+    names = ("radius", "mass", "load_mass", "load_height", "face_radius", "friction", "gravity")
+    body = outcome(lambda: ballplate.Hemisphere(radius, mass, load_mass, load_height=height, face_radius=face,
+                                                friction=friction, gravity=gravity), *names)  # fmt: skip
+    if body is REFUSED:
+        return
+    assert 0 < body.max_polar_angle <= math.pi / 2  # pi / 2 where the centre of mass is just below the centre
+    out = outcome(lambda: ballplate.equilibrium_load(body, u, v), "u_o", "v_o")
+    assert out is REFUSED or out.shape[-1] == 2
+
+
+#: What one sample of an actuation needs at most [s] (measured: 4 to 10 microseconds).
+SAMPLE_SECONDS = 2e-5
+
+
+def sample_count(rate, seconds: float) -> float:
+    """The samples ``rate`` asks for over ``seconds``: 0 where it is not a positive real number."""
+    try:
+        value = float(np.asarray(rate, dtype=float).item()) if np.ndim(rate) == 0 else 0.0
+    except (TypeError, ValueError, OverflowError):
+        return 0.0
+    return value * seconds if math.isfinite(value) and value > 0 else 0.0
+
+
+@budget("dynamics")
+@given(maybe(st.floats(0.1, 1.5)), maybe(st.floats(1, 300)), maybe(times), maybe(st.integers(0, 2)),
+       maybe(st.floats(-0.05, 0.05)), maybe(states))  # fmt: skip
+def test_roll_dynamics_and_actuation(duration, rate, t, k, offset, start):
+    body = ballplate.Hemisphere(0.2, 1.0, 1.0)
+    samples = np.linspace(0.0, 1.0, 11)
+    position = np.column_stack([np.full(11, offset if isinstance(offset, float) else 0.0), np.zeros(11)])
+    load = (samples, position, np.zeros((11, 2)), np.zeros((11, 2)))
+    sim = outcome(lambda: ballplate.roll_dynamics(body, load, ballplate.ContactState(*start) if isinstance(start, tuple)
+                                                  else start, duration=duration, rate=rate),
+                  "load", "start", "duration", "rate")  # fmt: skip
+    assert sim is REFUSED or len(sim.t) == len(sim.normal_force)
+    if sim is not REFUSED:
+        goal = ballplate.ContactState(*start) if isinstance(start, tuple) else start
+        miss = outcome(lambda: sim.miss(goal, duration), "goal", "radius")  # any values as the radius
+        assert miss is REFUSED or miss.shape == (5,)
+    trajectory = ballplate.plan(method="viviani", **EXAMPLE).trajectory(40.0)
+    act = trajectory.actuation(body)
+    out = outcome(lambda: act.evaluate(t, k), "t", "k")
+    assert out is REFUSED or out.shape == (np.size(t), 2)
+    # Its output is samples, each a few microseconds (the trajectory's state and jets at its time):
+    # a request of millions is valid and needs its seconds, so the suite leaves those out.
+    requested = sample_count(rate, act.end - act.start)
+    if requested < 2e5 or requested > 1e10:  # 1e10 samples fit in no memory: refused at once
+        out = outcome(lambda: act.sample(rate).t, "rate", needs=SAMPLE_SECONDS * requested)
+        assert out is REFUSED or len(out) == math.floor(requested * (1 + 1e-12)) + 1
+
+
+@budget("plot")
+@given(maybe(st.floats(8, 40)), maybe(timings, 5), maybe(st.floats(100, 2000)))
+def test_dynamic_error(duration, timing, rate):
+    body = ballplate.Hemisphere(0.2, 1.0, 1.0)
+    plan = ballplate.plan(method="viviani", **EXAMPLE)
+    out = outcome(lambda: ballplate.dynamic_error(plan, body, [duration], timing, rate=rate),
+                  "durations", "timing", "rate")  # fmt: skip
+    assert out is REFUSED or out.miss.shape == (1, 5)
+    assert out is REFUSED or math.isnan(out.threshold)  # one duration: no threshold

@@ -57,7 +57,9 @@ class _Simulation(_States):
     stage: npt.NDArray[np.int64]
 
 __all__ = [
+    "FEEDFORWARD_TAIL",
     "MAX_N",
+    "MAX_RATE",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
     "MAX_SPEED_GAIN",
@@ -66,23 +68,31 @@ __all__ = [
     "InfeasibleTarget",
     "body_curve",
     "check_memory",
+    "equilibrium_load",
+    "equilibrium_load_jets",
     "execute",
     "fastest_line",
     "fastest_plan",
+    "feedforward",
     "geodesic_states",
     "get_num_threads",
+    "hemisphere",
+    "inverse_dynamics",
     "monte_carlo",
     "movement_steps",
     "path_points",
     "plan",
     "plan_between",
     "plan_many",
+    "polar_angles",
     "reachable",
     "reachable_mask",
+    "roll_dynamics",
     "set_num_threads",
     "simd",
     "simulate",
     "simulate_between",
+    "tail_rate",
     "viviani_admissible",
 ]
 
@@ -143,6 +153,7 @@ def simulate(
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def polar_angles(u_o: npt.NDArray[np.float64], v_o: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def path_points(
     method_name: str,
     a: float,
@@ -194,6 +205,7 @@ def simd() -> str: ...
 
 PHI_RATE: float
 MAX_SPEED_GAIN: float
+MAX_RATE: float
 
 def execute(
     method_name: str,
@@ -218,3 +230,38 @@ def monte_carlo(
     max_steps: int | None,
     runs: int,
 ) -> dict[str, Any]: ...
+
+# The hemisphere's dynamics (issue 20).
+
+_Body = tuple[
+    float,
+    float,
+    float,
+    float,
+    float | None,
+    float | None,
+    float,
+    tuple[float, ...] | None,
+    tuple[tuple[float, ...], ...] | None,
+]
+
+FEEDFORWARD_TAIL: float
+
+def hemisphere(body: _Body) -> dict[str, Any]: ...
+def equilibrium_load(body: _Body, u_o: _Floats, v_o: _Floats) -> _Floats: ...
+def equilibrium_load_jets(body: _Body, states: _Floats, velocity: _Floats, acceleration: _Floats) -> _Floats: ...
+def inverse_dynamics(
+    body: _Body, states: _Floats, velocity: _Floats, acceleration: _Floats, loads: _Floats
+) -> dict[str, _Floats]: ...
+def roll_dynamics(
+    body: _Body,
+    start: tuple[float, ...],
+    angular_velocity: tuple[float, float],
+    t0: float,
+    step: float,
+    loads: _Floats,
+) -> dict[str, Any]: ...
+def feedforward(
+    body: _Body, step: float, states: _Floats, velocity: _Floats, acceleration: _Floats
+) -> dict[str, Any]: ...
+def tail_rate(body: _Body, state: tuple[float, float, float, float, float]) -> float: ...

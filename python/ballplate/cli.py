@@ -3,19 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
+import os
+import secrets
 import sys
 from collections.abc import Callable
-from typing import TYPE_CHECKING, NoReturn
+from typing import NoReturn
 
+import numpy as np
+
+from . import plot
+from .animate import animate
 from .between import plan_between
+from .dynamics import Hemisphere, dynamic_error, roll_dynamics
+from .execution import Disturbance, execute, monte_carlo
+from .explore import serve
+from .figures import write_paper_figures
 from .paper import EXAMPLE, example_plans, table
 from .planning import Plan, plan, plan_many
 from .steps import step_map
 from .trajectory import TIMINGS
-
-if TYPE_CHECKING:
-    import numpy as np
 
 
 class _Parser(argparse.ArgumentParser):
@@ -86,11 +95,6 @@ def _cmd_plan_between(args: argparse.Namespace) -> None:
 
 
 def _cmd_execute(args: argparse.Namespace) -> None:
-    import os
-    import secrets
-
-    from .execution import Disturbance, execute, monte_carlo
-
     seed = secrets.randbits(64) if args.seed is None else args.seed  # one seed for both modes
     disturbance = Disturbance(speed_gain=args.gain, heading=args.heading, slip=args.slip, noise=args.noise,
                               measurement=args.measurement, seed=seed)  # fmt: skip
@@ -100,8 +104,6 @@ def _cmd_execute(args: argparse.Namespace) -> None:
     modes = ("none", args.feedback)
     results = [monte_carlo(args.start, args.goal, disturbance, args.runs, feedback=f, **shared) for f in modes]
     one = execute(args.start, args.goal, disturbance=disturbance, feedback=args.feedback, **shared)
-    from . import plot  # needs matplotlib, the plot extra
-
     os.makedirs(args.out, exist_ok=True)
     pyplot = plot._pyplot()
     figures = {name: os.path.join(args.out, f"{name}.png") for name in ("execution", "final_errors")}
@@ -123,6 +125,46 @@ def _cmd_execute(args: argparse.Namespace) -> None:
     medians = [r.to_dict()["median_position_error"] for r in results]
     print(f"{args.runs} runs each: median final position error / R open loop {medians[0]:.2e}, "
           f"feedback {args.feedback} {medians[1]:.2e}; wrote {args.out}")  # fmt: skip
+
+
+def _cmd_dynamics(args: argparse.Namespace) -> None:
+    body = Hemisphere(args.radius, args.mass, args.load_mass, load_height=args.load_height,
+                      face_radius=args.face_radius, friction=args.friction)  # fmt: skip
+    limit = body.max_polar_angle if args.max_polar_angle is None else args.max_polar_angle
+    planned = plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=limit)
+    result = dynamic_error(planned, body, args.durations)
+    trajectory = planned.trajectory(args.duration)
+    loads = {"quasi_static": trajectory.actuation(body), "feedforward": trajectory.actuation(body, dynamic=True)}
+    goal = trajectory.state([args.duration])
+    misses = {name: float(roll_dynamics(body, load).miss(goal, body.radius).max()) for name, load in loads.items()}
+    os.makedirs(args.out, exist_ok=True)
+    pyplot = plot._pyplot()
+    figures = {name: os.path.join(args.out, f"{name}.png") for name in ("load_path", "dynamic_error")}
+    paths = pyplot.figure(figsize=(11.0, 4.4), layout="constrained")
+    for k, load in enumerate(loads.values()):
+        plot.actuation(load, ax=paths.add_subplot(1, 2, k + 1))
+    error = pyplot.figure()
+    plot.dynamic_error(result, ax=error.add_subplot())
+    for figure, path in zip((paths, error), figures.values(), strict=True):
+        figure.savefig(path, dpi=120, bbox_inches="tight")
+        pyplot.close(figure)
+
+    def nan_to_none(values: np.ndarray) -> list[float | None]:  # JSON has no NaN
+        return [None if math.isnan(v) else float(v) for v in values]
+
+    summary = {
+        "plan": planned.to_dict(), "body": {"radius": body.radius, "mass": body.mass, "load_mass": body.load_mass,
+        "load_height": body.load_height, "face_radius": body.face_radius, "friction": body.friction,
+        "max_polar_angle": body.max_polar_angle}, "durations": result.durations.tolist(),
+        "largest_miss": nan_to_none(result.largest), "rocking": nan_to_none(result.rocking),
+        "rim": nan_to_none(result.rim), "threshold": None if math.isnan(result.threshold) else result.threshold,
+        "duration": args.duration, "final_miss": misses, "figures": figures,
+    }  # fmt: skip
+    with open(os.path.join(args.out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    print(f"quasi-static threshold {result.threshold:g} s; at {args.duration:g} s the largest final miss is "
+          f"{misses['quasi_static']:.2e} quasi-static, {misses['feedforward']:.2e} with the feedforward; "
+          f"wrote {args.out}")  # fmt: skip
 
 
 def _cmd_trajectory(args: argparse.Namespace) -> None:
@@ -162,14 +204,10 @@ def _cmd_paper(args: argparse.Namespace) -> None:
     print("The paper's example: R = 0.2 m, target (0.2, 0.3) m, psi_des = pi/6, n = 4")
     print(table(plans))
     if args.out is not None:
-        from .figures import write_paper_figures  # needs matplotlib, the plot extra
-
         write_paper_figures(args.out, plans)
 
 
 def _cmd_animate(args: argparse.Namespace) -> None:
-    from .animate import animate  # needs matplotlib, the plot extra
-
     p = _plan_from(args)
     print(f"wrote {animate(p, args.out, fps=args.fps, frames_per_step=args.frames_per_step)}")
 
@@ -191,8 +229,6 @@ PLAN_COLUMNS = (
 
 def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
     """The rows of a CSV file with columns x, y, psi and optionally n, and its column names."""
-    import csv
-
     try:
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
@@ -207,8 +243,6 @@ def _read_targets(path: str) -> tuple[list[dict[str, str]], list[str]]:
 
 
 def _numbers(rows: list[dict[str, str]], column: str, kind: type[float] | type[int], path: str) -> np.ndarray:
-    import numpy as np
-
     try:
         return np.array([kind(row[column]) for row in rows], dtype=kind)
     except (TypeError, ValueError):
@@ -241,10 +275,6 @@ def _progress_bar(rows: int) -> tuple[Callable[[int, int], None] | None, Callabl
 
 
 def _cmd_plan_many(args: argparse.Namespace) -> None:
-    import csv
-
-    import numpy as np
-
     rows, columns = _read_targets(args.targets)
     targets = np.stack([_numbers(rows, "x", float, args.targets), _numbers(rows, "y", float, args.targets)], axis=1)
     psis = _numbers(rows, "psi", float, args.targets)
@@ -301,8 +331,6 @@ def _cmd_map(args: argparse.Namespace) -> None:
         return _map_on_dask(args)
     if args.scheduler is not None:
         raise ValueError("--scheduler: runs a map on Dask, which writes a .zarr --out, not a .npz")
-    import numpy as np
-
     m = step_map(args.method, args.radius, args.grid)
     try:
         with open(args.out, "wb") as f:
@@ -328,6 +356,10 @@ def _map_on_dask(args: argparse.Namespace) -> None:
             m.to_zarr(args.out, overwrite=True, progress=True)
         except OSError as error:
             raise OSError(f"--out: cannot write {args.out!r}: {error.strerror or error}") from None
+
+
+def _cmd_explore(args: argparse.Namespace) -> None:
+    serve(args.port, open_browser=not args.no_browser)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -373,6 +405,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=100, help="Monte Carlo runs of each mode")
     p.add_argument("--out", required=True, help="directory for execution.png, final_errors.png, summary.json")
     p.set_defaults(run=_cmd_execute)
+
+    p = commands.add_parser("dynamics", help="a plan executed by the hemisphere's dynamics (figures, JSON)")
+    _plan_arguments(p)
+    p.add_argument("--mass", type=float, default=1.0, help="the hemisphere's mass [kg]")
+    p.add_argument("--load-mass", type=float, default=1.0, help="the load's mass [kg]")
+    p.add_argument("--load-height", type=float, default=0.0, help="the load's height above the face [m]")
+    p.add_argument("--face-radius", type=float, default=None, help="the face's usable radius (default: radius)")
+    p.add_argument("--friction", type=float, default=None, help="the friction coefficient (default: no slip)")
+    durations = [16.0, 24.0, 32.0, 48.0, 64.0, 96.0, 128.0, 256.0, 512.0]
+    p.add_argument("--durations", nargs="+", type=float, default=durations, help="durations to execute [s]")
+    p.add_argument("--duration", type=float, default=32.0, help="the duration of the load paths drawn [s]")
+    p.add_argument("--out", required=True, help="directory for load_path.png, dynamic_error.png, summary.json")
+    p.set_defaults(run=_cmd_dynamics)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz or .zarr")
     p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
@@ -420,6 +465,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=int, default=30, help="frames per second")
     p.add_argument("--frames-per-step", type=int, default=40, help="frames per movement step")
     p.set_defaults(run=_cmd_animate)
+
+    p = commands.add_parser("explore", help="the interactive explorer in the browser, on 127.0.0.1 (explore extra)")
+    p.add_argument("--port", type=int, default=8765, help="TCP port on 127.0.0.1 (0: any free port)")
+    p.add_argument("--no-browser", action="store_true", help="do not open the page in a browser")
+    p.set_defaults(run=_cmd_explore)
     return top
 
 

@@ -15,15 +15,17 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import numpy as np
 
 from . import _checks, _core
-from .planning import Plan, simulate
+from .between import CompositePlan, simulate
+from .dynamics import Actuation, DynamicError, Hemisphere
+from .execution import Execution, MonteCarlo
+from .planning import Plan
+from .reach import reachable as reachable_set
 from .steps import step_map, viviani_admissible
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from .between import CompositePlan
-    from .execution import Execution, MonteCarlo
     from .fastest import Limits
     from .planning import Simulation
     from .trajectory import Trajectory
@@ -67,8 +69,6 @@ def _axes(ax: Any, three_d: bool = False) -> Any:
 
 
 def _plan(value: object) -> Plan | CompositePlan:
-    from .between import CompositePlan
-
     if not isinstance(value, (Plan, CompositePlan)):
         raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(value).__name__}")
     return value
@@ -484,8 +484,6 @@ def reachable(
     matplotlib.axes.Axes
         Each set filled, branch by branch of (12), and outlined.
     """
-    from .reach import reachable as reachable_set
-
     counts = [_checks.count(n, "ns") for n in np.atleast_1d(ns).tolist()]
     if not counts:
         raise ValueError("ns: must hold at least one number of steps")
@@ -519,8 +517,6 @@ def execution(execution: Execution, ax: Axes | None = None) -> Axes:
         With the first plan's plane path (dashed), the later plans' (faint, at most 50 of them),
         the true path (solid), the measured states (dots), the start and the goal marked.
     """
-    from .execution import Execution
-
     if not isinstance(execution, Execution):
         raise TypeError(f"execution: must be an Execution, not {type(execution).__name__}")
     ax = _axes(ax)
@@ -558,8 +554,6 @@ def final_errors(results: Sequence[MonteCarlo], ax: Axes | None = None) -> Axes:
         One box per result (whiskers at the 5th and 95th percentiles) over its runs' points,
         labelled by the feedback mode and the median.
     """
-    from .execution import MonteCarlo
-
     results = (results,) if isinstance(results, MonteCarlo) else tuple(results)
     if not results or not all(isinstance(r, MonteCarlo) for r in results):
         raise TypeError("results: must be a MonteCarlo or a non-empty sequence of MonteCarlo")
@@ -624,4 +618,84 @@ def speed_profile(trajectory: Trajectory, limits: Limits | None = None, ax: Axes
     ax.set(xlabel="s", ylabel="$\\dot s$", xlim=(0.0, float(profile.s[-1])), ylim=(0.0, 1.3 * top if top > 0 else 1.0))
     ax.grid(True, linewidth=0.3)
     ax.legend(loc="upper right", fontsize="small")
+    return ax
+
+
+def actuation(
+    actuation: Actuation, body: Hemisphere | None = None, ax: Axes | None = None, samples: int = 2000
+) -> Axes:
+    """The load's path on the face disc, coloured by time.
+
+    Parameters
+    ----------
+    actuation : Actuation
+    body : Hemisphere, optional
+        Whose face is drawn; default the actuation's.
+    ax : matplotlib.axes.Axes, optional
+    samples : int
+        Times sampled over the actuation's span.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With the face's rim, the load's path (colour: time, with a colour bar) and its start.
+    """
+    if not isinstance(actuation, Actuation):
+        raise TypeError(f"actuation: must be an Actuation, not {type(actuation).__name__}")
+    body = actuation.body if body is None else body
+    if not isinstance(body, Hemisphere):
+        raise TypeError(f"body: must be a Hemisphere, not {type(body).__name__}")
+    samples = _checks.count(samples, "samples", minimum=2, maximum=10**7)
+    ax = _axes(ax)
+    rim = np.linspace(0.0, _TWO_PI, 361)
+    face = body.face_radius
+    ax.plot(face * np.cos(rim), face * np.sin(rim), color="0.4", linewidth=1.0, label="face rim")
+    t = np.linspace(actuation.start, actuation.end, samples)
+    load = actuation.evaluate(t)
+    points = ax.scatter(load[:, 0], load[:, 1], c=t, s=2, cmap="viridis")
+    ax.plot(load[0, 0], load[0, 1], "ko", markersize=4, label="start")
+    ax.figure.colorbar(points, ax=ax, label="t [s]")
+    kind = "dynamic feedforward" if actuation.dynamic else "quasi-static"
+    ax.set(xlabel="load $x$ on the face [m]", ylabel="load $y$ [m]", aspect="equal", title=f"load path, {kind}")
+    ax.legend(fontsize="small", loc="upper right")
+    return ax
+
+
+def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
+    """The final miss of a quasi-static actuation against the duration, on log axes.
+
+    Parameters
+    ----------
+    result : DynamicError
+        From :func:`ballplate.dynamic_error`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        With the largest of the five misses, the position miss ``|u_ca - goal| / R``, the rocking
+        amplitude left after the end [rad], a ``1 / T`` line through the longest duration's miss,
+        and the quasi-static threshold (:attr:`DynamicError.threshold`).
+    """
+    if not isinstance(result, DynamicError):
+        raise TypeError(f"result: must be a DynamicError, not {type(result).__name__}")
+    ax = _axes(ax)
+    T = result.durations
+    ax.loglog(T, result.largest, "o-", color="tab:red", label="largest miss (5 coordinates)")
+    ax.loglog(T, np.hypot(result.miss[:, 2], result.miss[:, 3]), "s--", color="tab:blue", markersize=4,
+              label=r"$|u_{ca} - goal| / R$")  # fmt: skip
+    ax.loglog(T, result.rocking, "^:", color="tab:green", markersize=4, label="rocking left [rad]")
+    finite = np.isfinite(result.largest)
+    if finite.any():
+        last = np.flatnonzero(finite)[-1]
+        ax.loglog(T, result.largest[last] * T[last] / T, color="0.6", linewidth=0.8, label="$1/T$")
+    if np.isfinite(result.threshold):
+        ax.axvline(result.threshold, color="0.3", linestyle="-.", linewidth=0.8,
+                   label=f"quasi-static threshold {result.threshold:g} s")  # fmt: skip
+    # The durations as plain numbers (the span is often under two decades: no 10^k labels).
+    ax.set_xticks(T, [f"{t:g}" for t in T])
+    ax.xaxis.set_minor_formatter("")
+    ax.set(xlabel="duration $T$ [s]", ylabel="miss", title="quasi-static actuation under the dynamics")
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize="small")
     return ax
