@@ -659,19 +659,20 @@ fn timing_limits(speed: Option<f64>, acceleration: Option<f64>, jerk: Option<f64
         "box" => topp::Norm::Box,
         _ => return Err(PyValueError::new_err(format!("norm: must be 'euclidean' or 'box', not {norm:?}"))),
     };
-    for (name, value) in [("contact_speed", speed), ("contact_acceleration", acceleration), ("contact_jerk", jerk)] {
-        if value.is_some_and(|v| !(v > 0.0 && v.is_finite())) {
-            return Err(PyValueError::new_err(format!("{name}: must be a finite number > 0, not {}", value.unwrap_or_default())));
-        }
+    topp::Limits::new(speed, acceleration, jerk, norm).map_err(timing_error)
+}
+
+fn timing_error(e: topp::TimingError) -> PyErr {
+    match e {
+        topp::TimingError::TooLarge(e) => too_large(e),
+        e => PyValueError::new_err(e.to_string()),
     }
-    Ok(topp::Limits { contact_speed: speed, contact_acceleration: acceleration, contact_jerk: jerk, norm })
 }
 
 /// The fastest profile of `path` under `limits`, as a dictionary of arrays.
 fn timed<'py>(py: Python<'py>, path: &dyn topp::Path, limits: &topp::Limits, grid: usize) -> PyResult<Bound<'py, PyDict>> {
     let constraints = limits.constraints();
-    let profile = guarded(py, || topp::fastest_under(path, &constraints, grid))?
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let profile = guarded(py, || topp::fastest_under(path, &constraints, grid))?.map_err(timing_error)?;
     let out = PyDict::new(py);
     let rows = profile.coefficients.len();
     out.set_item("knots", profile.knots.into_pyarray(py))?;

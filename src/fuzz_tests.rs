@@ -157,6 +157,28 @@ proptest! {
     }
 
     #[test]
+    fn fastest_executions_never_panic_and_keep_their_limits(length in number(), vx in number(), vy in number(),
+                                                            speed in number(), acceleration in number(),
+                                                            jerk in number(), given in any::<[bool; 3]>(),
+                                                            boxed in any::<bool>(), intervals in size()) {
+        let pick = |on: bool, v: f64| on.then_some(v);
+        let norm = if boxed { crate::topp::Norm::Box } else { crate::topp::Norm::Euclidean };
+        let Ok(limits) = crate::topp::Limits::new(pick(given[0], speed), pick(given[1], acceleration), pick(given[2], jerk), norm) else {
+            return Ok(());
+        };
+        // The bindings refuse a line that is not finite and non-zero, as they do a plan's.
+        if !(length > 0.0 && length.is_finite() && vx.is_finite() && vy.is_finite() && [vx, vy] != [0.0; 2]) {
+            return Ok(());
+        }
+        let line = crate::topp::Line { length, velocity: [vx, vy] };
+        let constraints = limits.constraints();
+        if let Ok(profile) = timed("fastest_under", || crate::topp::fastest_under(&line, &constraints, intervals))? {
+            prop_assert!(profile.duration() > 0.0, "{profile:?}");
+            prop_assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-9), "{:?}", profile.utilization);
+        }
+    }
+
+    #[test]
     fn budgets_never_panic(elements in any::<u128>(), bytes in any::<u128>()) {
         if let Err(e) = budget::check("x", elements, bytes) {
             prop_assert!(e.bytes > e.available as u128);

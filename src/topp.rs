@@ -27,10 +27,13 @@
 //!   a switching point, the least after it, so that a limit is active at both grid points.
 //! - Corners (a piece boundary where the tangent turns) force `s' = 0` there, as do the ends. At a
 //!   tangent-continuous junction (the circles' curvature jumps) the path parameter is scaled
-//!   piece by piece so that `|dp/ds|` is continuous, and the profile passes it moving.
+//!   piece by piece so that `|dp/ds|` is continuous, and the profile passes it moving, unless a
+//!   jerk limit is given: the acceleration cannot jump, so the motion stops where the curvature
+//!   jumps too ([`CURVATURE_JUMP`]).
 //!
 //! Jerk is the one limit that is not a row (it needs `s'''`); [`jerk_limited`] handles it apart.
 
+use crate::budget::{self, TooLarge};
 use crate::trajectory::Maneuver;
 use rayon::prelude::*;
 use std::fmt;
@@ -38,9 +41,15 @@ use std::fmt;
 /// Samples per grid interval at which the profile is verified.
 pub const VERIFY_SAMPLES: usize = 10;
 
+/// Bytes a grid interval needs: the jets at its samples, its rows, arcs and the law's pieces.
+const INTERVAL_BYTES: u128 = ((VERIFY_SAMPLES + 1) * 64 + 1024) as u128;
+
 /// Points checked between two verification samples, on the jets' Taylor expansion, and the
 /// sample itself.
 pub const REFINE: usize = 4;
+
+/// Samples within this fraction of a bound are searched for a peak between them.
+const PEAK_BAND: f64 = 1e-3;
 
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
 pub const MAX_ROUNDS: usize = 8;
@@ -50,6 +59,10 @@ pub const TIGHTEN_ABOVE: f64 = 1e-12;
 
 /// A piece boundary whose tangents differ by more than this angle [rad] is a corner.
 pub const CORNER_ANGLE: f64 = 1e-7;
+
+/// A tangent-continuous piece boundary whose `d^2 p / ds^2` changes by more than this fraction of
+/// its size on both sides is a jump of the curvature (a circle plan's junctions).
+pub const CURVATURE_JUMP: f64 = 1e-6;
 
 /// A grid point whose `x` is below the controllable set's end by more than this fraction is
 /// inside the set (not on a braking curve).
@@ -155,7 +168,7 @@ impl Row {
     /// The bounds on `x` of a row without `u` (`a = 0`) that is affine, else `None`.
     fn x_range(&self) -> Option<(f64, f64)> {
         match *self {
-            Row::Affine { a, b, c, lo, hi } if a == 0.0 => Some(if b > 0.0 {
+            Row::Affine { a: 0.0, b, c, lo, hi } => Some(if b > 0.0 {
                 ((lo - c) / b, (hi - c) / b)
             } else if b < 0.0 {
                 ((hi - c) / b, (lo - c) / b)
@@ -298,6 +311,23 @@ pub struct Limits {
 }
 
 impl Limits {
+    /// The limits given (`None` leaves one out), each a finite number `> 0`.
+    pub fn new(
+        contact_speed: Option<f64>,
+        contact_acceleration: Option<f64>,
+        contact_jerk: Option<f64>,
+        norm: Norm,
+    ) -> Result<Self, TimingError> {
+        for (name, value) in
+            [("contact_speed", contact_speed), ("contact_acceleration", contact_acceleration), ("contact_jerk", contact_jerk)]
+        {
+            if let Some(value) = value.filter(|v| !(*v > 0.0 && v.is_finite())) {
+                return Err(TimingError::Limit { name, value });
+            }
+        }
+        Ok(Limits { contact_speed, contact_acceleration, contact_jerk, norm })
+    }
+
     /// The constraints of the limits given, in the order speed, acceleration, jerk.
     pub fn constraints(&self) -> Vec<Box<dyn Constraint>> {
         let norm = self.norm;
@@ -365,6 +395,17 @@ pub enum TimingError {
         /// Where.
         s: f64,
     },
+    /// A limit that is not a finite number `> 0`.
+    Limit {
+        /// The limit's name, as the Python side spells it.
+        name: &'static str,
+        /// What was given.
+        value: f64,
+    },
+    /// The grid would not fit in memory.
+    TooLarge(TooLarge),
+    /// The profile is not finite in `f64` (a path or limits of extreme sizes).
+    NotFinite,
 }
 
 impl fmt::Display for TimingError {
@@ -375,6 +416,9 @@ impl fmt::Display for TimingError {
             }
             TimingError::Unbounded => write!(f, "limits: bound no speed along this path (give a speed or an acceleration limit)"),
             TimingError::Stalled { s } => write!(f, "limits: leave no motion at s = {s} along the path"),
+            TimingError::Limit { name, value } => write!(f, "{name}: must be a finite number > 0, not {value}"),
+            TimingError::TooLarge(e) => e.fmt(f),
+            TimingError::NotFinite => write!(f, "limits: the fastest execution along this path is not finite in floating point (limits or a path of extreme sizes)"),
         }
     }
 }
@@ -405,11 +449,7 @@ fn angle_between(p: [f64; 2], q: [f64; 2]) -> f64 {
 fn taylor(jet: &Jet, h: f64) -> Jet {
     let [d1, d2, d3, d4] = *jet;
     let at = |k: usize| {
-        [
-            d1[k] + h * (d2[k] + h * (d3[k] / 2.0 + h * d4[k] / 6.0)),
-            d2[k] + h * (d3[k] + h * d4[k] / 2.0),
-            d3[k] + h * d4[k],
-        ]
+        [d1[k] + h * (d2[k] + h * (d3[k] / 2.0 + h * d4[k] / 6.0)), d2[k] + h * (d3[k] + h * d4[k] / 2.0), d3[k] + h * d4[k]]
     };
     let (x, y) = (at(0), at(1));
     [[x[0], y[0]], [x[1], y[1]], [x[2], y[2]], d4]
@@ -427,12 +467,15 @@ fn in_s(jet: Jet, scale: f64) -> Jet {
 }
 
 impl Grid {
-    fn new(path: &dyn Path, intervals: usize) -> Result<Self, TimingError> {
+    /// The grid of `intervals` intervals along `path`, at rest at its ends and corners, and also
+    /// where its curvature jumps if the acceleration must be `continuous`.
+    fn new(path: &dyn Path, intervals: usize, continuous: bool) -> Result<Self, TimingError> {
         let pieces = path.pieces();
         let minimum = MIN_INTERVALS * pieces;
         if intervals < minimum {
             return Err(TimingError::Grid { minimum });
         }
+        budget::check("timing_grid", intervals as u128, INTERVAL_BYTES).map_err(TimingError::TooLarge)?;
         // The scale of each piece: |dp/ds| continuous across tangent-continuous junctions; a
         // corner starts afresh with |dp/ds| = 1.
         let ends: Vec<(Jet, Jet)> = (0..pieces)
@@ -452,11 +495,19 @@ impl Grid {
                 speed(start)
             } else {
                 let before = ends[p - 1].1[0];
-                if angle_between(before, start) > CORNER_ANGLE || speed(before) == 0.0 || speed(start) == 0.0 {
+                let bent = angle_between(before, start) > CORNER_ANGLE || speed(before) == 0.0 || speed(start) == 0.0;
+                let k = scale[p - 1] * speed(start) / speed(before);
+                // d^2 p / ds^2 on both sides, each in its piece's s: a jump is a jump of the
+                // acceleration of a motion that passes moving.
+                let jumps = || {
+                    let (b, a) = (in_s(ends[p - 1].1, scale[p - 1])[1], in_s(ends[p].0, k)[1]);
+                    speed([b[0] - a[0], b[1] - a[1]]) > CURVATURE_JUMP * (speed(b) + speed(a))
+                };
+                if bent || (continuous && jumps()) {
                     corner[p] = true;
                     speed(start)
                 } else {
-                    scale[p - 1] * speed(start) / speed(before)
+                    k
                 }
             };
             scale.push(if k > 0.0 && k.is_finite() { k } else { 1.0 });
@@ -663,7 +714,9 @@ fn run_time(ds: f64, v0: f64, v1: f64) -> f64 {
 /// The TOPP-RA profile of `path` under `constraints` (their rows; a constraint without rows is
 /// ignored here) on `intervals` grid intervals.
 pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usize) -> Result<Profile, TimingError> {
-    let grid = Grid::new(path, intervals)?;
+    // A jerk limit needs a continuous acceleration: the motion stops where the curvature jumps.
+    let continuous = constraints.iter().any(|c| c.order() >= 3);
+    let grid = Grid::new(path, intervals, continuous)?;
     let n = grid.intervals();
     let mut rows: Vec<Rows> = (0..n)
         .map(|i| {
@@ -689,13 +742,47 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
         for i in 0..n {
             let delta = grid.delta(i);
             let h = delta / (VERIFY_SAMPLES * REFINE) as f64;
+            let mut points = Vec::with_capacity(VERIFY_SAMPLES * REFINE + 3);
             for m in 0..=VERIFY_SAMPLES * REFINE {
                 let (j, k) = (m / REFINE, m % REFINE);
-                let (sample, along) = if k <= REFINE / 2 || j == VERIFY_SAMPLES { (j, k as f64) } else { (j + 1, k as f64 - REFINE as f64) };
-                let jet = taylor(&grid.jets[i][sample], along * h);
+                let (sample, along) =
+                    if k <= REFINE / 2 || j == VERIFY_SAMPLES { (j, k as f64) } else { (j + 1, k as f64 - REFINE as f64) };
                 let offset = h * m as f64;
-                let motion = motion_at(&arcs[i], grid.s[i] + offset);
                 let inner = m > 0 && m < VERIFY_SAMPLES * REFINE;
+                points.push((taylor(&grid.jets[i][sample], along * h), offset, motion_at(&arcs[i], grid.s[i] + offset), inner));
+            }
+            // The jets at any point of the interval: the expansion from the nearest sample.
+            let spacing = delta / VERIFY_SAMPLES as f64;
+            let jet_at = |offset: f64| {
+                let sample = ((offset / spacing).round() as usize).min(VERIFY_SAMPLES);
+                taylor(&grid.jets[i][sample], offset - sample as f64 * spacing)
+            };
+            // Where a limit peaks between two samples near its bound: the vertex of the parabola
+            // through three samples (a limit that peaks there by 1e-6 was found so).
+            let regular: Vec<Vec<f64>> =
+                constraints.iter().map(|c| points.iter().map(|p| c.utilization(&p.0, &p.2)).collect()).collect();
+            for m in 1..points.len() - 1 {
+                for used in &regular {
+                    let [y0, y1, y2] = [used[m - 1], used[m], used[m + 1]];
+                    let bend = y0 - 2.0 * y1 + y2;
+                    if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && bend < 0.0 {
+                        let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
+                        if vertex > (m - 1) as f64 && vertex < (m + 1) as f64 {
+                            let offset = vertex * h;
+                            points.push((jet_at(offset), offset, motion_at(&arcs[i], grid.s[i] + offset), true));
+                        }
+                    }
+                }
+            }
+            // A switch inside the interval is a kink of s'(s), where the speed peaks: checked on
+            // both of its arcs.
+            for k in 1..arcs[i].len() {
+                let offset = arcs[i][k].s0 - grid.s[i];
+                for side in [&arcs[i][..k], &arcs[i][..]] {
+                    points.push((jet_at(offset), offset, motion_at(side, arcs[i][k].s0), true));
+                }
+            }
+            for (jet, offset, motion, inner) in points {
                 for (c, (used_most, constraint)) in utilization.iter_mut().zip(constraints).enumerate() {
                     let used = constraint.utilization(&jet, &motion);
                     *used_most = used_most.max(used);
@@ -814,7 +901,7 @@ fn switch_inside(rows: &Rows, x0: f64, x1: f64, delta: f64, s0: f64) -> Option<(
     // search u with x_start = x1 - 2 delta u feasible, the least such u.
     let brake = least_braking(rows, x0, x1, delta)?;
     let (down, down_by) = brake;
-    if !(up > down) {
+    if up.is_nan() || down.is_nan() || up <= down {
         return None;
     }
     // x0 + 2 up d = x1 - 2 down (delta - d).
@@ -869,6 +956,11 @@ fn time_law(arcs: &[Vec<Arc>]) -> (Vec<f64>, Vec<f64>, Vec<[f64; 4]>) {
     let mut coefficients = vec![];
     for arc in arcs.iter().flatten() {
         let t = *knots.last().expect("the first knot");
+        // An arc shorter than the clock resolves at t (a switch at the very end of its
+        // interval) is no piece of the law: a piece of no span has no polynomial in tau.
+        if t + arc.dt <= t {
+            continue;
+        }
         knots.push(t + arc.dt);
         values.push(arc.s0);
         coefficients.push([arc.s0, arc.v0 * arc.dt, 0.5 * arc.u * arc.dt * arc.dt, 0.0]);
@@ -1069,7 +1161,28 @@ fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constrai
     let last = pieces.last().expect("a law has pieces");
     values.push(last.at(last.t0 + last.dt)[0]);
     let utilization = used.iter().zip(constraints).map(|(&u, c)| u / f.powi(c.order())).collect();
-    let t = profile.s.iter().map(|&s| f * time_of(&pieces, s)).collect();
+    // The grid points' times; at a stop, where s is flat to third order and a search in s would
+    // miss the time by far more than a rounding, the exact start of the section it begins (or the
+    // end of the law).
+    let mut starts = Vec::with_capacity(parts.len());
+    let mut offset = 0.0;
+    for part in &parts {
+        starts.push((part.pieces[0].c[0], offset));
+        offset += part.end() - part.start() + w;
+    }
+    let end = last.t0 + last.dt;
+    let last_point = profile.s.len() - 1;
+    let t = (0..=last_point)
+        .map(|i| {
+            let s = profile.s[i];
+            let stop = if i == last_point {
+                Some(end)
+            } else {
+                starts.iter().find(|start| start.0 == s && profile.x[i] == 0.0).map(|start| start.1)
+            };
+            f * stop.unwrap_or_else(|| time_of(&pieces, s))
+        })
+        .collect();
     Profile {
         t,
         knots,
@@ -1139,11 +1252,16 @@ fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constrai
 /// if a jerk limit is among them, [`jerk_limited`] over it.
 pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], intervals: usize) -> Result<Profile, TimingError> {
     let all: Vec<&dyn Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
-    let profile = fastest(path, &all, intervals)?;
-    if all.iter().all(|c| c.order() < 3) {
-        return Ok(profile);
+    let mut profile = fastest(path, &all, intervals)?;
+    if all.iter().any(|c| c.order() >= 3) {
+        profile = jerk_limited(path, &profile, &all);
     }
-    Ok(jerk_limited(path, &profile, &all))
+    let numbers = profile.knots.iter().chain(profile.coefficients.iter().flatten()).chain(&profile.t).chain(&profile.utilization);
+    if numbers.copied().all(f64::is_finite) {
+        Ok(profile)
+    } else {
+        Err(TimingError::NotFinite)
+    }
 }
 
 /// A [`Maneuver`]'s plane path, turned by `R_z(-psi)` (a stage that starts at relative angle
@@ -1184,7 +1302,9 @@ mod tests {
         // Speed v and acceleration a along a straight line of length L: L / v + v / a if it
         // reaches v (L >= v^2 / a), else 2 sqrt(L / a). With the switching points on grid points
         // every x on the line is exact.
-        for (length, v, a, norm) in [(2.0, 1.0, 2.0, Norm::Euclidean), (0.1, 1.0, 2.0, Norm::Euclidean), (3.0, 0.6, 0.3, Norm::Box)] {
+        for (length, v, a, norm) in
+            [(2.0, 1.0, 2.0, Norm::Euclidean), (0.1, 1.0, 2.0, Norm::Euclidean), (3.0, 0.6, 0.3, Norm::Box)]
+        {
             let speed = Speed { bound: v, norm };
             let acceleration = Acceleration { bound: a, norm };
             let profile = fastest(&line(length), &[&speed, &acceleration], 200).unwrap();
@@ -1227,7 +1347,8 @@ mod tests {
 
     #[test]
     fn a_jerk_limit_is_kept_and_active() {
-        let (speed, acceleration) = (Speed { bound: 1.0, norm: Norm::Euclidean }, Acceleration { bound: 2.0, norm: Norm::Euclidean });
+        let (speed, acceleration) =
+            (Speed { bound: 1.0, norm: Norm::Euclidean }, Acceleration { bound: 2.0, norm: Norm::Euclidean });
         let jerk = Jerk { bound: 5.0, norm: Norm::Euclidean };
         let all: Vec<Box<dyn Constraint>> = vec![Box::new(speed), Box::new(acceleration), Box::new(jerk)];
         let profile = fastest_under(&line(2.0), &all, 200).unwrap();
@@ -1239,8 +1360,48 @@ mod tests {
     }
 
     #[test]
+    fn a_jerk_limited_law_stops_at_a_corner() {
+        let acceleration = Acceleration { bound: 1.0, norm: Norm::Euclidean };
+        let jerk = Jerk { bound: 5.0, norm: Norm::Euclidean };
+        let all: Vec<Box<dyn Constraint>> = vec![Box::new(acceleration), Box::new(jerk)];
+        let profile = fastest_under(&Corner, &all, 200).unwrap();
+        assert!(profile.coefficients.iter().flatten().chain(&profile.knots).all(|v| v.is_finite()));
+        assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-12), "{:?}", profile.utilization);
+        // At rest at the corner, its time between the legs' own (each leg alone from rest to rest).
+        let corner = profile.t[profile.piece_starts[1]];
+        assert!(corner > 2.0 && corner < profile.duration() - 2.0, "{corner} {}", profile.duration());
+        let cubics = cubics(&profile);
+        let at = cubics.iter().find(|c| (c.t0 - corner).abs() <= 1e-12 * corner).expect("a piece starts at the corner");
+        assert!(at.c[1].abs() <= 1e-12, "{at:?}");
+    }
+
+    #[test]
+    fn a_jerk_limited_circle_plan_is_finite_and_rests_at_its_junctions() {
+        let step = crate::curves::MovementStep {
+            method: crate::curves::Method::Circles,
+            a: 0.08461715867329195,
+            b: 0.0750503367956833,
+            radius: 0.2,
+            theta: -1.640965303278847,
+        };
+        let maneuver = Maneuver::new(&step, 4).unwrap();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
+        let limits = Limits::new(Some(0.05), Some(0.2), Some(1.0), Norm::Euclidean).unwrap();
+        let profile = fastest_under(&path, &limits.constraints(), 1000).unwrap();
+        let bad = profile.coefficients.iter().position(|c| !c.iter().all(|v| v.is_finite()));
+        assert!(bad.is_none(), "{bad:?}");
+        assert!(profile.knots.windows(2).all(|k| k[1] > k[0]));
+        // Its curvature jumps at every junction: the motion rests at all 7.
+        assert!(profile.piece_starts.iter().all(|&i| profile.x[i] == 0.0));
+        assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-12), "{:?}", profile.utilization);
+    }
+
+    #[test]
     fn too_small_a_grid_is_refused() {
-        assert_eq!(fastest(&line(1.0), &[&Speed { bound: 1.0, norm: Norm::Box }], 1).unwrap_err(), TimingError::Grid { minimum: 2 });
+        assert_eq!(
+            fastest(&line(1.0), &[&Speed { bound: 1.0, norm: Norm::Box }], 1).unwrap_err(),
+            TimingError::Grid { minimum: 2 }
+        );
         let jerk = Jerk { bound: 1.0, norm: Norm::Box };
         assert_eq!(fastest(&line(1.0), &[&jerk], 10).unwrap_err(), TimingError::Unbounded);
     }

@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 
@@ -92,3 +93,25 @@ def test_dynamics_writes_the_load_paths_the_errors_and_the_threshold(tmp_path):
     assert summary["final_miss"]["quasi_static"] == largest[0] > 1e-2
     assert summary["final_miss"]["feedforward"] < 1e-6
     assert "quasi-static threshold 48 s" in out.stdout
+
+
+def test_fastest_writes_the_trajectory_the_load_path_and_the_speed_profile(tmp_path):
+    trajectory, load, figure = (tmp_path / name for name in ("fastest.csv", "load.csv", "speed_profile.png"))
+    out = run("fastest", "--speed", "0.5", "--acceleration", "5", "--jerk", "20", "--rate", "100", "--grid", "400",
+              "--out", str(trajectory), "--body", "--friction", "0.05", "--load-out", str(load),
+              "--figure", str(figure))  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    duration = float(out.stdout.split(": ")[1].split(" s")[0])
+    rows = np.loadtxt(trajectory, delimiter=",", skiprows=1)
+    assert len(rows) == math.floor(duration * 100 + 1e-9) + 1 and rows[-1, 0] <= duration < rows[-1, 0] + 0.01
+    assert "active limit: body (slip)" in out.stdout and "slowed the kinematic optimum down" in out.stdout
+    loads = np.loadtxt(load, delimiter=",", skiprows=1)
+    # The feedforward starts before the trajectory and ends after it.
+    assert loads[0, 0] < 0 < duration < loads[-1, 0]
+    assert figure.stat().st_size > 10_000
+
+
+def test_fastest_refuses_a_load_path_without_a_body(tmp_path):
+    out = run("fastest", "--speed", "0.5", "--rate", "100", "--out", str(tmp_path / "t.csv"), "--load-out", "x.csv")
+    assert out.returncode != 0 and out.stderr.count("\n") == 1
+    assert out.stderr.startswith("ballplate: error: --load-out:")

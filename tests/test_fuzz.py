@@ -336,25 +336,34 @@ def test_trajectory(plan, duration, timing, t, order, rate):
 
 
 limit_values = st.none() | st.floats(1e-3, 10) | floats
-LIMIT_NAMES = ("contact_speed", "contact_acceleration", "contact_jerk", "limits", "norm")
+LIMIT_NAMES = ("contact_speed", "contact_acceleration", "contact_jerk", "load_speed", "load_acceleration", "limits",
+               "norm")  # fmt: skip
 
 
 @budget("cheap")
-@given(maybe(limit_values, 5), maybe(limit_values, 5), maybe(limit_values, 5),
-       maybe(st.sampled_from(["euclidean", "box"]), 5))  # fmt: skip
-def test_limits(speed, acceleration, jerk, norm):
-    outcome(lambda: ballplate.Limits(speed, acceleration, jerk, norm), *LIMIT_NAMES)
+@given(maybe(limit_values, 5), maybe(limit_values, 5), maybe(limit_values, 5), maybe(limit_values, 5),
+       maybe(limit_values, 5), maybe(st.sampled_from(["euclidean", "box"]), 5))  # fmt: skip
+def test_limits(speed, acceleration, jerk, load_speed, load_acceleration, norm):
+    outcome(lambda: ballplate.Limits(contact_speed=speed, contact_acceleration=acceleration, contact_jerk=jerk,
+                                     load_speed=load_speed, load_acceleration=load_acceleration, norm=norm),
+            *LIMIT_NAMES)  # fmt: skip
 
 
 @budget("fastest")
 @given(maybe(plans, 8), maybe(st.floats(0.01, 1)), maybe(st.floats(0.05, 5)),
-       maybe(st.none() | st.floats(0.5, 50), 5), maybe(st.sampled_from(["euclidean", "box"]), 5),
-       maybe(st.integers(8, 200) | st.integers(-3, 20), 5))  # fmt: skip
-def test_fastest(plan, speed, acceleration, jerk, norm, grid):
-    limits = outcome(lambda: ballplate.Limits(speed, acceleration, jerk, norm), *LIMIT_NAMES)
+       maybe(st.none() | st.floats(0.5, 50), 5), maybe(st.none() | st.floats(0.01, 1), 5),
+       maybe(st.sampled_from(["euclidean", "box"]), 5), maybe(st.integers(8, 200) | st.integers(-3, 20), 5),
+       maybe(st.none() | st.just(ballplate.Hemisphere(0.2, 1.0, 1.0, friction=0.5)), 5))  # fmt: skip
+def test_fastest(plan, speed, acceleration, jerk, load_speed, norm, grid, body):
+    limits = outcome(lambda: ballplate.Limits(contact_speed=speed, contact_acceleration=acceleration,
+                                              contact_jerk=jerk, load_speed=load_speed, norm=norm),
+                     *LIMIT_NAMES)  # fmt: skip
     if limits is REFUSED:
         return
-    trajectory = outcome(lambda: fastest_plan(plan, limits, grid), "plan", "limits", "timing_grid")
+    if isinstance(body, ballplate.Hemisphere) and limits.contact_jerk is not None:
+        return  # valid, and seconds a call (a feedforward a step of the slow-down's bisection)
+    trajectory = outcome(lambda: fastest_plan(plan, limits, grid, body=body), "plan", "limits", "timing_grid",
+                         "body", "load_speed")  # fmt: skip
     assert trajectory is REFUSED or trajectory.duration > 0
 
 

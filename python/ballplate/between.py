@@ -14,6 +14,7 @@ from . import _checks, _core
 from .planning import ContactState, Plan, Simulation, _polar_limit, _steps
 
 if TYPE_CHECKING:
+    from .dynamics import Hemisphere
     from .fastest import Limits
     from .trajectory import CompositeTrajectory
 
@@ -185,14 +186,17 @@ class CompositePlan:
 
         return CompositeTrajectory(self, duration, timing)
 
-    def fastest(self, limits: Limits, *, body: None = None, timing_grid: int = 1000) -> CompositeTrajectory:
+    def fastest(
+        self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int = 1000
+    ) -> CompositeTrajectory:
         """The fastest trajectory that keeps every limit, stage by stage, at rest between stages.
 
         Parameters
         ----------
         limits : Limits
-        body : None
-            Reserved for the dynamic limits of a physical body (must be None).
+        body : Hemisphere, optional
+            Also keep this body's limits, as :meth:`Plan.fastest <ballplate.Plan.fastest>` does,
+            with one slow-down factor for the whole trajectory.
         timing_grid : int
             Grid intervals along each stage, ``>= 2``.
 
@@ -210,9 +214,7 @@ class CompositePlan:
         """
         from .fastest import fastest_composite
 
-        if body is not None:
-            raise ValueError("body: dynamic limits are not available yet; pass body=None")
-        return fastest_composite(self, limits, timing_grid)
+        return fastest_composite(self, limits, timing_grid, body=body)
 
     def _simulate(self, samples_per_step: int) -> Simulation:
         """Every stage integrated in order, each from where the one before ended, with

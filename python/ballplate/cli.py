@@ -53,6 +53,14 @@ def _shared_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _body_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mass", type=float, default=1.0, help="the hemisphere's mass [kg]")
+    p.add_argument("--load-mass", type=float, default=1.0, help="the load's mass [kg]")
+    p.add_argument("--load-height", type=float, default=0.0, help="the load's height above the face [m]")
+    p.add_argument("--face-radius", type=float, default=None, help="the face's usable radius (default: radius)")
+    p.add_argument("--friction", type=float, default=None, help="the friction coefficient (default: no slip)")
+
+
 def _plan_arguments(parser: argparse.ArgumentParser) -> None:
     _shared_arguments(parser)
     parser.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=EXAMPLE["target"])
@@ -127,9 +135,13 @@ def _cmd_execute(args: argparse.Namespace) -> None:
           f"feedback {args.feedback} {medians[1]:.2e}; wrote {args.out}")  # fmt: skip
 
 
-def _cmd_dynamics(args: argparse.Namespace) -> None:
-    body = Hemisphere(args.radius, args.mass, args.load_mass, load_height=args.load_height,
+def _body_from(args: argparse.Namespace) -> Hemisphere:
+    return Hemisphere(args.radius, args.mass, args.load_mass, load_height=args.load_height,
                       face_radius=args.face_radius, friction=args.friction)  # fmt: skip
+
+
+def _cmd_dynamics(args: argparse.Namespace) -> None:
+    body = _body_from(args)
     limit = body.max_polar_angle if args.max_polar_angle is None else args.max_polar_angle
     planned = plan(args.target, args.psi, args.n, method=args.method, radius=args.radius, max_polar_angle=limit)
     result = dynamic_error(planned, body, args.durations)
@@ -186,8 +198,11 @@ def _cmd_fastest(args: argparse.Namespace) -> None:
     from .fastest import Limits
 
     limits = Limits(contact_speed=args.speed, contact_acceleration=args.acceleration, contact_jerk=args.jerk,
-                    norm=args.norm)  # fmt: skip
-    trajectory = _plan_from(args).fastest(limits, timing_grid=args.grid)
+                    load_speed=args.load_speed, load_acceleration=args.load_acceleration, norm=args.norm)  # fmt: skip
+    if args.load_out is not None and not args.body:
+        raise ValueError("--load-out: the load path needs --body")
+    body = _body_from(args) if args.body else None
+    trajectory = _plan_from(args).fastest(limits, body=body, timing_grid=args.grid)
     profile = trajectory.profile
     assert profile is not None  # a fastest trajectory has its profile
     rows = trajectory.to_csv(args.out, args.rate)
@@ -196,7 +211,20 @@ def _cmd_fastest(args: argparse.Namespace) -> None:
           + ", ".join(f"{name} {used:.6f}" for name, used in profile.utilization.items()) + ")")  # fmt: skip
     if args.jerk is not None:
         print(f"  without the jerk limit: {profile.unlimited_duration:.6g} s")
+    if body is not None:
+        print(f"  the body's limits slowed the kinematic optimum down {profile.slow_down:.6g} times")
     print(f"  {rows} rows at {args.rate:g} Hz to {args.out}")
+    if body is not None and args.load_out is not None:
+        loads = trajectory.actuation(body, dynamic=True).to_csv(args.load_out, args.rate)
+        print(f"  the load path (dynamic feedforward): {loads} rows at {args.rate:g} Hz to {args.load_out}")
+    if args.figure is not None:
+        pyplot = plot._pyplot()
+        figure, ax = pyplot.subplots(figsize=(8, 4))
+        plot.speed_profile(trajectory, ax=ax)
+        ax.set_title(f"{args.method} plan: fastest under {args.norm} limits, {trajectory.duration:.4g} s")
+        figure.savefig(args.figure, dpi=120, bbox_inches="tight")
+        pyplot.close(figure)
+        print(f"  the speed profile to {args.figure}")
 
 
 def _cmd_paper(args: argparse.Namespace) -> None:
@@ -408,11 +436,7 @@ def parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("dynamics", help="a plan executed by the hemisphere's dynamics (figures, JSON)")
     _plan_arguments(p)
-    p.add_argument("--mass", type=float, default=1.0, help="the hemisphere's mass [kg]")
-    p.add_argument("--load-mass", type=float, default=1.0, help="the load's mass [kg]")
-    p.add_argument("--load-height", type=float, default=0.0, help="the load's height above the face [m]")
-    p.add_argument("--face-radius", type=float, default=None, help="the face's usable radius (default: radius)")
-    p.add_argument("--friction", type=float, default=None, help="the friction coefficient (default: no slip)")
+    _body_arguments(p)
     durations = [16.0, 24.0, 32.0, 48.0, 64.0, 96.0, 128.0, 256.0, 512.0]
     p.add_argument("--durations", nargs="+", type=float, default=durations, help="durations to execute [s]")
     p.add_argument("--duration", type=float, default=32.0, help="the duration of the load paths drawn [s]")
@@ -450,9 +474,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--acceleration", type=float, default=None, help="contact acceleration limit [m/s^2]")
     p.add_argument("--jerk", type=float, default=None, help="contact jerk limit [m/s^3]")
     p.add_argument("--norm", choices=("euclidean", "box"), default="euclidean", help="how a plane vector is bounded")
+    p.add_argument("--load-speed", type=float, default=None, help="the load's speed limit on the face [m/s]")
+    p.add_argument("--load-acceleration", type=float, default=None, help="the load's acceleration limit [m/s^2]")
     p.add_argument("--grid", type=int, default=1000, help="grid intervals along the path")
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
     p.add_argument("--out", required=True, help="CSV file of the trajectory")
+    p.add_argument("--body", action="store_true", help="keep the body's limits (face, lift-off, slip; needs --jerk)")
+    _body_arguments(p)
+    p.add_argument("--load-out", default=None, help="CSV file of the load path (the feedforward; needs --body)")
+    p.add_argument("--figure", default=None, help="image file of the speed profile (needs the plot extra)")
     p.set_defaults(run=_cmd_fastest)
 
     p = commands.add_parser("paper", help="reproduce the paper's example")

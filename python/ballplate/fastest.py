@@ -8,16 +8,25 @@ interval (and between them on the jets' Taylor expansion) and adds rows where a 
 between grid points, until none is. A jerk limit
 is not such a row: the TOPP-RA profile is averaged over a moving window in time, stop to stop, and
 slowed down uniformly until every limit holds (:class:`Limits`).
+
+A physical body's limits (the load on the face, no lift-off, no slip) are not rows either: the
+dynamic feedforward is a boundary-value problem over the whole motion, its load at an instant
+depends on the motion before and after. They are met by slowing the kinematic optimum down
+uniformly, by the least factor (found by bisection) for which the feedforward keeps all three
+(:meth:`Plan.fastest <ballplate.Plan.fastest>`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
 from . import _checks, _core
+from .dynamics import ActuationLimit, Hemisphere, _body, _feedforward
 from .planning import Plan
 from .trajectory import CompositeTrajectory, Trajectory, _TimeLaw
 
@@ -30,8 +39,18 @@ NORMS = ("euclidean", "box")
 #: The limits by name, in the order the core reports them.
 LIMIT_NAMES = ("contact_speed", "contact_acceleration", "contact_jerk")
 
+#: The limits on the load's motion on the face, which need a body: its velocity and acceleration
+#: (the columns of the feedforward's nodes).
+LOAD_LIMITS = {"load_speed": slice(2, 4), "load_acceleration": slice(4, 6)}
+
 #: The fewest grid intervals a smooth piece of the path takes.
 MIN_INTERVALS = 2
+
+#: A body's slow-down factor is found to this relative precision (bisection).
+SLOW_DOWN_PRECISION = 1e-3
+
+#: The largest slow-down a body's limits may ask for.
+MAX_SLOW_DOWN = 2.0**12
 
 
 @dataclass(frozen=True)
@@ -44,11 +63,18 @@ class Limits:
         ``|d u_ca / dt|`` [m/s].
     contact_acceleration : float, optional
         ``|d^2 u_ca / dt^2|`` [m/s^2].
-    contact_jerk : float, optional
-        ``|d^3 u_ca / dt^3|`` [m/s^3]. Needs a speed or an acceleration limit beside it.
+    load_speed : float, optional
+        The speed of the load on the body's face [m/s], along the dynamic feedforward: needs a
+        ``body`` (:meth:`Plan.fastest <ballplate.Plan.fastest>`).
+    load_acceleration : float, optional
+        The load's acceleration on the face [m/s^2], as ``load_speed``.
     norm : {"euclidean", "box"}
-        ``"euclidean"`` bounds a vector's length; ``"box"`` bounds each plane axis on its own, as
+        ``"euclidean"`` bounds a vector's length; ``"box"`` bounds each axis on its own, as
         toppra's joint limits do.
+    contact_jerk : float, optional
+        ``|d^3 u_ca / dt^3|`` [m/s^3]. Needs a speed or an acceleration limit beside it. The
+        acceleration is then continuous: the motion also stops where the path's curvature jumps
+        (a circle plan's junctions).
 
     Raises
     ------
@@ -74,11 +100,13 @@ class Limits:
 
     contact_speed: float | None = None
     contact_acceleration: float | None = None
-    contact_jerk: float | None = None
+    load_speed: float | None = None
+    load_acceleration: float | None = None
     norm: str = "euclidean"
+    contact_jerk: float | None = None
 
     def __post_init__(self) -> None:
-        for name in LIMIT_NAMES:
+        for name in (*LIMIT_NAMES, *LOAD_LIMITS):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, _checks.positive(value, name))
@@ -119,7 +147,15 @@ class FastestProfile:
         How often rows were added where a limit was exceeded between grid points.
     unlimited_duration : float
         The duration of the TOPP-RA profile without the jerk limit (the duration itself without
-        one).
+        one), before a body's slow-down.
+    slow_down : float
+        The uniform factor by which a body's limits slowed the kinematic optimum down (1 without a
+        body, or where the body keeps its limits at full speed); ``t`` and ``speed`` are the
+        slowed result's, ``utilization`` too.
+    body_limit : str or None
+        Where ``slow_down > 1``, the body's limit that a faster execution breaks: ``"face"``,
+        ``"lift-off"`` or ``"slip"`` (:class:`~ballplate.ActuationLimit`), or ``"load_speed"``
+        or ``"load_acceleration"``.
     """
 
     s: np.ndarray
@@ -130,11 +166,23 @@ class FastestProfile:
     utilization: dict[str, float]
     rounds: int
     unlimited_duration: float
+    slow_down: float = 1.0
+    body_limit: str | None = None
 
     @property
     def binding(self) -> str:
-        """The limit that is used the most along the result: the active limit."""
+        """The active limit: the body's where it slowed the result down, else the limit used the
+        most along the result."""
+        if self.body_limit is not None:
+            return f"body ({self.body_limit})"
         return max(self.utilization, key=lambda name: self.utilization[name])
+
+    def _slowed(self, factor: float, body_limit: str) -> FastestProfile:
+        """The profile of the same motion run ``factor`` times slower."""
+        order = {name: k for k, name in enumerate(LIMIT_NAMES, start=1)}
+        used = {name: value / factor ** order[name] for name, value in self.utilization.items()}
+        return replace(self, t=self.t * factor, speed=self.speed / factor, active=(None,) * len(self.active),
+                       utilization=used, slow_down=factor, body_limit=body_limit)  # fmt: skip
 
 
 def _timing_grid(value: object) -> int:
@@ -161,14 +209,88 @@ def _law(out: dict[str, np.ndarray], divide: float = 1.0) -> _TimeLaw:
     )
 
 
-def fastest_plan(plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0) -> Trajectory:
+def _slowed_law(law: _TimeLaw, factor: float) -> _TimeLaw:
+    """``law`` run ``factor`` times slower: its pieces are polynomials of the normalized time."""
+    return _TimeLaw(law.knots * factor, law.values, law.coefficients)
+
+
+def _slowed(trajectory: Trajectory, factor: float, body_limit: str) -> Trajectory:
+    """A fastest trajectory run ``factor`` times slower (every limit then holds with room)."""
+    return Trajectory._timed(trajectory.plan, _slowed_law(trajectory._law, factor), trajectory._offset,
+                             trajectory._gain, trajectory.junctions * factor, trajectory.limits,
+                             trajectory.profile._slowed(factor, body_limit))  # fmt: skip
+
+
+_Timed = TypeVar("_Timed", Trajectory, CompositeTrajectory)
+
+
+def _broken_limit(trajectory: Trajectory | CompositeTrajectory, body: Hemisphere) -> str | None:
+    """The body's limit, or the load's, that the dynamic feedforward of ``trajectory`` breaks (the
+    load's at the feedforward's nodes), or None."""
+    try:
+        actuation = _feedforward(trajectory, body)
+    except ActuationLimit as limit:
+        return limit.reason
+    assert actuation._nodes is not None  # the feedforward is its nodes
+    loads, limits = actuation._nodes[2], trajectory.limits
+    for name, columns in LOAD_LIMITS.items():
+        bound = getattr(limits, name)
+        vectors = loads[:, columns]
+        size = np.hypot(vectors[:, 0], vectors[:, 1]) if limits.norm == "euclidean" else np.abs(vectors).max(axis=1)
+        if bound is not None and size.max() > bound:
+            return name
+    return None
+
+
+def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str], _Timed]) -> _Timed:
+    """The least uniform slow-down of ``trajectory`` (by ``slowed``) whose dynamic feedforward on
+    ``body`` keeps the load on the face, the normal force positive, the friction ratio within
+    the body's friction and the load's limits, to a factor within :data:`SLOW_DOWN_PRECISION`
+    (``trajectory`` itself without a body, which the load's limits need). Slowing down brings the
+    feedforward towards the quasi-static load, so that one must stay on the face (checked first)."""
+    if body is None:
+        for name in LOAD_LIMITS:
+            if getattr(trajectory.limits, name) is not None:
+                raise ValueError(f"{name}: needs a body (the load's motion is the body's feedforward)")
+        return trajectory
+    body = _body(body)
+    if trajectory.limits.contact_jerk is None:
+        raise ValueError("limits: a body needs a contact_jerk limit (the feedforward needs a continuous "
+                         "acceleration of the contact point)")  # fmt: skip
+    trajectory.actuation(body)  # raises ActuationLimit("face") where the quasi-static load leaves the face
+    reason = _broken_limit(trajectory, body)
+    if reason is None:
+        return trajectory
+    low, high = 1.0, 2.0
+    while (broken := _broken_limit(slowed(high, reason), body)) is not None:
+        low, high, reason = high, 2.0 * high, broken
+        if high > MAX_SLOW_DOWN:
+            raise ValueError(f"body: its limits ({reason}) need more than {MAX_SLOW_DOWN:g} times the duration "
+                             "of the kinematic optimum")  # fmt: skip
+    while high > low * (1.0 + SLOW_DOWN_PRECISION):
+        middle = math.sqrt(low * high)
+        broken = _broken_limit(slowed(middle, reason), body)
+        if broken is None:
+            high = middle
+        else:
+            low, reason = middle, broken
+    return slowed(high, reason)
+
+
+def fastest_plan(
+    plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0, body: object = None
+) -> Trajectory:
     """The fastest trajectory of ``plan`` (its plane path turned by ``R_z(-psi)`` for the limits,
-    as a stage that starts at relative angle ``psi`` sees it); see :meth:`Plan.fastest`."""
+    as a stage that starts at relative angle ``psi`` sees it) within ``body``'s limits where one is
+    given; see :meth:`Plan.fastest`."""
     if not isinstance(plan, Plan):
         raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")
     if not isinstance(limits, Limits):
         raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
     grid = _timing_grid(timing_grid)
+    if body is not None or any(getattr(limits, name) is not None for name in LOAD_LIMITS):
+        optimum = fastest_plan(plan, limits, grid, psi=psi)
+        return _within_body(optimum, body, lambda factor, reason: _slowed(optimum, factor, reason))
     if plan.n == 0:
         raise ValueError("plan: is empty (the target is the start); there is no motion to time")
     out = _core.fastest_plan(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, psi,
@@ -179,9 +301,12 @@ def fastest_plan(plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: fl
     return Trajectory._timed(plan, _law(out), offset, 1 / scale, junctions, limits, profile)
 
 
-def fastest_composite(plan: CompositePlan, limits: Limits, timing_grid: int = 1000) -> CompositeTrajectory:
-    """The fastest trajectory of a :class:`~ballplate.CompositePlan`, at rest between its stages;
-    see :meth:`CompositePlan.fastest`."""
+def fastest_composite(
+    plan: CompositePlan, limits: Limits, timing_grid: int = 1000, *, body: object = None
+) -> CompositeTrajectory:
+    """The fastest trajectory of a :class:`~ballplate.CompositePlan`, at rest between its stages,
+    within ``body``'s limits where one is given (one slow-down for the whole); see
+    :meth:`CompositePlan.fastest`."""
     from .between import CompositePlan, Geodesic
 
     if not isinstance(plan, CompositePlan):
@@ -202,7 +327,14 @@ def fastest_composite(plan: CompositePlan, limits: Limits, timing_grid: int = 10
             pieces.append(_law(out, divide=float(np.asarray(out["scale"])[0])))
         else:
             pieces.append(fastest_plan(stage, limits, grid, psi=float(start.psi)))
-    return CompositeTrajectory._timed(plan, tuple(pieces), limits)
+    optimum = CompositeTrajectory._timed(plan, tuple(pieces), limits)
+
+    def slowed(factor: float, reason: str) -> CompositeTrajectory:
+        stages = tuple(_slowed(p, factor, reason) if isinstance(p, Trajectory) else _slowed_law(p, factor)
+                       for p in pieces)  # fmt: skip
+        return CompositeTrajectory._timed(plan, stages, limits)
+
+    return _within_body(optimum, body, slowed)
 
 
-__all__ = ["LIMIT_NAMES", "NORMS", "FastestProfile", "Limits", "fastest_composite", "fastest_plan"]
+__all__ = ["LIMIT_NAMES", "LOAD_LIMITS", "NORMS", "FastestProfile", "Limits", "fastest_composite", "fastest_plan"]

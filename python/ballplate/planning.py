@@ -14,6 +14,7 @@ import numpy.typing as npt
 from . import _checks, _core
 
 if TYPE_CHECKING:
+    from .dynamics import Hemisphere
     from .fastest import Limits
     from .trajectory import Trajectory
 
@@ -220,15 +221,23 @@ class Plan:
 
         return Trajectory(self, duration, timing)
 
-    def fastest(self, limits: Limits, *, body: None = None, timing_grid: int = 1000) -> Trajectory:
+    def fastest(self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int = 1000) -> Trajectory:
         """The fastest trajectory that keeps every limit: TOPP-RA over the plan's exact jets.
 
         Parameters
         ----------
         limits : Limits
             Bounds on the contact point's speed, acceleration and jerk on the plane.
-        body : None
-            Reserved for the dynamic limits of a physical body (not available yet: must be None).
+        body : Hemisphere, optional
+            Also keep this body's limits along the dynamic feedforward: the load on the face, the
+            normal force positive and (where the body has a ``friction``) the friction ratio
+            within it. The kinematic optimum is slowed down uniformly, by the least factor (to
+            ``1e-3``) whose feedforward keeps them (``profile.slow_down``); that is the fastest
+            execution among the optimum's uniform slow-downs, not the time-optimum under the
+            body's limits (they are not local in ``(s'', s'^2)``: the feedforward's load at an
+            instant depends on the whole motion). ``actuation(body, dynamic=True)`` of the result
+            exists and executes to the goal. Needs a ``contact_jerk`` limit: the feedforward
+            needs a continuous acceleration.
         timing_grid : int
             Grid intervals along the path, ``>= 2`` a smooth piece; the limits hold along the
             whole result, not only at the grid points (see :class:`~ballplate.Limits`).
@@ -239,21 +248,23 @@ class Plan:
             Its ``timing`` is ``"fastest"``, ``limits`` the limits and ``profile`` the TOPP-RA
             profile (:class:`~ballplate.fastest.FastestProfile`). At rest at both ends and at
             every corner of the path; a circle plan's junctions (tangent-continuous) are passed
-            moving. The acceleration jumps at the grid points unless a jerk limit is given.
+            moving, unless a jerk limit is given (their curvature jumps, so the acceleration
+            would). The acceleration jumps at the grid points unless a jerk limit is given.
 
         Raises
         ------
         ValueError
             ``timing_grid`` too small, an empty plan, or limits that leave no motion; the message
             names the argument.
+        ActuationLimit
+            The quasi-static load leaves the body's face: no slow-down keeps it there.
         TypeError
-            ``limits`` is not a :class:`~ballplate.Limits`.
+            ``limits`` is not a :class:`~ballplate.Limits`, or ``body`` not a
+            :class:`~ballplate.Hemisphere`.
         """
         from .fastest import fastest_plan
 
-        if body is not None:
-            raise ValueError("body: dynamic limits are not available yet; pass body=None")
-        return fastest_plan(self, limits, timing_grid)
+        return fastest_plan(self, limits, timing_grid, body=body)
 
     def _simulate(self, samples_per_step: int) -> Simulation:
         """The maneuver integrated with ``samples_per_step`` (checked) RK4 steps per movement step."""
