@@ -51,6 +51,11 @@ pub const REFINE: usize = 4;
 /// Samples within this fraction of a bound are searched for a peak between them.
 const PEAK_BAND: f64 = 1e-3;
 
+/// A limit exceeded at a peak found between samples (or at a switch) by more than this fraction
+/// gets rows there. Looser than [`TIGHTEN_ABOVE`]: a peak found by a parabola moves a little
+/// every time it is tightened, and chasing it to `1e-12` took every round there is.
+const PEAK_TIGHTEN_ABOVE: f64 = 1e-9;
+
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
 pub const MAX_ROUNDS: usize = 8;
 
@@ -748,8 +753,9 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
                 let (sample, along) =
                     if k <= REFINE / 2 || j == VERIFY_SAMPLES { (j, k as f64) } else { (j + 1, k as f64 - REFINE as f64) };
                 let offset = h * m as f64;
-                let inner = m > 0 && m < VERIFY_SAMPLES * REFINE;
-                points.push((taylor(&grid.jets[i][sample], along * h), offset, motion_at(&arcs[i], grid.s[i] + offset), inner));
+                // (Rows are added inside the interval only: its ends hold its rows already.)
+                let tighten = if m > 0 && m < VERIFY_SAMPLES * REFINE { TIGHTEN_ABOVE } else { f64::INFINITY };
+                points.push((taylor(&grid.jets[i][sample], along * h), offset, motion_at(&arcs[i], grid.s[i] + offset), tighten));
             }
             // The jets at any point of the interval: the expansion from the nearest sample.
             let spacing = delta / VERIFY_SAMPLES as f64;
@@ -769,7 +775,7 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
                         let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
                         if vertex > (m - 1) as f64 && vertex < (m + 1) as f64 {
                             let offset = vertex * h;
-                            points.push((jet_at(offset), offset, motion_at(&arcs[i], grid.s[i] + offset), true));
+                            points.push((jet_at(offset), offset, motion_at(&arcs[i], grid.s[i] + offset), PEAK_TIGHTEN_ABOVE));
                         }
                     }
                 }
@@ -779,14 +785,14 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
             for k in 1..arcs[i].len() {
                 let offset = arcs[i][k].s0 - grid.s[i];
                 for side in [&arcs[i][..k], &arcs[i][..]] {
-                    points.push((jet_at(offset), offset, motion_at(side, arcs[i][k].s0), true));
+                    points.push((jet_at(offset), offset, motion_at(side, arcs[i][k].s0), PEAK_TIGHTEN_ABOVE));
                 }
             }
-            for (jet, offset, motion, inner) in points {
+            for (jet, offset, motion, tighten) in points {
                 for (c, (used_most, constraint)) in utilization.iter_mut().zip(constraints).enumerate() {
                     let used = constraint.utilization(&jet, &motion);
                     *used_most = used_most.max(used);
-                    if inner && used > 1.0 + TIGHTEN_ABOVE && rounds < MAX_ROUNDS {
+                    if used > 1.0 + tighten && rounds < MAX_ROUNDS {
                         let mut extra = vec![];
                         constraint.rows(&jet, &mut extra);
                         added |= !extra.is_empty();
