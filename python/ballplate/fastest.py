@@ -216,9 +216,11 @@ def _slowed_law(law: _TimeLaw, factor: float) -> _TimeLaw:
 
 def _slowed(trajectory: Trajectory, factor: float, body_limit: str) -> Trajectory:
     """A fastest trajectory run ``factor`` times slower (every limit then holds with room)."""
+    limits, profile = trajectory.limits, trajectory.profile
+    assert limits is not None and profile is not None  # a fastest trajectory has both
     return Trajectory._timed(trajectory.plan, _slowed_law(trajectory._law, factor), trajectory._offset,
-                             trajectory._gain, trajectory.junctions * factor, trajectory.limits,
-                             trajectory.profile._slowed(factor, body_limit))  # fmt: skip
+                             trajectory._gain, trajectory.junctions * factor, limits,
+                             profile._slowed(factor, body_limit))  # fmt: skip
 
 
 _Timed = TypeVar("_Timed", Trajectory, CompositeTrajectory)
@@ -233,6 +235,7 @@ def _broken_limit(trajectory: Trajectory | CompositeTrajectory, body: Hemisphere
         return limit.reason
     assert actuation._nodes is not None  # the feedforward is its nodes
     loads, limits = actuation._nodes[2], trajectory.limits
+    assert limits is not None  # a fastest trajectory has its limits
     for name, columns in LOAD_LIMITS.items():
         bound = getattr(limits, name)
         vectors = loads[:, columns]
@@ -248,13 +251,15 @@ def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str]
     the body's friction and the load's limits, to a factor within :data:`SLOW_DOWN_PRECISION`
     (``trajectory`` itself without a body, which the load's limits need). Slowing down brings the
     feedforward towards the quasi-static load, so that one must stay on the face (checked first)."""
+    limits = trajectory.limits
+    assert limits is not None  # a fastest trajectory has its limits
     if body is None:
         for name in LOAD_LIMITS:
-            if getattr(trajectory.limits, name) is not None:
+            if getattr(limits, name) is not None:
                 raise ValueError(f"{name}: needs a body (the load's motion is the body's feedforward)")
         return trajectory
     body = _body(body)
-    if trajectory.limits.contact_jerk is None:
+    if limits.contact_jerk is None:
         raise ValueError("limits: a body needs a contact_jerk limit (the feedforward needs a continuous "
                          "acceleration of the contact point)")  # fmt: skip
     trajectory.actuation(body)  # raises ActuationLimit("face") where the quasi-static load leaves the face

@@ -602,6 +602,7 @@ def speed_profile(trajectory: Trajectory, limits: Limits | None = None, ax: Axes
         raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
     if limits != trajectory.limits:
         profile = trajectory.plan.fastest(limits, timing_grid=len(profile.s) - 1).profile
+        assert profile is not None  # a fastest trajectory has its profile
     ax = _axes(ax)
     law = trajectory._law
     t = np.linspace(0.0, trajectory.duration, 10 * len(profile.s))
