@@ -13,6 +13,7 @@ import pytest
 
 import ballplate
 import ballplate.explore
+import ballplate.fastest
 import ballplate.plot
 import ballplate.trajectory
 
@@ -61,7 +62,7 @@ def public_names(module) -> set[str]:
 
 MODULES = {
     module.__name__: module
-    for module in (ballplate, ballplate.plot, ballplate.trajectory, ballplate.explore, widgets)
+    for module in (ballplate, ballplate.plot, ballplate.trajectory, ballplate.fastest, ballplate.explore, widgets)
     if module is not None
 }
 
