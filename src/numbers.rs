@@ -55,31 +55,33 @@ impl<T: DualNum<Primitive = f64> + Copy> Real for T {
 #[repr(transparent)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
 
+/// The most lanes [`Lanes`] supports: the lane operations are written out for this many.
+pub const MAX_LANES: usize = 8;
+
 /// `[f(0), f(1), ..., f(L - 1)]`, written out lane by lane with constant indices (a loop would
 /// keep the lanes in memory through the compiler's early passes, and the SIMD code with them).
+/// No loop for lanes past [`MAX_LANES`] either: even a loop that never runs is one more loop for
+/// each of LLVM's loop passes to visit, at a cost that grows with the whole kernel, and a kernel
+/// has one lane operation per arithmetic operation (thousands: it took minutes to compile).
 #[inline(always)]
 fn lanes_from<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
+    const { assert!(L <= MAX_LANES, "Lanes supports up to MAX_LANES lanes") };
     let mut r = [0.0; L];
     macro_rules! fill {
         ($($i:literal)*) => {$( if $i < L { r[$i] = f($i); } )*};
     }
     fill!(0 1 2 3 4 5 6 7);
-    for (i, x) in r.iter_mut().enumerate().skip(8) {
-        *x = f(i);
-    }
     r
 }
 
-/// Calls `f(0)`, ..., `f(L - 1)` with constant indices, for the reason `lanes_from` gives.
+/// Calls `f(0)`, ..., `f(L - 1)` with constant indices, for the reasons `lanes_from` gives.
 #[inline(always)]
 pub fn each_lane<const L: usize>(mut f: impl FnMut(usize)) {
+    const { assert!(L <= MAX_LANES, "Lanes supports up to MAX_LANES lanes") };
     macro_rules! call {
         ($($i:literal)*) => {$( if $i < L { f($i); } )*};
     }
     call!(0 1 2 3 4 5 6 7);
-    for i in 8..L {
-        f(i);
-    }
 }
 
 impl<const L: usize> Lanes<L> {
