@@ -106,7 +106,7 @@ impl<const L: usize> Lanes<L> {
 impl<const L: usize> From<f64> for Lanes<L> {
     #[inline(always)]
     fn from(x: f64) -> Self {
-        Lanes([x; L])
+        Lanes::from_fn(|_| x) // not `[x; L]`, which rustc emits as a loop
     }
 }
 
