@@ -24,6 +24,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"between"}),  # plans between contact states
     frozenset({"trajectory"}),  # plans in time
     frozenset({"dynamics"}),  # the body's dynamics and the load that actuates a trajectory
+    frozenset({"fastest"}),  # the fastest execution under limits, a body's among them
     frozenset({"execution", "dask", "plot", "animate", "figures"}),  # execution, batches, plots
     frozenset({"explore", "widgets"}),  # the explorer: its page (a subpackage) and its Jupyter widget
     frozenset({"cli"}),
@@ -38,10 +39,21 @@ IN_FUNCTION: dict[tuple[str, str], str] = {
     ("between", "CompositePlan.trajectory"): "trajectory",
     ("trajectory", "Trajectory.actuation"): "dynamics",
     ("trajectory", "CompositeTrajectory.actuation"): "dynamics",
+    ("planning", "Plan.fastest"): "fastest",
+    ("between", "CompositePlan.fastest"): "fastest",
     ("cli", "_map_on_dask"): "dask",
     # the explorer's server needs the explore extra (starlette, uvicorn)
     ("explore", "app"): "server",
     ("explore", "serve"): "server",  # ballplate.dask raises ImportError without the dask extra
+}
+
+#: The higher modules whose types a module names in annotations only (under ``TYPE_CHECKING``):
+#: ``module -> imported modules``. The body a convenience method takes, the limits and the
+#: profile a fastest trajectory carries.
+ANNOTATIONS: dict[str, frozenset[str]] = {
+    "planning": frozenset({"dynamics"}),
+    "between": frozenset({"dynamics"}),
+    "trajectory": frozenset({"fastest"}),
 }
 
 #: Third-party packages of optional extras, which a module imports where it needs them.
@@ -125,6 +137,7 @@ def problems(sources: dict[str, str]) -> list[str]:
         if not i.own:
             continue
         convenience = i.target in {t for (m, _), t in IN_FUNCTION.items() if m == i.module}
+        convenience |= i.target in ANNOTATIONS.get(i.module, frozenset())
         if i.function is None and layer(i.target) > layer(i.module) and not (i.type_checking and convenience):
             out.append(f"{where}: imports {i.target}, a higher layer")
         if i.function is None and not i.type_checking and i.target != i.module:

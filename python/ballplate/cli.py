@@ -20,6 +20,7 @@ from .between import plan_between
 from .dynamics import Hemisphere, dynamic_error, roll_dynamics
 from .execution import Disturbance, execute, monte_carlo
 from .explore import serve
+from .fastest import Limits
 from .figures import write_paper_figures
 from .paper import EXAMPLE, example_plans, table
 from .planning import Plan, plan, plan_many
@@ -195,8 +196,6 @@ def _cmd_trajectory(args: argparse.Namespace) -> None:
 
 
 def _cmd_fastest(args: argparse.Namespace) -> None:
-    from .fastest import Limits
-
     limits = Limits(contact_speed=args.speed, contact_acceleration=args.acceleration, contact_jerk=args.jerk,
                     load_speed=args.load_speed, load_acceleration=args.load_acceleration, norm=args.norm)  # fmt: skip
     if args.load_out is not None and not args.body:

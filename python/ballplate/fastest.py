@@ -21,17 +21,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, TypeVar
+from typing import TypeVar
 
 import numpy as np
 
 from . import _checks, _core
+from .between import CompositePlan, Geodesic
 from .dynamics import ActuationLimit, Hemisphere, _body, _feedforward
 from .planning import Plan
 from .trajectory import CompositeTrajectory, Trajectory, _TimeLaw
-
-if TYPE_CHECKING:
-    from .between import CompositePlan
 
 #: The norms a plane vector is bounded in.
 NORMS = ("euclidean", "box")
@@ -312,8 +310,6 @@ def fastest_composite(
     """The fastest trajectory of a :class:`~ballplate.CompositePlan`, at rest between its stages,
     within ``body``'s limits where one is given (one slow-down for the whole); see
     :meth:`CompositePlan.fastest`."""
-    from .between import CompositePlan, Geodesic
-
     if not isinstance(plan, CompositePlan):
         raise TypeError(f"plan: must be a CompositePlan, not {type(plan).__name__}")
     if not isinstance(limits, Limits):

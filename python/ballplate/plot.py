@@ -18,6 +18,7 @@ from . import _checks, _core
 from .between import CompositePlan, simulate
 from .dynamics import Actuation, DynamicError, Hemisphere
 from .execution import Execution, MonteCarlo
+from .fastest import Limits
 from .planning import Plan
 from .reach import reachable as reachable_set
 from .steps import step_map, viviani_admissible
@@ -26,7 +27,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-    from .fastest import Limits
     from .planning import Simulation
     from .trajectory import Trajectory
 
@@ -591,8 +591,6 @@ def speed_profile(trajectory: Trajectory, limits: Limits | None = None, ax: Axes
         ``s'`` (the path parameter ``s`` of :class:`~ballplate.fastest.FastestProfile`) solid, the
         maximum-velocity curve dashed, the grid points where each limit sets ``s''`` as dots.
     """
-    from .fastest import Limits
-
     profile = getattr(trajectory, "profile", None)
     if profile is None:
         raise TypeError("trajectory: must be a Plan.fastest(...) result (it has no TOPP-RA profile)")
