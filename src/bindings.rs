@@ -738,7 +738,7 @@ fn fastest_line<'py>(
     norm: &str,
     grid: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !(length > 0.0 && length.is_finite()) || !velocity.iter().all(|v| v.is_finite()) || velocity == [0.0; 2] {
+    if !(length > 0.0 && length.is_finite() && velocity.iter().all(|v| v.is_finite())) || velocity == [0.0; 2] {
         return Err(PyValueError::new_err("length: must be a finite number > 0, along a finite, non-zero velocity"));
     }
     let limits = timing_limits(speed, acceleration, jerk, norm)?;

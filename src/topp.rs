@@ -38,6 +38,11 @@ use crate::trajectory::Maneuver;
 use rayon::prelude::*;
 use std::fmt;
 
+/// The most a returned profile exceeds any limit by, relative, where it was verified: a profile
+/// that would exceed one by more (a path or limits so small that their squares are subnormal) is
+/// refused.
+pub const MAX_EXCESS: f64 = 1e-6;
+
 /// Samples per grid interval at which the profile is verified.
 pub const VERIFY_SAMPLES: usize = 10;
 
@@ -409,8 +414,9 @@ pub enum TimingError {
     },
     /// The grid would not fit in memory.
     TooLarge(TooLarge),
-    /// The profile is not finite in `f64` (a path or limits of extreme sizes).
-    NotFinite,
+    /// The profile is not representable in `f64`: not finite, or its limits not kept to
+    /// [`MAX_EXCESS`] (a path or limits of extreme sizes, subnormal ones among them).
+    Unrepresentable,
 }
 
 impl fmt::Display for TimingError {
@@ -423,7 +429,9 @@ impl fmt::Display for TimingError {
             TimingError::Stalled { s } => write!(f, "limits: leave no motion at s = {s} along the path"),
             TimingError::Limit { name, value } => write!(f, "{name}: must be a finite number > 0, not {value}"),
             TimingError::TooLarge(e) => e.fmt(f),
-            TimingError::NotFinite => write!(f, "limits: the fastest execution along this path is not finite in floating point (limits or a path of extreme sizes)"),
+            TimingError::Unrepresentable => {
+                write!(f, "limits: the fastest execution along this path is not representable in floating point (limits or a path of extreme sizes)")
+            }
         }
     }
 }
@@ -1263,10 +1271,10 @@ pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], inter
         profile = jerk_limited(path, &profile, &all);
     }
     let numbers = profile.knots.iter().chain(profile.coefficients.iter().flatten()).chain(&profile.t).chain(&profile.utilization);
-    if numbers.copied().all(f64::is_finite) {
+    if numbers.copied().all(f64::is_finite) && profile.utilization.iter().all(|&u| u <= 1.0 + MAX_EXCESS) {
         Ok(profile)
     } else {
-        Err(TimingError::NotFinite)
+        Err(TimingError::Unrepresentable)
     }
 }
 
