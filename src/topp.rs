@@ -31,7 +31,7 @@
 //!   jerk limit is given: the acceleration cannot jump, so the motion stops where the curvature
 //!   jumps too ([`CURVATURE_JUMP`]).
 //!
-//! Jerk is the one limit that is not a row (it needs `s'''`); [`jerk_limited`] handles it apart.
+//! Jerk is the one limit that is not a row (it needs `s'''`); `jerk_limited` handles it apart.
 
 use crate::budget::{self, TooLarge};
 use crate::trajectory::Maneuver;
@@ -67,7 +67,7 @@ pub const MAX_ROUNDS: usize = 8;
 /// A limit exceeded by more than this fraction between grid points gets its rows there.
 pub const TIGHTEN_ABOVE: f64 = 1e-12;
 
-/// A piece boundary whose tangents differ by more than this angle [rad] is a corner.
+/// A piece boundary whose tangents differ by more than this angle (radians) is a corner.
 pub const CORNER_ANGLE: f64 = 1e-7;
 
 /// A tangent-continuous piece boundary whose `d^2 p / ds^2` changes by more than this fraction of
@@ -280,7 +280,7 @@ impl Constraint for Acceleration {
 }
 
 /// The contact point's jerk on the plane, `|p_sss s'^3 + 3 p_ss s' s'' + p_s s'''| <= bound`: not
-/// a row in `(u, x)`; [`jerk_limited`] keeps it.
+/// a row in `(u, x)`; `jerk_limited` keeps it.
 #[derive(Clone, Copy, Debug)]
 pub struct Jerk {
     /// The bound [m/s^3].
@@ -1263,7 +1263,7 @@ fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constrai
 }
 
 /// The fastest profile of `path` under `constraints`: TOPP-RA under those that are rows, then,
-/// if a jerk limit is among them, [`jerk_limited`] over it.
+/// if a jerk limit is among them, `jerk_limited` over it.
 pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], intervals: usize) -> Result<Profile, TimingError> {
     let all: Vec<&dyn Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
     let mut profile = fastest(path, &all, intervals)?;
