@@ -283,9 +283,22 @@ def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str]
 def fastest_plan(
     plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0, body: object = None
 ) -> Trajectory:
-    """The fastest trajectory of ``plan`` (its plane path turned by ``R_z(-psi)`` for the limits,
-    as a stage that starts at relative angle ``psi`` sees it) within ``body``'s limits where one is
-    given; see :meth:`Plan.fastest`."""
+    """The fastest trajectory of ``plan``; what :meth:`Plan.fastest <ballplate.Plan.fastest>` returns.
+
+    Parameters
+    ----------
+    plan : Plan
+    limits : Limits
+    timing_grid : int
+    psi : float
+        The plane path is turned by ``R_z(-psi)`` for the limits, as a stage that starts at
+        relative angle ``psi`` sees it.
+    body : Hemisphere, optional
+
+    Returns
+    -------
+    Trajectory
+    """
     if not isinstance(plan, Plan):
         raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")
     if not isinstance(limits, Limits):
@@ -307,9 +320,21 @@ def fastest_plan(
 def fastest_composite(
     plan: CompositePlan, limits: Limits, timing_grid: int = 1000, *, body: object = None
 ) -> CompositeTrajectory:
-    """The fastest trajectory of a :class:`~ballplate.CompositePlan`, at rest between its stages,
-    within ``body``'s limits where one is given (one slow-down for the whole); see
-    :meth:`CompositePlan.fastest`."""
+    """The fastest trajectory of a composite plan, at rest between its stages; what
+    :meth:`CompositePlan.fastest <ballplate.CompositePlan.fastest>` returns.
+
+    Parameters
+    ----------
+    plan : CompositePlan
+    limits : Limits
+    timing_grid : int
+    body : Hemisphere, optional
+        One slow-down for the whole trajectory.
+
+    Returns
+    -------
+    CompositeTrajectory
+    """
     if not isinstance(plan, CompositePlan):
         raise TypeError(f"plan: must be a CompositePlan, not {type(plan).__name__}")
     if not isinstance(limits, Limits):
