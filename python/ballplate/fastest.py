@@ -299,14 +299,23 @@ def fastest_plan(
     -------
     Trajectory
     """
-    if not isinstance(plan, Plan):
-        raise TypeError(f"plan: must be a Plan, not {type(plan).__name__}")
+    grid = _arguments(plan, Plan, limits, timing_grid)
+    optimum = _kinematic(plan, limits, grid, psi)
+    return _within_body(optimum, body, lambda factor, reason: _slowed(optimum, factor, reason))
+
+
+def _arguments(plan: object, kind: type, limits: object, timing_grid: object) -> int:
+    """Checks the arguments the fastest executions share; the grid."""
+    if not isinstance(plan, kind):
+        raise TypeError(f"plan: must be a {kind.__name__}, not {type(plan).__name__}")
     if not isinstance(limits, Limits):
         raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
-    grid = _timing_grid(timing_grid)
-    if body is not None or any(getattr(limits, name) is not None for name in LOAD_LIMITS):
-        optimum = fastest_plan(plan, limits, grid, psi=psi)
-        return _within_body(optimum, body, lambda factor, reason: _slowed(optimum, factor, reason))
+    return _timing_grid(timing_grid)
+
+
+def _kinematic(plan: Plan, limits: Limits, grid: int, psi: float) -> Trajectory:
+    """The TOPP-RA optimum of ``plan`` under the contact limits alone (its path turned by
+    ``R_z(-psi)``)."""
     if plan.n == 0:
         raise ValueError("plan: is empty (the target is the start); there is no motion to time")
     out = _core.fastest_plan(plan.method, plan.a, plan.b, plan.theta, plan.radius, plan.n, psi,
@@ -335,11 +344,7 @@ def fastest_composite(
     -------
     CompositeTrajectory
     """
-    if not isinstance(plan, CompositePlan):
-        raise TypeError(f"plan: must be a CompositePlan, not {type(plan).__name__}")
-    if not isinstance(limits, Limits):
-        raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
-    grid = _timing_grid(timing_grid)
+    grid = _arguments(plan, CompositePlan, limits, timing_grid)
     if not plan.stages:
         raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
     pieces: list[_TimeLaw | Trajectory] = []
@@ -352,7 +357,7 @@ def fastest_composite(
             # The core's s is the arc length, R times the arc angle the stage's law runs on.
             pieces.append(_law(out, divide=float(np.asarray(out["scale"])[0])))
         else:
-            pieces.append(fastest_plan(stage, limits, grid, psi=float(start.psi)))
+            pieces.append(_kinematic(stage, limits, grid, float(start.psi)))
     optimum = CompositeTrajectory._timed(plan, tuple(pieces), limits)
 
     def slowed(factor: float, reason: str) -> CompositeTrajectory:
