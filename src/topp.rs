@@ -10,9 +10,12 @@
 //! - Discretization: on grid interval `i` the acceleration `u_i` is constant, so `x` is affine in
 //!   `s` there, `x(s) = x_i + 2 (s - s_i) u_i`. The rows are imposed at both ends of every
 //!   interval (toppra's "interpolation" scheme), written in `(u_i, x_i)`, and the profile is then
-//!   checked ten times per interval on the exact jets, and [`REFINE`] times as often on their
-//!   Taylor expansion: where a limit is exceeded between two grid points, that point's rows join
-//!   the interval's and the profile is solved again (at most [`MAX_ROUNDS`] times). Limits then hold along the whole profile, not only at grid points.
+//!   checked at [`VERIFY_POINTS`] points per interval, on jets interpolated between the exact
+//!   jets at the grid points (two-point Hermite interpolation, exact jets inside an interval that
+//!   bends too much for it): where a limit is exceeded between two grid points, that point's rows
+//!   join the interval's and the profile is solved again (at most [`MAX_ROUNDS`] times), the
+//!   intervals whose motion changed verified again. Limits then hold along the whole profile, not
+//!   only at grid points.
 //! - The per-interval problem has two variables: for a given `x` every row bounds `u` to an
 //!   interval in closed form (a linear row by division, a Euclidean row by the roots of a
 //!   quadratic), so feasibility of `x` is one pass over the rows, and the largest feasible `x` (a
@@ -49,23 +52,21 @@ pub const VERIFY_SAMPLES: usize = 10;
 /// Bytes a grid interval needs: the jets at its samples, its rows, arcs and the law's pieces.
 const INTERVAL_BYTES: u128 = ((VERIFY_SAMPLES + 1) * 64 + 1024) as u128;
 
-/// Points checked between two verification samples, on the jets' Taylor expansion, and the
-/// sample itself.
-pub const REFINE: usize = 4;
+/// The most an interval may bend (its length times the rate at which the path's derivatives grow)
+/// for the jets inside it to be interpolated from its ends rather than evaluated ([`Hermite`]).
+pub const MAX_BEND: f64 = 0.1;
+
+/// Equally spaced points per grid interval (and its two ends) at which the profile is verified.
+pub const VERIFY_POINTS: usize = 40;
 
 /// Samples within this fraction of a bound are searched for a peak between them.
 const PEAK_BAND: f64 = 1e-3;
-
-/// A limit exceeded at a peak found between samples (or at a switch) by more than this fraction
-/// gets rows there. Looser than [`TIGHTEN_ABOVE`]: a peak found by a parabola moves a little
-/// every time it is tightened, and chasing it to `1e-12` took every round there is.
-const PEAK_TIGHTEN_ABOVE: f64 = 1e-9;
 
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
 pub const MAX_ROUNDS: usize = 8;
 
 /// A limit exceeded by more than this fraction between grid points gets its rows there.
-pub const TIGHTEN_ABOVE: f64 = 1e-12;
+pub const TIGHTEN_ABOVE: f64 = 1e-7;
 
 /// A piece boundary whose tangents differ by more than this angle (radians) is a corner.
 pub const CORNER_ANGLE: f64 = 1e-7;
@@ -447,7 +448,9 @@ struct Grid {
     stop: Vec<bool>,
     /// The piece each interval lies on.
     piece: Vec<usize>,
-    /// `jets[i][j]`: the jet in `s` at sample `j` (0..=VERIFY_SAMPLES) of interval `i`.
+    /// `jets[i]`: the exact jets in `s` at equally spaced points of interval `i`, its two ends
+    /// included: the two ends, or VERIFY_SAMPLES + 1 points where the interval bends more than
+    /// [`MAX_BEND`].
     jets: Vec<Vec<Jet>>,
     /// Per piece: `s` where it starts, and `ds / d phi`.
     offset: Vec<f64>,
@@ -466,6 +469,83 @@ fn taylor(jet: &Jet, h: f64) -> Jet {
     };
     let (x, y) = (at(0), at(1));
     [[x[0], y[0]], [x[1], y[1]], [x[2], y[2]], d4]
+}
+
+/// Whether the jets between two exact ones a distance `delta` apart are interpolated accurately
+/// by [`Hermite`]: the Taylor expansion of `start` misses `end` in `d p / ds` by about
+/// `(k delta)^4 / 24` and in `d^2 p / ds^2` by `(k delta)^3 / 6` relative, where `k` is the rate
+/// at which the path's derivatives grow (a curvature); both must give `k delta <= MAX_BEND`
+/// (scaled to a curvature of `1 / length`, the whole path's, where the path is straight), and the
+/// interpolation's error, of order `(k delta)^8 / 10^7`, is then far below any bar.
+fn interpolable(start: &Jet, end: &Jet, delta: f64, length: f64) -> bool {
+    let size = |d: [f64; 2]| d[0].hypot(d[1]);
+    let expanded = taylor(start, delta);
+    let speed = size(start[0]).max(size(end[0]));
+    let mismatch = |k: usize| {
+        let scale = size(start[k]).max(size(end[k])).max(speed / length.powi(k as i32));
+        size([expanded[k][0] - end[k][0], expanded[k][1] - end[k][1]]) / scale
+    };
+    (24.0 * mismatch(0)).powf(0.25) <= MAX_BEND && (6.0 * mismatch(1)).cbrt() <= MAX_BEND
+}
+
+/// The jets between two exact ones: per plane axis, the polynomial of degree 7 in
+/// `t = offset / length` that has the value and the first three derivatives of `d p / ds` at both
+/// ends (two-point Hermite interpolation).
+#[derive(Clone, Copy, Debug)]
+struct Hermite {
+    /// Per axis, the coefficients of `t^0 .. t^7`.
+    coefficients: [[f64; 8]; 2],
+    length: f64,
+}
+
+impl Hermite {
+    fn new(start: &Jet, end: &Jet, length: f64) -> Self {
+        // The inverse of the end conditions' matrix on the coefficients of t^4 .. t^7.
+        const INVERSE: [[f64; 4]; 4] =
+            [[35.0, -15.0, 2.5, -1.0 / 6.0], [-84.0, 39.0, -7.0, 0.5], [70.0, -34.0, 6.5, -0.5], [-20.0, 10.0, -2.0, 1.0 / 6.0]];
+        let (l2, l3) = (length * length, length * length * length);
+        let coefficients = [0, 1].map(|k| {
+            let c = [start[0][k], start[1][k] * length, start[2][k] * l2 / 2.0, start[3][k] * l3 / 6.0];
+            let r = [
+                end[0][k] - (c[0] + c[1] + c[2] + c[3]),
+                end[1][k] * length - (c[1] + 2.0 * c[2] + 3.0 * c[3]),
+                end[2][k] * l2 - (2.0 * c[2] + 6.0 * c[3]),
+                end[3][k] * l3 - 6.0 * c[3],
+            ];
+            let high = INVERSE.map(|row| row[0] * r[0] + row[1] * r[1] + row[2] * r[2] + row[3] * r[3]);
+            [c[0], c[1], c[2], c[3], high[0], high[1], high[2], high[3]]
+        });
+        Hermite { coefficients, length }
+    }
+
+    /// The jet at `offset` from the start.
+    fn at(&self, offset: f64) -> Jet {
+        let t = offset / self.length;
+        let l = self.length;
+        let mut jet = [[0.0; 2]; 4];
+        for (k, c) in self.coefficients.iter().enumerate() {
+            // The polynomial and its first three derivatives in t, by Horner's scheme.
+            let (mut q0, mut q1, mut q2, mut q3) = (0.0, 0.0, 0.0, 0.0);
+            for n in (0..8).rev() {
+                let m = n as f64;
+                q0 = q0 * t + c[n];
+                if n >= 1 {
+                    q1 = q1 * t + m * c[n];
+                }
+                if n >= 2 {
+                    q2 = q2 * t + m * (m - 1.0) * c[n];
+                }
+                if n >= 3 {
+                    q3 = q3 * t + m * (m - 1.0) * (m - 2.0) * c[n];
+                }
+            }
+            jet[0][k] = q0;
+            jet[1][k] = q1 / l;
+            jet[2][k] = q2 / (l * l);
+            jet[3][k] = q3 / (l * l * l);
+        }
+        jet
+    }
 }
 
 /// The jet in `phi` as a jet in `s = offset + scale phi`.
@@ -540,23 +620,46 @@ impl Grid {
                 .expect("a piece to grow");
             count[p] += 1;
         }
-        // The jets at every verification sample, piece by piece in parallel.
-        let jets: Vec<Vec<Jet>> = (0..pieces)
+        // The exact jets at the grid points, piece by piece in parallel, interpolated in between;
+        // an interval that bends too much for that (a coarse grid, a sharp bend) gets the exact
+        // jets at VERIFY_SAMPLES + 1 points.
+        let total_s: f64 = lengths.iter().sum();
+        let jets: Vec<Vec<Vec<Jet>>> = (0..pieces)
             .into_par_iter()
             .map(|p| {
-                let (samples, length) = (count[p] * VERIFY_SAMPLES, path.length(p));
-                let phi: Vec<f64> = (0..=samples).map(|j| length * j as f64 / samples as f64).collect();
-                path.jets(p, &phi).into_iter().map(|j| in_s(j, scale[p])).collect()
+                let (n, length) = (count[p], path.length(p));
+                let phi: Vec<f64> = (0..=n).map(|j| length * j as f64 / n as f64).collect();
+                let ends: Vec<Jet> = path.jets(p, &phi).into_iter().map(|j| in_s(j, scale[p])).collect();
+                let delta = lengths[p] / n as f64;
+                let coarse: Vec<usize> = (0..n).filter(|&i| !interpolable(&ends[i], &ends[i + 1], delta, total_s)).collect();
+                let fine_phi: Vec<f64> = coarse
+                    .iter()
+                    .flat_map(|&i| {
+                        let (from, to) = (phi[i], phi[i + 1]);
+                        (0..=VERIFY_SAMPLES).map(move |j| from + (to - from) * j as f64 / VERIFY_SAMPLES as f64)
+                    })
+                    .collect();
+                let mut fine = path.jets(p, &fine_phi).into_iter().map(|j| in_s(j, scale[p]));
+                let mut coarse = coarse.into_iter().peekable();
+                (0..n)
+                    .map(|i| {
+                        if coarse.next_if_eq(&i).is_some() {
+                            fine.by_ref().take(VERIFY_SAMPLES + 1).collect()
+                        } else {
+                            vec![ends[i], ends[i + 1]]
+                        }
+                    })
+                    .collect()
             })
             .collect();
         let mut grid = Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], offset: vec![], scale };
-        for (p, jets) in jets.iter().enumerate() {
+        for (p, jets) in jets.into_iter().enumerate() {
             let start = *grid.s.last().expect("the first grid point");
             grid.offset.push(start);
             let n = count[p];
-            for i in 0..n {
+            for (i, interval) in jets.into_iter().enumerate() {
                 grid.piece.push(p);
-                grid.jets.push(jets[i * VERIFY_SAMPLES..=(i + 1) * VERIFY_SAMPLES].to_vec());
+                grid.jets.push(interval);
                 let end = if i + 1 == n { lengths[p] } else { lengths[p] * (i + 1) as f64 / n as f64 };
                 grid.s.push(start + end);
                 grid.stop.push(i + 1 == n && corner[p + 1]);
@@ -612,6 +715,9 @@ fn gap(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> f64 {
     bounds(rows, x, delta, reach).map_or(f64::INFINITY, |b| b.0 - b.1)
 }
 
+/// How far beyond a secant step's feasible point [`boundary`] probes, relative.
+const PROBE: f64 = 8.0 * f64::EPSILON;
+
 /// The point between `good` (where `f <= 0`) and `bad` (where `f > 0`) where `f` changes sign, to
 /// adjacent doubles, on `good`'s side: regula falsi with the Illinois modification, a bisection
 /// step every fourth step (and wherever `f` is infinite), so it ends as bisection would at worst.
@@ -633,6 +739,20 @@ fn boundary(f: impl Fn(f64) -> f64, mut good: f64, mut bad: f64) -> f64 {
             kept = if kept < 0 { kept - 1 } else { -1 };
             if kept <= -2 {
                 fb *= 0.5;
+            }
+            // A secant step that lands on the boundary (exactly, where f is piecewise linear,
+            // as with affine rows) leaves the bad end far: a probe a few roundings beyond it
+            // closes the bracket at once.
+            if x != middle {
+                let probe = good + PROBE * good.abs().max(f64::MIN_POSITIVE) * (bad - good).signum();
+                if (probe - good) * (probe - bad) < 0.0 {
+                    let fp = f(probe);
+                    if fp > 0.0 {
+                        (bad, fb, kept) = (probe, fp, 0);
+                    } else {
+                        (good, fg) = (probe, fp);
+                    }
+                }
             }
         } else {
             (bad, fb) = (x, fx);
@@ -711,7 +831,7 @@ impl Profile {
 }
 
 /// A piece of motion with constant `s''`: from `s0` at speed `v0`, `u` for `dt`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Arc {
     s0: f64,
     v0: f64,
@@ -735,9 +855,9 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
         .map(|i| {
             let mut r = Rows { rows: vec![], owner: vec![] };
             for (k, c) in constraints.iter().enumerate() {
-                c.rows(&grid.jets[i][0], &mut r.rows);
+                c.rows(grid.jets[i].first().expect("an interval's start"), &mut r.rows);
                 let mut end = vec![];
-                c.rows(&grid.jets[i][VERIFY_SAMPLES], &mut end);
+                c.rows(grid.jets[i].last().expect("an interval's end"), &mut end);
                 r.rows.extend(end.into_iter().map(|row| row.shifted(grid.delta(i))));
                 r.owner.resize(r.rows.len(), k);
             }
@@ -745,73 +865,33 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
         })
         .collect();
     let mut rounds = 0;
+    // Per interval, the arcs last verified and what the verification found.
+    let mut verified: Vec<Option<(Vec<Arc>, Verified)>> = vec![None; n];
     loop {
         let (x, arcs, active) = solve(&grid, &rows)?;
-        // Verification at VERIFY_SAMPLES points per interval on the exact jets, and REFINE - 1
-        // more between each two of them on the jets' Taylor expansion from the nearer one (its
-        // error is of order h^4 |d^5 p|, far below the bar), on the arcs themselves.
-        let mut utilization = vec![0.0f64; constraints.len()];
+        // Verification of every interval whose motion changed (or that got rows last round), in
+        // parallel; the others' results stand.
+        let tighten = rounds < MAX_ROUNDS;
+        let results: Vec<Option<Verified>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let again = verified[i].as_ref().is_none_or(|(before, v)| *before != arcs[i] || !v.rows.is_empty());
+                again.then(|| verify(&grid, i, &arcs[i], constraints, tighten))
+            })
+            .collect();
         let mut added = false;
-        for i in 0..n {
-            let delta = grid.delta(i);
-            let h = delta / (VERIFY_SAMPLES * REFINE) as f64;
-            let mut points = Vec::with_capacity(VERIFY_SAMPLES * REFINE + 3);
-            for m in 0..=VERIFY_SAMPLES * REFINE {
-                let (j, k) = (m / REFINE, m % REFINE);
-                let (sample, along) =
-                    if k <= REFINE / 2 || j == VERIFY_SAMPLES { (j, k as f64) } else { (j + 1, k as f64 - REFINE as f64) };
-                let offset = h * m as f64;
-                // (Rows are added inside the interval only: its ends hold its rows already.)
-                let tighten = if m > 0 && m < VERIFY_SAMPLES * REFINE { TIGHTEN_ABOVE } else { f64::INFINITY };
-                points.push((taylor(&grid.jets[i][sample], along * h), offset, motion_at(&arcs[i], grid.s[i] + offset), tighten));
-            }
-            // The jets at any point of the interval: the expansion from the nearest sample.
-            let spacing = delta / VERIFY_SAMPLES as f64;
-            let jet_at = |offset: f64| {
-                let sample = ((offset / spacing).round() as usize).min(VERIFY_SAMPLES);
-                taylor(&grid.jets[i][sample], offset - sample as f64 * spacing)
-            };
-            // Where a limit peaks between two samples near its bound: the vertex of the parabola
-            // through three samples (a limit that peaks there by 1e-6 was found so).
-            let regular: Vec<Vec<f64>> =
-                constraints.iter().map(|c| points.iter().map(|p| c.utilization(&p.0, &p.2)).collect()).collect();
-            for m in 1..points.len() - 1 {
-                for used in &regular {
-                    let [y0, y1, y2] = [used[m - 1], used[m], used[m + 1]];
-                    let bend = y0 - 2.0 * y1 + y2;
-                    if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && bend < 0.0 {
-                        let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
-                        if vertex > (m - 1) as f64 && vertex < (m + 1) as f64 {
-                            let offset = vertex * h;
-                            points.push((jet_at(offset), offset, motion_at(&arcs[i], grid.s[i] + offset), PEAK_TIGHTEN_ABOVE));
-                        }
-                    }
+        for (i, result) in results.into_iter().enumerate() {
+            if let Some(v) = result {
+                for &(c, row) in &v.rows {
+                    rows[i].rows.push(row);
+                    rows[i].owner.push(c);
                 }
-            }
-            // A switch inside the interval is a kink of s'(s), where the speed peaks: checked on
-            // both of its arcs.
-            for k in 1..arcs[i].len() {
-                let offset = arcs[i][k].s0 - grid.s[i];
-                for side in [&arcs[i][..k], &arcs[i][..]] {
-                    points.push((jet_at(offset), offset, motion_at(side, arcs[i][k].s0), PEAK_TIGHTEN_ABOVE));
-                }
-            }
-            for (jet, offset, motion, tighten) in points {
-                for (c, (used_most, constraint)) in utilization.iter_mut().zip(constraints).enumerate() {
-                    let used = constraint.utilization(&jet, &motion);
-                    *used_most = used_most.max(used);
-                    if used > 1.0 + tighten && rounds < MAX_ROUNDS {
-                        let mut extra = vec![];
-                        constraint.rows(&jet, &mut extra);
-                        added |= !extra.is_empty();
-                        let interval = &mut rows[i];
-                        interval.rows.extend(extra.into_iter().map(|row| row.shifted(offset)));
-                        let count = interval.rows.len();
-                        interval.owner.resize(count, c);
-                    }
-                }
+                added |= !v.rows.is_empty();
+                verified[i] = Some((arcs[i].clone(), v));
             }
         }
+        let utilization =
+            (0..constraints.len()).map(|c| verified.iter().flatten().map(|(_, v)| v.used[c]).fold(0.0f64, f64::max)).collect();
         if !added {
             let (knots, values, coefficients) = time_law(&arcs);
             let piece_starts = (0..n).filter(|&i| i == 0 || grid.piece[i] != grid.piece[i - 1]).collect();
@@ -844,6 +924,105 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
         }
         rounds += 1;
     }
+}
+
+/// What the verification of one interval found: each constraint's largest utilization, and the
+/// rows to add where one is exceeded.
+#[derive(Clone, Debug)]
+struct Verified {
+    used: Vec<f64>,
+    rows: Vec<(usize, Row)>,
+}
+
+/// Verification of interval `i`'s `arcs` at [`VERIFY_POINTS`] `+ 1` equally spaced points on the
+/// jets interpolated between the exact ones ([`Hermite`]), at the vertex of the parabola through
+/// three of them where a limit peaks between them near its bound, and at a switch on both of its
+/// arcs. Where a limit is exceeded inside the interval by more than [`TIGHTEN_ABOVE`] (and rows
+/// may still be added, `tighten`), its rows at those points.
+fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], tighten: bool) -> Verified {
+    let (delta, start, jets) = (grid.delta(i), grid.s[i], &grid.jets[i]);
+    let spacing = delta / (jets.len() - 1) as f64;
+    let between: Vec<Hermite> = jets.windows(2).map(|w| Hermite::new(&w[0], &w[1], spacing)).collect();
+    let jet_at = |offset: f64| {
+        let k = ((offset / spacing).floor().max(0.0) as usize).min(between.len() - 1);
+        between[k].at(offset - k as f64 * spacing)
+    };
+    let count = VERIFY_POINTS;
+    let h = delta / count as f64;
+    // (jet, offset, motion, whether rows may be added there: inside the interval only, its ends
+    // hold its rows already)
+    let mut points: Vec<(Jet, f64, Motion, bool)> = (0..=count)
+        .map(|m| {
+            let offset = h * m as f64;
+            (jet_at(offset), offset, motion_at(arcs, start + offset), m > 0 && m < count)
+        })
+        .collect();
+    let mut used: Vec<Vec<f64>> =
+        constraints.iter().map(|c| points.iter().map(|p| c.utilization(&p.0, &p.2)).collect()).collect();
+    // Where a limit peaks between two samples near its bound: the vertex of the parabola through
+    // a sample that is a local maximum and its two neighbours (a limit that peaks there by 1e-6
+    // was found so).
+    let mut extra = vec![];
+    for along in &used {
+        for m in 1..count {
+            let [y0, y1, y2] = [along[m - 1], along[m], along[m + 1]];
+            let bend = y0 - 2.0 * y1 + y2;
+            if y1 >= y0 && y1 >= y2 && y1 > 1.0 - PEAK_BAND && bend < 0.0 {
+                let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
+                if vertex > (m - 1) as f64 && vertex < (m + 1) as f64 {
+                    let offset = vertex * h;
+                    extra.push((jet_at(offset), offset, motion_at(arcs, start + offset), true));
+                }
+            }
+        }
+    }
+    // A switch inside the interval is a kink of s'(s), where the speed peaks: checked on both of
+    // its arcs.
+    for k in 1..arcs.len() {
+        let offset = arcs[k].s0 - start;
+        for side in [&arcs[..k], arcs] {
+            extra.push((jet_at(offset), offset, motion_at(side, arcs[k].s0), true));
+        }
+    }
+    for (c, along) in used.iter_mut().enumerate() {
+        along.extend(extra.iter().map(|p| constraints[c].utilization(&p.0, &p.2)));
+    }
+    points.extend(extra);
+    let mut out = Verified { used: vec![0.0; constraints.len()], rows: vec![] };
+    for (c, constraint) in constraints.iter().enumerate() {
+        out.used[c] = used[c].iter().copied().fold(0.0, f64::max);
+        // Rows at every point where the limit is exceeded, and where it is exceeded most, at
+        // r / 8^k toward both ends of the interval as well (r its distance from the end), as many
+        // as take the excess below the bar: next to an end where the limit is active the excess
+        // at distance r is of order r^2 (a chord of a convex bound), and each round would only
+        // halve r.
+        if !tighten {
+            continue;
+        }
+        let mut cuts: Vec<(Jet, f64)> = vec![];
+        let mut worst: Option<usize> = None;
+        for (m, (jet, at, _, inside)) in points.iter().enumerate() {
+            if *inside && used[c][m] > 1.0 + TIGHTEN_ABOVE {
+                cuts.push((*jet, *at));
+                worst = worst.filter(|&w| used[c][w] >= used[c][m]).or(Some(m));
+            }
+        }
+        if let Some(m) = worst {
+            let offset = points[m].1;
+            let halvings = ((used[c][m] - 1.0) / TIGHTEN_ABOVE).log(64.0).ceil().clamp(0.0, 8.0) as i32;
+            for k in 1..=halvings {
+                for at in [offset * 8f64.powi(-k), delta - (delta - offset) * 8f64.powi(-k)] {
+                    cuts.push((jet_at(at), at));
+                }
+            }
+        }
+        for (jet, at) in cuts {
+            let mut rows = vec![];
+            constraint.rows(&jet, &mut rows);
+            out.rows.extend(rows.into_iter().map(|row| (c, row.shifted(at))));
+        }
+    }
+    out
 }
 
 /// The motion at `s` on one interval's arcs (one, or two around a switch).
@@ -893,7 +1072,7 @@ fn solve(grid: &Grid, rows: &[Rows]) -> Result<(Vec<f64>, Vec<Vec<Arc>>, Vec<Opt
         let inside = x[i] < top[i] * (1.0 - SWITCH_MARGIN);
         if by.is_some() {
             active[i] = active[i].or(by);
-        } else if let Some(split) = switch_inside(&rows[i], x[i], next, delta, grid.s[i]).filter(|_| inside) {
+        } else if let Some(split) = inside.then(|| switch_inside(&rows[i], x[i], next, delta, grid.s[i])).flatten() {
             interval = split.0;
             active[i] = active[i].or(split.1);
             active[i + 1] = split.2;
@@ -933,33 +1112,22 @@ fn switch_inside(rows: &Rows, x0: f64, x1: f64, delta: f64, s0: f64) -> Option<(
 }
 
 /// The least `u` such that the interval's rows hold with `x_start = x1 - 2 delta u`: braking as
-/// hard as the rows allow into `x1`, found by [`boundary`] from the greedy single arc from `x0`,
-/// which is feasible (the feasible set is an interval).
+/// hard as the rows allow into `x1`, with the row that sets it, if the greedy single arc from `x0`
+/// is among the `u` allowed. On that line each row bounds `u` alone: it is the row written at the
+/// interval's end ([`Row::shifted`] by `-delta`) at `x = x1`, an interval of `u` in closed form;
+/// and `x_start >= 0` is `u <= x1 / (2 delta)`.
 fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Option<usize>)> {
-    let free = (f64::NEG_INFINITY, f64::INFINITY);
-    let misfit = |u: f64| {
-        let start = x1 - 2.0 * delta * u;
-        match bounds(rows, start, delta, free) {
-            Some((lo, hi, _, _)) if start >= 0.0 => (lo - u).max(u - hi),
-            _ => f64::INFINITY,
+    let (mut lo, mut hi, mut by) = (f64::NEG_INFINITY, x1 / (2.0 * delta), None);
+    for (row, &owner) in rows.rows.iter().zip(&rows.owner) {
+        // (A row without u on this line bounds x1 alone, which the forward pass kept.)
+        let Ok((p, q)) = row.shifted(-delta).u_range(x1) else { continue };
+        if p > lo {
+            (lo, by) = (p, Some(owner));
         }
-    };
+        hi = hi.min(q);
+    }
     let good = (x1 - x0) / (2.0 * delta);
-    if misfit(good) > 0.0 {
-        return None;
-    }
-    let mut step = good.abs().max(x1 / delta).max(f64::MIN_POSITIVE);
-    let mut bad = good - step;
-    while misfit(bad) <= 0.0 {
-        step *= 4.0;
-        bad = good - step;
-        if !bad.is_finite() {
-            return None;
-        }
-    }
-    let u = boundary(misfit, good, bad);
-    let owner = bounds(rows, x1 - 2.0 * delta * u, delta, free).and_then(|r| r.2);
-    Some((u, owner))
+    (lo <= good && good <= hi && lo.is_finite()).then_some((lo, by))
 }
 
 /// The knots, values and cubic coefficients (in `tau`) of the arcs, in time.
@@ -1408,6 +1576,66 @@ mod tests {
         // Its curvature jumps at every junction: the motion rests at all 7.
         assert!(profile.piece_starts.iter().all(|&i| profile.x[i] == 0.0));
         assert!(profile.utilization.iter().all(|&u| u <= 1.0 + 1e-12), "{:?}", profile.utilization);
+    }
+
+    #[test]
+    fn hermite_interpolation_is_exact_for_a_polynomial_of_degree_seven() {
+        // d p / ds = (s^7 - 3 s^4 + s, 2 s^5 - s^2 + 1) on [0.3, 0.8], and its derivatives.
+        let jet = |s: f64| -> Jet {
+            [
+                [s.powi(7) - 3.0 * s.powi(4) + s, 2.0 * s.powi(5) - s * s + 1.0],
+                [7.0 * s.powi(6) - 12.0 * s.powi(3) + 1.0, 10.0 * s.powi(4) - 2.0 * s],
+                [42.0 * s.powi(5) - 36.0 * s * s, 40.0 * s.powi(3) - 2.0],
+                [210.0 * s.powi(4) - 72.0 * s, 120.0 * s * s],
+            ]
+        };
+        let (start, length) = (0.3, 0.5);
+        let hermite = Hermite::new(&jet(start), &jet(start + length), length);
+        for k in 0..=20 {
+            let offset = length * k as f64 / 20.0;
+            let (got, want) = (hermite.at(offset), jet(start + offset));
+            for (g, w) in got.iter().flatten().zip(want.iter().flatten()) {
+                assert!((g - w).abs() <= 1e-12 * (1.0 + w.abs()), "{offset}: {g} {w}");
+            }
+        }
+    }
+
+    #[test]
+    fn interpolated_jets_match_the_exact_ones_inside_the_intervals() {
+        // The paper's circle plan on 1000 intervals: every interval is interpolated, and at its
+        // quarter points d p/ds and d^2 p/ds^2 match the maneuver's own jets, relative, far
+        // below the bar of 1e-6; on 16 intervals some bend too much and take the exact jets.
+        let step = crate::curves::MovementStep {
+            method: crate::curves::Method::Circles,
+            a: 0.08461715867329195,
+            b: 0.0750503367956833,
+            radius: 0.2,
+            theta: -1.640965303278847,
+        };
+        let maneuver = Maneuver::new(&step, 4).unwrap();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.3 };
+        let grid = Grid::new(&path, 1000, false).unwrap();
+        assert!(grid.jets.iter().all(|j| j.len() == 2));
+        let mut worst = [0.0f64; 2];
+        for i in (0..grid.intervals()).step_by(7) {
+            let (p, delta) = (grid.piece[i], grid.delta(i));
+            let hermite = Hermite::new(&grid.jets[i][0], &grid.jets[i][1], delta);
+            for q in 1..4 {
+                let offset = delta * q as f64 / 4.0;
+                let phi = (grid.s[i] + offset - grid.offset[p]) / grid.scale[p];
+                let exact = in_s(path.jets(p, &[phi])[0], grid.scale[p]);
+                let got = hermite.at(offset);
+                for k in 0..2 {
+                    let size = exact[k][0].hypot(exact[k][1]).max(1.0);
+                    worst[k] = worst[k].max((got[k][0] - exact[k][0]).hypot(got[k][1] - exact[k][1]) / size);
+                }
+            }
+        }
+        // (The maneuver's jets at one point, evaluated alone or along the grid, differ by 7e-11:
+        // psi integrated on other steps. Measured: 7.1e-11 and 9.4e-10.)
+        assert!(worst[0] < 2e-10 && worst[1] < 2e-9, "{worst:?}");
+        let coarse = Grid::new(&path, 16, false).unwrap();
+        assert!(coarse.jets.iter().any(|j| j.len() == VERIFY_SAMPLES + 1));
     }
 
     #[test]

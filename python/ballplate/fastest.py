@@ -3,8 +3,8 @@ analysis (TOPP-RA, Pham and Pham, IEEE T-RO 2018), computed in the core over the
 
 Every limit reduces itself to rows affine in ``(s'', s'^2)`` along the path; the core solves the
 two-variable problem of each grid interval exactly (the Euclidean norm too, not a polygon),
-imposes every limit at both ends of every interval, verifies the profile at ten points per
-interval (and between them on the jets' Taylor expansion) and adds rows where a limit is exceeded
+imposes every limit at both ends of every interval, verifies the profile at forty points per
+interval (on the jets interpolated between the exact ones at the grid points) and adds rows where a limit is exceeded
 between grid points, until none is. A jerk limit
 is not such a row: the TOPP-RA profile is averaged over a moving window in time, stop to stop, and
 slowed down uniformly until every limit holds (:class:`Limits`).
@@ -86,10 +86,11 @@ class Limits:
     affine in ``(s'', s'^2)``: both are solved exactly, the Euclidean norm included (the
     two-variable problem of a grid interval bounds ``s''`` by the roots of a quadratic, with no
     inscribed polygon). What is discretized is the path: ``s''`` is constant on each grid interval,
-    every limit is imposed at both ends of every interval, and the profile is verified at ten
-    points per interval on the exact jets (and three more between each two on their Taylor
-    expansion), where a limit exceeded between grid points gets its rows added and the profile is
-    solved again. A jerk limit is met by averaging the TOPP-RA profile over a moving
+    every limit is imposed at both ends of every interval, and the profile is verified at forty
+    points per interval, on the jets interpolated between the exact ones at the grid points
+    (two-point Hermite interpolation of degree 7; exact jets at ten points inside an interval that
+    bends too much for it), where a limit exceeded between grid points by more than ``1e-7`` gets
+    its rows added and the profile is solved again. A jerk limit is met by averaging the TOPP-RA profile over a moving
     window in time (each stop-to-stop section on its own, so the stops stay) and slowing the
     whole down uniformly until every limit holds; the window is chosen to make that the shortest.
     That is not the jerk-limited optimum: :attr:`FastestProfile.unlimited_duration` is the optimum
@@ -139,8 +140,8 @@ class FastestProfile:
         The limit that sets ``s''`` on the interval starting at each grid point (None where
         reaching the next point's controllable set does, or after a jerk limit's averaging).
     utilization : dict of str to float
-        The largest value of each limit over its bound along the result, at ten samples per
-        interval (at most ``1 + 1e-12`` holds).
+        The largest value of each limit over its bound along the result, at forty points per
+        interval (at most ``1 + 1e-7`` holds).
     rounds : int
         How often rows were added where a limit was exceeded between grid points.
     unlimited_duration : float
