@@ -15,7 +15,7 @@
 //! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
 //! 5. [`geodesic`]: contact states anywhere on the body, and the great-circle stages between a
 //!    body point and the south pole with their closed forms;
-//! 6. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
+//! 6. [`circles`], [`viviani`], [`triangle`] and [`rectangle`] (on [`polygon`]): one movement step and its solve for `(a, b)`;
 //! 7. [`feasibility`]: the image of the admissible region, which decides (12) and (18) before
 //!    any solve;
 //! 8. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
@@ -57,6 +57,9 @@ pub mod curves;
 pub mod geodesic;
 
 pub mod circles;
+pub mod polygon;
+pub mod rectangle;
+pub mod triangle;
 pub mod viviani;
 
 pub mod feasibility;

@@ -1,0 +1,692 @@
+//! Geodesic polygons through the south pole as movement steps: the spherical geometry that the
+//! [`triangle`](crate::triangle) and [`rectangle`](crate::rectangle) families share
+//! (CONVENTIONS.md, "Geodesic polygon steps"). Everything is on the unit sphere: the shape
+//! parameters `(a, b)` are angles, the plane lengths are in units of `R`, and `eta` does not depend
+//! on `R`.
+//!
+//! # Development from (3)-(5)
+//!
+//! [`geodesic`](crate::geodesic)'s module doc derives from (3)-(5) that a body tangent at the angle
+//! `chi` from the chart's `e_u` moves the plane point at the angle `pi - chi - psi`, and that along a
+//! great circle `chi + psi` is constant: each arc of angle `g` rolls out to a straight segment of
+//! length `R g` (great circles have no geodesic curvature). At a vertex the motion stops and the
+//! body curve turns on the spot: the contact point is the same on both arcs, and (3)-(5) have no
+//! term that moves `u_ca` or `psi` while the contact point rests, so the state carries over
+//! unchanged. The tangent's angle `chi` jumps by the vertex's exterior angle and `psi` does not, so
+//! the plane direction turns by the same exterior angle the other way round in `chi`: `chi` is
+//! counted about the outward normal, which at the contact point looks down onto the plane, so in
+//! the plane's own sense (about its upward normal) the turn has the same sign as on the body seen
+//! from inside, in the sense of the headings at the pole (counter-clockwise about the body's `z`
+//! axis). At the start state the body frame is the plane's, so the first side runs at the heading
+//! `theta` of the first arc. The polygon thus develops on the plane as the chain of its sides with
+//! its exterior angles as turns ([`Development`]), exactly as two circles develop to two plane arcs.
+//!
+//! # The turn `eta` (Gauss-Bonnet)
+//!
+//! Summing the turns over the step, including the exterior angle at the pole between the last side
+//! and the next step's first, the plane direction turns by `sum (pi - A_i) = 2 pi - Omega` for a
+//! polygon of `k` interior angles `A_i` traversed counter-clockwise (left turns), whose solid angle
+//! is `Omega = sum A_i - (k - 2) pi`. The next step therefore starts at the heading `theta - Omega`,
+//! and `psi` has grown by `Omega` (the holonomy of the closed curve; a `sigma = +1` circle, which
+//! turns left too, raises `psi` by its cap's solid angle). Traversed clockwise, both signs flip. So
+//! `eta = sense * Omega`, the heading change of a step is `-eta` (mod `2 pi`), and the composition
+//! (13)-(19) takes a polygon step exactly as it takes a circle step: its displacement `P0 P1` at
+//! `theta = 0` ([`PolygonStep::chord`]) turned by `R_z(theta)`.
+//!
+//! # The polar extent
+//!
+//! On a great-circle arc from `p` with unit tangent `q`, the body point at arc angle `phi` is
+//! `cos(phi) p + sin(phi) q`, whose height `z(phi) = cos(phi) p_z + sin(phi) q_z` is a sinusoid; the
+//! polar angle from the south pole, `acos(-z)`, grows with `z`. Its only interior maximum is at
+//! `phi* = atan2(q_z, p_z)`, where `z = hypot(p_z, q_z) >= 0`: a point on or above the equator. So
+//! on an arc inside the lower hemisphere the polar angle is largest at a vertex, and a polygon's
+//! polar extent is the largest polar angle of its vertices; [`Arc::max_polar_angle`] computes the
+//! general case, interior maximum included.
+
+use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
+use crate::numbers::{Dual2, Real};
+use nalgebra::Matrix2;
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::fmt;
+
+/// The inverse trigonometric functions the closed forms of the polygon steps need, on top of
+/// [`Real`]: on plain `f64`, and on [`Dual2`] for the Jacobian in `(a, b)`.
+pub trait Trig: Real {
+    /// The value (the real part of a dual number).
+    fn re(self) -> f64;
+    /// `atan2(self, x)`.
+    fn atan2(self, x: Self) -> Self;
+    /// `asin(self)`.
+    fn asin(self) -> Self;
+    /// `tan(self)`.
+    fn tan(self) -> Self {
+        let (sin, cos) = self.sin_cos();
+        sin / cos
+    }
+}
+
+impl Trig for f64 {
+    #[inline(always)]
+    fn re(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        f64::atan2(self, x)
+    }
+    #[inline(always)]
+    fn asin(self) -> Self {
+        f64::asin(self)
+    }
+}
+
+impl Trig for Dual2 {
+    #[inline(always)]
+    fn re(self) -> f64 {
+        self.re
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+        let inv = 1.0 / (x.re * x.re + self.re * self.re);
+        let d = |k: usize| (x.re * self.eps[k] - self.re * x.eps[k]) * inv;
+        Dual2 { re: self.re.atan2(x.re), eps: [d(0), d(1)] }
+    }
+    #[inline(always)]
+    fn asin(self) -> Self {
+        let df = 1.0 / (1.0 - self.re * self.re).sqrt();
+        Dual2 { re: self.re.asin(), eps: [self.eps[0] * df, self.eps[1] * df] }
+    }
+}
+
+/// Below this magnitude [`tan_minus_angle`] sums its Taylor series.
+const SERIES_BELOW: f64 = 0.1;
+
+/// `tan(x) - x`, accurate to rounding also for small `x` (where it is `x^3 / 3 + ...` and the
+/// difference would cancel): the Taylor series to `x^15` for `|x| < 0.1` (truncation below 1e-17
+/// relative), else the difference itself.
+pub fn tan_minus_angle<T: Trig>(x: T) -> T {
+    if x.re().abs() >= SERIES_BELOW {
+        return x.tan() - x;
+    }
+    // tan x - x = x^3 (1/3 + 2/15 x^2 + 17/315 x^4 + 62/2835 x^6 + 1382/155925 x^8
+    //                  + 21844/6081075 x^10 + 929569/638512875 x^12)
+    const C: [f64; 7] = [
+        1.0 / 3.0,
+        2.0 / 15.0,
+        17.0 / 315.0,
+        62.0 / 2835.0,
+        1382.0 / 155_925.0,
+        21_844.0 / 6_081_075.0,
+        929_569.0 / 638_512_875.0,
+    ];
+    let x2 = x * x;
+    let mut sum = T::from(C[6]);
+    for c in C[..6].iter().rev() {
+        sum = sum * x2 + *c;
+    }
+    sum * x2 * x
+}
+
+/// The sense of a polygon with the signed shape parameter `b`: `+1` (counter-clockwise seen from
+/// inside, i.e. left turns, in the sense of the headings at the pole) for `b > 0`, else `-1`.
+#[inline(always)]
+pub fn sense(b: f64) -> f64 {
+    if b > 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// One polygon movement step on the unit sphere, in closed form: its plane displacement at
+/// `theta = 0` and its turn `eta` of `psi`.
+#[derive(Clone, Copy, Debug)]
+pub struct PolygonStep<T> {
+    /// `P0 P1 / R` at `theta = 0`, the frame of the step's first side; at heading `theta` the
+    /// displacement is `R R_z(theta)` times it (15).
+    pub chord: [T; 2],
+    /// The step's turn `eta` of `psi`, the signed solid angle it encloses; the plane heading of the
+    /// next step's first side is `theta - eta` (mod `2 pi`).
+    pub eta: T,
+}
+
+impl<T: Real> PolygonStep<T> {
+    /// `h(a, b) / R`, the length of the displacement.
+    pub fn length(&self) -> T {
+        (self.chord[0] * self.chord[0] + self.chord[1] * self.chord[1]).sqrt()
+    }
+}
+
+impl PolygonStep<f64> {
+    /// `P0 P1 / R` for a step at heading `theta`: `R_z(theta)` (15) applied to [`PolygonStep::chord`].
+    pub fn chord_at(&self, theta: f64) -> [f64; 2] {
+        let (s, c) = theta.sin_cos();
+        [c * self.chord[0] - s * self.chord[1], s * self.chord[0] + c * self.chord[1]]
+    }
+}
+
+/// A step's `(h/R, eta)` and its Jacobian in `(a, b)`, from one evaluation of the closed forms on
+/// dual numbers.
+#[derive(Clone, Copy, Debug)]
+pub struct Linearization {
+    /// The step at `(a, b)`.
+    pub step: PolygonStep<f64>,
+    /// Rows `h/R` and `eta`, columns `a` and `b`.
+    pub jacobian: Matrix2<f64>,
+}
+
+/// The closed form `step` at `(a, b)` and its Jacobian by forward-mode differentiation.
+pub fn linearize(step: impl Fn(Dual2, Dual2) -> PolygonStep<Dual2>, a: f64, b: f64) -> Linearization {
+    let s = step(Dual2::variable(a, 0), Dual2::variable(b, 1));
+    let length = s.length();
+    Linearization {
+        step: PolygonStep { chord: [s.chord[0].re, s.chord[1].re], eta: s.eta.re },
+        jacobian: Matrix2::new(length.eps[0], length.eps[1], s.eta.eps[0], s.eta.eps[1]),
+    }
+}
+
+/// The development of a polygon step on the plane (module doc): its sides in order, each a segment
+/// of its arc's angle (times `R`), and after each side the signed exterior angle by which the plane
+/// direction turns there (positive: left); the last turn is the one at the pole, into the next step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Development {
+    /// The sides' arc angles, in order from the pole.
+    pub sides: Vec<f64>,
+    /// The signed turn after each side.
+    pub turns: Vec<f64>,
+}
+
+impl Development {
+    /// The plane direction of every side for a step at heading `theta`.
+    pub fn headings(&self, theta: f64) -> Vec<f64> {
+        let mut heading = theta;
+        self.turns
+            .iter()
+            .map(|turn| {
+                let h = heading;
+                heading += turn;
+                h
+            })
+            .collect()
+    }
+
+    /// The plane points of the vertices (divided by `R`), from the pole's at the origin to the
+    /// step's end, for a step at heading `theta`.
+    pub fn vertices(&self, theta: f64) -> Vec<[f64; 2]> {
+        let mut points = vec![[0.0, 0.0]];
+        let mut at = [0.0, 0.0];
+        for (side, heading) in self.sides.iter().zip(self.headings(theta)) {
+            let (s, c) = heading.sin_cos();
+            at = [at[0] + side * c, at[1] + side * s];
+            points.push(at);
+        }
+        points
+    }
+
+    /// The step's displacement `P0 P1 / R` at heading `theta`.
+    pub fn chord(&self, theta: f64) -> [f64; 2] {
+        *self.vertices(theta).last().expect("a development has a start")
+    }
+
+    /// The plane direction's total turn over the step, from its first side to the next step's
+    /// first: the sum of the exterior angles, `2 pi sense - eta` (module doc).
+    pub fn total_turn(&self) -> f64 {
+        self.turns.iter().sum()
+    }
+}
+
+/// The unit body point at polar angle `polar` from the south pole and heading `heading`:
+/// `(sin g cos l, sin g sin l, -cos g)`.
+pub fn pole_point(polar: f64, heading: f64) -> [f64; 3] {
+    let (sg, cg) = polar.sin_cos();
+    let (sl, cl) = heading.sin_cos();
+    [sg * cl, sg * sl, -cg]
+}
+
+/// The polar angle of a body point (of any length) from the south pole, `acos(-z / |p|)`, computed
+/// as an angle of `(hypot(x, y), -z)` so that it keeps its precision near the pole.
+pub fn polar_angle_of(p: &[f64; 3]) -> f64 {
+    p[0].hypot(p[1]).atan2(-p[2])
+}
+
+fn dot(p: &[f64; 3], q: &[f64; 3]) -> f64 {
+    p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+}
+
+fn cross(p: &[f64; 3], q: &[f64; 3]) -> [f64; 3] {
+    [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]]
+}
+
+fn norm(p: &[f64; 3]) -> f64 {
+    dot(p, p).sqrt()
+}
+
+fn scaled(p: &[f64; 3], k: f64) -> [f64; 3] {
+    [p[0] * k, p[1] * k, p[2] * k]
+}
+
+/// `alpha p + beta q`.
+fn combine(alpha: f64, p: &[f64; 3], beta: f64, q: &[f64; 3]) -> [f64; 3] {
+    [alpha * p[0] + beta * q[0], alpha * p[1] + beta * q[1], alpha * p[2] + beta * q[2]]
+}
+
+/// The unit tangent at the unit point `p` of the great circle towards `q` (not `+-p`).
+fn tangent_towards(p: &[f64; 3], q: &[f64; 3]) -> [f64; 3] {
+    let t = combine(1.0, q, -dot(p, q), p);
+    scaled(&t, 1.0 / norm(&t))
+}
+
+/// Walks from the unit point `p` with unit tangent `t` along the great circle by the angle `angle`:
+/// the point and the tangent there.
+pub fn walk(p: &[f64; 3], t: &[f64; 3], angle: f64) -> ([f64; 3], [f64; 3]) {
+    let (s, c) = angle.sin_cos();
+    (combine(c, p, s, t), combine(-s, p, c, t))
+}
+
+/// The unit tangent `t` at the unit point `p` turned left by `angle` (counter-clockwise about the
+/// inward normal `-p`, the sense of the headings at the pole).
+pub fn turn_left(p: &[f64; 3], t: &[f64; 3], angle: f64) -> [f64; 3] {
+    let (s, c) = angle.sin_cos();
+    let normal = cross(&scaled(p, -1.0), t);
+    combine(c, t, s, &normal)
+}
+
+/// A great-circle arc on the unit sphere: from the unit point `from` along the unit tangent
+/// `direction`, over the angle `angle` (below `pi`). Its body curve on a sphere of radius `R` is
+/// [`ArcCurve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arc {
+    /// The start, a unit vector.
+    pub from: [f64; 3],
+    /// The unit tangent at the start.
+    pub direction: [f64; 3],
+    /// The arc's angle, its length on the unit sphere.
+    pub angle: f64,
+}
+
+impl Arc {
+    /// The shorter arc between two unit points, or `None` where it is not defined (equal or
+    /// antipodal points, or points that are not finite).
+    pub fn between(from: &[f64; 3], to: &[f64; 3]) -> Option<Arc> {
+        let angle = norm(&cross(from, to)).atan2(dot(from, to));
+        let valid = angle > 1e-15 && angle < PI - 1e-12 && from.iter().chain(to).all(|x| x.is_finite());
+        valid.then(|| Arc { from: *from, direction: tangent_towards(from, to), angle })
+    }
+
+    /// The unit point at the arc angle `phi` from the start.
+    pub fn point(&self, phi: f64) -> [f64; 3] {
+        walk(&self.from, &self.direction, phi).0
+    }
+
+    /// The arc's end.
+    pub fn to(&self) -> [f64; 3] {
+        self.point(self.angle)
+    }
+
+    /// The largest polar angle of a point of the arc (module doc, "The polar extent"): at an end,
+    /// or at `phi* = atan2(q_z, p_z)` if that lies inside the arc.
+    pub fn max_polar_angle(&self) -> f64 {
+        let ends = polar_angle_of(&self.from).max(polar_angle_of(&self.to()));
+        let highest = self.direction[2].atan2(self.from[2]).rem_euclid(2.0 * PI);
+        if highest > 0.0 && highest < self.angle {
+            ends.max(polar_angle_of(&self.point(highest)))
+        } else {
+            ends
+        }
+    }
+
+    /// The arc as a body curve on the sphere of radius `radius`, `phi` in `[0, angle]`.
+    pub fn curve(&self, radius: f64) -> ArcCurve {
+        ArcCurve { arc: *self, radius }
+    }
+}
+
+/// The body curve of an [`Arc`] on the sphere of radius `R`:
+/// `c(phi) = R (cos(phi) p + sin(phi) q)`, `c_phi = R (-sin(phi) p + cos(phi) q)`.
+#[derive(Clone, Copy, Debug)]
+pub struct ArcCurve {
+    arc: Arc,
+    radius: f64,
+}
+
+impl<T: Real> BodyCurve<T> for ArcCurve {
+    #[inline(always)]
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        let (sin, cos) = (angle.sin_full(), angle.cos_full());
+        let (p, q, r) = (self.arc.from, self.arc.direction, self.radius);
+        let at = |k: usize| cos * (r * p[k]) + sin * (r * q[k]);
+        let rate = |k: usize| cos * (r * q[k]) - sin * (r * p[k]);
+        CurvePoint { point: [at(0), at(1), at(2)], tangent: [rate(0), rate(1), rate(2)] }
+    }
+}
+
+/// A closed geodesic polygon on the unit sphere, its vertices in the order of traversal, the first
+/// at the south pole: the body curve of a polygon step is its arcs, each from one vertex to the next
+/// and the last back to the pole.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeodesicPolygon {
+    /// The vertices, unit vectors; the first is the south pole `(0, 0, -1)`.
+    pub vertices: Vec<[f64; 3]>,
+}
+
+impl GeodesicPolygon {
+    /// The arcs, in order; `None` if two consecutive vertices are equal or antipodal.
+    pub fn arcs(&self) -> Option<Vec<Arc>> {
+        let k = self.vertices.len();
+        (0..k).map(|i| Arc::between(&self.vertices[i], &self.vertices[(i + 1) % k])).collect()
+    }
+
+    /// The length of the body curve on the unit sphere (times `R` on the body and on the plane).
+    pub fn perimeter(&self) -> f64 {
+        self.arcs().map_or(f64::NAN, |arcs| arcs.iter().map(|arc| arc.angle).sum())
+    }
+
+    /// The interior angle at every vertex, from the tangents towards its two neighbours.
+    pub fn interior_angles(&self) -> Vec<f64> {
+        let k = self.vertices.len();
+        (0..k)
+            .map(|i| {
+                let v = &self.vertices[i];
+                let back = tangent_towards(v, &self.vertices[(i + k - 1) % k]);
+                let on = tangent_towards(v, &self.vertices[(i + 1) % k]);
+                norm(&cross(&back, &on)).atan2(dot(&back, &on))
+            })
+            .collect()
+    }
+
+    /// `+1` if the polygon is traversed counter-clockwise seen from inside (left turns, as the
+    /// headings at the pole count), else `-1`: the sign of the turn from the first arc's tangent at
+    /// the pole to the last arc's.
+    pub fn sense(&self) -> f64 {
+        let (Some(first), Some(last)) = (self.vertices.get(1), self.vertices.last()) else { return f64::NAN };
+        sense(first[0] * last[1] - first[1] * last[0])
+    }
+
+    /// The signed solid angle the polygon encloses, by Gauss-Bonnet:
+    /// `sense (sum of the interior angles - (k - 2) pi)`.
+    pub fn solid_angle(&self) -> f64 {
+        let k = self.vertices.len() as f64;
+        self.sense() * (self.interior_angles().iter().sum::<f64>() - (k - 2.0) * PI)
+    }
+
+    /// The largest polar angle of a point of the polygon's arcs ([`Arc::max_polar_angle`]).
+    pub fn max_polar_angle(&self) -> f64 {
+        self.arcs().map_or(f64::NAN, |arcs| arcs.iter().map(Arc::max_polar_angle).fold(0.0, f64::max))
+    }
+
+    /// The body point (unit) at the arc angle `phi` from the pole along the body curve, `phi` in
+    /// `[0, perimeter]` (clamped to the last arc's end beyond it).
+    pub fn point(&self, phi: f64) -> [f64; 3] {
+        let Some(arcs) = self.arcs() else { return [f64::NAN; 3] };
+        let mut start = 0.0;
+        for arc in &arcs {
+            if phi < start + arc.angle {
+                return arc.point(phi - start);
+            }
+            start += arc.angle;
+        }
+        arcs.last().map_or([f64::NAN; 3], |arc| arc.to())
+    }
+}
+
+/// Why a polygon step family has no admissible shape for a required `(h/R, eta)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NoSolution {
+    /// An argument is not a number or infinite.
+    NotFinite,
+    /// The polar limit admits no polygon (not positive, or NaN).
+    NoPolarRoom,
+    /// `eta = 0`: every polygon of the family encloses a positive solid angle.
+    NoTurn,
+    /// `|eta|` at or beyond the largest solid angle a polygon of the family encloses within the
+    /// hemisphere and the polar limit.
+    TurnTooLarge {
+        /// The required `|eta|`.
+        eta: f64,
+        /// The supremum of `|eta|` under the limit.
+        most: f64,
+    },
+    /// The root found misses the requirement by more than [`TOLERANCE`]: the shape lies within
+    /// rounding of a degenerate edge of the family's region.
+    Unresolved {
+        /// The larger of the two residuals.
+        residual: f64,
+    },
+    /// At this `eta`, `h/R` outside the range the family reaches within the limit.
+    LengthOutOfRange {
+        /// The required `h/R`.
+        length: f64,
+        /// The smallest `h/R` at this `eta`.
+        lo: f64,
+        /// The largest `h/R` at this `eta`.
+        hi: f64,
+    },
+}
+
+impl fmt::Display for NoSolution {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            NoSolution::NotFinite => write!(f, "h/R, eta and the polar limit must be finite numbers"),
+            NoSolution::NoPolarRoom => write!(f, "a polar limit that is not positive admits no polygon"),
+            NoSolution::NoTurn => write!(f, "eta = 0: every polygon encloses a positive solid angle, so it turns psi"),
+            NoSolution::TurnTooLarge { eta, most } => {
+                write!(f, "|eta| = {eta} is not below {most}, the largest solid angle of a polygon within the limit")
+            }
+            NoSolution::Unresolved { residual } => {
+                write!(f, "the shape is within rounding of the edge of the region: it misses by {residual:e}")
+            }
+            NoSolution::LengthOutOfRange { length, lo, hi } => {
+                write!(f, "h/R = {length} is outside [{lo}, {hi}], the range at this eta within the limit")
+            }
+        }
+    }
+}
+
+impl std::error::Error for NoSolution {}
+
+/// A solved polygon step: its shape and its closed form.
+#[derive(Clone, Copy, Debug)]
+pub struct PolygonSolution {
+    /// The shape parameter `a` (radians).
+    pub a: f64,
+    /// The shape parameter `b` (radians), signed by the sense.
+    pub b: f64,
+    /// The step at `(a, b)`.
+    pub step: PolygonStep<f64>,
+}
+
+/// The effective polar limit: `min(max_polar_angle, pi / 2)`, and whether it is the hemisphere's
+/// own (open) boundary. `Err` for a limit that admits no polygon.
+pub(crate) fn polar_limit(max_polar_angle: f64) -> Result<(f64, bool), NoSolution> {
+    if max_polar_angle.is_nan() || max_polar_angle <= 0.0 {
+        return Err(NoSolution::NoPolarRoom);
+    }
+    Ok(if max_polar_angle >= FRAC_PI_2 { (FRAC_PI_2, true) } else { (max_polar_angle, false) })
+}
+
+/// The tolerance of a solve on both equations, `|h/R - length|` and `|eta - goal|`, as for the
+/// paper's steps.
+pub const TOLERANCE: f64 = 1e-12;
+
+/// The root of a monotone `f` on `[lo, hi]` whose ends have the signs of `f_lo` and of `-f_lo`
+/// (given, so that `f` is evaluated only inside, where a family's shapes may degenerate at the
+/// ends), by bisection to adjacent doubles.
+pub(crate) fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64, f_lo: f64) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if !(lo < mid && mid < hi) {
+            return mid;
+        }
+        let value = f(mid);
+        if value == 0.0 {
+            return mid;
+        }
+        if (value > 0.0) == (f_lo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+}
+
+/// The solution `(a, b)` of a solve if its closed form meets `(length, eta)` to [`TOLERANCE`].
+pub(crate) fn checked(a: f64, b: f64, step: PolygonStep<f64>, length: f64, eta: f64) -> Result<PolygonSolution, NoSolution> {
+    let residual = (step.length() - length).abs().max((step.eta - eta).abs());
+    if residual <= TOLERANCE {
+        Ok(PolygonSolution { a, b, step })
+    } else {
+        Err(NoSolution::Unresolved { residual })
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::integration::{roll_romberg, PhiGrid};
+    use crate::kinematics::PlaneState;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+
+    /// The plane state at every vertex of `polygon` rolled on a sphere of radius `radius` from
+    /// `start`: RK4 of (40)-(42) along each arc (`steps` a multiple of 4 per radian of arc, at
+    /// least 64 an arc), Romberg-combined; the state carries over at the vertices, where the body
+    /// turns on the spot (module doc).
+    pub(crate) fn roll_polygon(
+        polygon: &GeodesicPolygon,
+        radius: f64,
+        start: PlaneState<f64>,
+        steps: f64,
+    ) -> Vec<PlaneState<f64>> {
+        let mut states = vec![start];
+        let mut state = start;
+        for arc in polygon.arcs().expect("a valid polygon") {
+            let n = (((arc.angle * steps) / 4.0).ceil() as usize).max(16) * 4;
+            state = roll_romberg(&arc.curve(radius), &PhiGrid::new(0.0, arc.angle, n), radius, state);
+            states.push(state);
+        }
+        states
+    }
+
+    /// The difference of two angles, wrapped to `(-pi, pi]`.
+    pub(crate) fn angle_gap(x: f64, y: f64) -> f64 {
+        let d = (x - y).rem_euclid(2.0 * PI);
+        if d > PI {
+            d - 2.0 * PI
+        } else {
+            d
+        }
+    }
+
+    /// Any `f64`, with the awkward ones often (as in `fuzz_tests`).
+    pub(crate) fn number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            3 => -2.0..2.0f64,
+            2 => proptest::num::f64::ANY,
+            1 => prop::sample::select(vec![0.0, -0.0, 5e-324, 1e-320, 1e-300, 1e300, f64::MAX, f64::MIN_POSITIVE,
+                                           f64::INFINITY, f64::NEG_INFINITY, f64::NAN, FRAC_PI_2, PI, -PI, 1e-8]),
+        ]
+    }
+
+    /// A fixed seed, as `fuzz_tests` does, so that CI runs the same cases every time.
+    pub(crate) fn fuzz_config(cases: u32) -> Config {
+        let defaults = Config::default();
+        let rng_seed = match defaults.rng_seed {
+            RngSeed::Random => RngSeed::Fixed(20_261_221),
+            chosen => chosen,
+        };
+        Config { cases, failure_persistence: None, rng_seed, ..defaults }
+    }
+
+    /// A deterministic spread of numbers in `[0, 1)`: the fractional parts of `k` times the golden
+    /// ratio's conjugate, offset by `seed`.
+    pub(crate) fn spread(k: usize, seed: f64) -> f64 {
+        (seed + k as f64 * 0.618_033_988_749_894_9).fract()
+    }
+
+    #[test]
+    fn tan_minus_angle_is_accurate_on_both_sides_of_the_switch() {
+        for x in [1e-8_f64, 1e-3, 0.05, 0.099_999_999, 0.1, 0.3, -0.07, 1.2] {
+            // The direct difference loses ~1e-16 / x^2 relative for small x; there, the series' head.
+            let exact =
+                if x.abs() < 0.01 { x.powi(3) / 3.0 + 2.0 * x.powi(5) / 15.0 + 17.0 * x.powi(7) / 315.0 } else { x.tan() - x };
+            let series = tan_minus_angle(x);
+            let tolerance = if x.abs() < 0.01 { 1e-15 * exact.abs() } else { 1e-15 * exact.abs() / x.abs().powi(2) };
+            assert!((series - exact).abs() <= tolerance, "{x}: {series} vs {exact}");
+        }
+        assert!((tan_minus_angle(1e-5) / (1e-15 / 3.0) - 1.0).abs() < 1e-9);
+        // Dual derivative: sec^2 x - 1 = tan^2 x.
+        for x in [0.02, 0.4] {
+            let d = tan_minus_angle(Dual2::variable(x, 0));
+            assert!((d.eps[0] - x.tan().powi(2)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn dual_inverse_trigonometry_has_the_right_derivatives() {
+        let (y, x) = (0.3, -0.7);
+        let r = Dual2::variable(y, 0).atan2(Dual2::variable(x, 1));
+        assert!((r.re - y.atan2(x)).abs() < 1e-16);
+        assert!((r.eps[0] - x / (x * x + y * y)).abs() < 1e-15 && (r.eps[1] + y / (x * x + y * y)).abs() < 1e-15);
+        let s = Dual2::variable(0.4, 0).asin();
+        assert!((s.eps[0] - 1.0 / (1.0 - 0.16_f64).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn arcs_walk_and_their_polar_extent_is_the_densely_sampled_one() {
+        let points = [
+            pole_point(0.3, 0.2),
+            pole_point(1.2, -2.0),
+            pole_point(1.4, 1.0),
+            pole_point(1.5, 2.5),
+            pole_point(0.9, -0.4),
+            [0.0, 0.0, -1.0],
+            pole_point(2.0, 0.5), // above the equator
+        ];
+        for p in &points {
+            for q in &points {
+                let Some(arc) = Arc::between(p, q) else { continue };
+                let end = arc.to();
+                assert!((0..3).all(|k| (end[k] - q[k]).abs() < 1e-14), "{p:?} {q:?}");
+                let sampled =
+                    (0..=20_000).map(|i| polar_angle_of(&arc.point(arc.angle * i as f64 / 20_000.0))).fold(0.0, f64::max);
+                // Dense sampling can only undershoot an interior maximum, by ~(step)^2.
+                let extent = arc.max_polar_angle();
+                assert!(extent >= sampled - 1e-14 && extent - sampled < 1e-8, "{p:?} {q:?}: {extent} vs {sampled}");
+                if polar_angle_of(p) < FRAC_PI_2 && polar_angle_of(q) < FRAC_PI_2 {
+                    // Inside the lower hemisphere the maximum is at an end.
+                    assert!((extent - polar_angle_of(p).max(polar_angle_of(q))).abs() < 1e-15);
+                }
+            }
+        }
+        assert!(Arc::between(&points[0], &points[0]).is_none());
+        assert!(Arc::between(&[0.0, 0.0, -1.0], &[0.0, 0.0, 1.0]).is_none());
+        assert!(Arc::between(&[f64::NAN, 0.0, -1.0], &points[1]).is_none());
+    }
+
+    #[test]
+    fn turning_left_at_the_pole_is_the_heading_convention() {
+        let pole = [0.0, 0.0, -1.0];
+        let t = turn_left(&pole, &[1.0, 0.0, 0.0], 0.25);
+        assert!((t[0] - 0.25_f64.cos()).abs() < 1e-16 && (t[1] - 0.25_f64.sin()).abs() < 1e-16 && t[2] == 0.0);
+    }
+
+    #[test]
+    fn a_flat_closed_development_has_no_chord() {
+        // A square on the plane: four sides of 1, four left turns of pi / 2.
+        let d = Development { sides: vec![1.0; 4], turns: vec![FRAC_PI_2; 4] };
+        let c = d.chord(0.7);
+        assert!(c[0].abs() < 1e-15 && c[1].abs() < 1e-15);
+        assert!((d.total_turn() - 2.0 * PI).abs() < 1e-15);
+        assert_eq!(d.headings(0.0), vec![0.0, FRAC_PI_2, PI, 3.0 * FRAC_PI_2]);
+    }
+
+    #[test]
+    fn bisection_finds_the_root_of_a_monotone_function() {
+        let root = bisect(|x| 0.3 - x * x, 0.0, 1.0, 0.3);
+        assert!((root - 0.3_f64.sqrt()).abs() < 1e-16);
+        let root = bisect(|x| x - 0.5, 0.0, 1.0, -0.5);
+        assert_eq!(root, 0.5);
+    }
+}

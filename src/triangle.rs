@@ -1,0 +1,411 @@
+//! The geodesic-triangle movement step (the literature's spherical triangles, [17] of the paper) in
+//! closed form, and the solution of (12) and (18) for its shape `(a, b)`.
+//!
+//! The triangle is isosceles with its apex at the south pole: its legs are arcs of polar angle `a`,
+//! the first leaving the pole at the heading `theta`, the second's far vertex at the heading
+//! `theta + b`, `0 < |b| < pi`; the sign of `b` is the sense (`b > 0`: counter-clockwise seen from
+//! inside, left turns). The motion runs out along the first leg to `V1`, across the base to `V2` and
+//! back along the second leg, stopping at each vertex. Everything is on the unit sphere
+//! ([`crate::polygon`]).
+//!
+//! # Closed forms
+//!
+//! The arc from the apex to the base's midpoint `M` splits the triangle into two right triangles
+//! with the hypotenuse `a`, the angle `beta = |b| / 2` at the apex, the half base `x = c / 2` and
+//! the base angle `B`. Napier's rules give
+//! - the base: `sin x = sin a sin beta`;
+//! - the base angle: `tan B = cot beta / cos a`, i.e. `(cos B, sin B) ~ (cos a sin beta, cos beta)`,
+//!   and `cos B = tan x / tan a`; for `a < pi / 2`, `0 < B < pi / 2`.
+//!
+//! *Development* ([`crate::polygon`], "Development from (3)-(5)"): sides `a`, `c`, `a` with the
+//! left turns (for `s = sign b = +1`) `pi - B`, `pi - B` and, at the pole into the next step,
+//! `pi - |b|`. At `theta = 0` the sides run at the headings `0`, `s (pi - B)` and `-2 s B`, so
+//! `P0 P1 / R = a (1, 0) + c (-cos B, s sin B) + a (cos 2B, -s sin 2B)`
+//! `= (2 a cos B - c) (cos B, -s sin B)`. The factor vanishes for a flat triangle and is negative
+//! on the sphere (the development does not close: the step moves backwards, away from the base);
+//! with `cos B = tan x / tan a` it reads `2 (a (tan x - x) - x (tan a - a)) / tan a`, which keeps its
+//! relative precision for small triangles, where `h ~ a^3`.
+//!
+//! *The turn* (Gauss-Bonnet): `Omega = |b| + 2 B - pi`, and `eta = s Omega`. The same area from two
+//! sides `a` and the angle `|b|` between them, `tan(Omega / 2) = T sin|b| / (1 + T cos|b|)` with
+//! `T = tan^2(a / 2)`, does not cancel for small triangles; it is the form used.
+//!
+//! *The heading change*: the turns sum to `s (3 pi - 2 B - |b|) = 2 pi s - eta`, so the next step's
+//! first leg runs at `theta - eta` (mod `2 pi`), as for the paper's steps.
+//!
+//! # Admissible region and polar extent
+//!
+//! Every point of the triangle has a polar angle of at most `a` (the base's points are nearer the
+//! pole than its ends: [`crate::polygon`], "The polar extent"), so the region is `0 < a < pi / 2`,
+//! `0 < |b| < pi`, and `a <= max_polar_angle` under a limit.
+//!
+//! # The solve
+//!
+//! Solving the area formula for `T` at a given `Omega = |eta|`:
+//! `tan^2(a / 2) = sin(Omega / 2) / sin(|b| - Omega / 2)`, which keeps `a < pi / 2` for
+//! `Omega < |b| < pi`. (12) so fixes `a` as a function of `|b|`, and (18) becomes one equation in
+//! `|b|`; on it `h` falls monotonically (checked densely by the tests), so its root, bisected to
+//! adjacent doubles, is unique. In the hemisphere both ends of `Omega < |b| < pi` are degenerate
+//! (`a -> pi / 2`), and `h` tends there to limits: at `|b| -> Omega` the legs reach the equator and
+//! the base runs along it, `c -> Omega`, `B -> pi / 2`, so `h/R -> Omega`; at `|b| -> pi`,
+//! `cos B -> cos(Omega / 2)` and `c -> pi`, so `h/R -> pi (1 - cos(Omega / 2)) = 2 pi sin^2(Omega / 4)`.
+//! The range at `Omega` is the open interval between the two. A polar limit `P` reads
+//! `T <= tan^2(P / 2)`, that is `sin(|b| - Omega / 2) >= sin(Omega / 2) / tan^2(P / 2)`: a closed
+//! interval of `|b|` with regular ends (`a = P` at both), empty beyond
+//! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
+
+use crate::polygon::{
+    bisect, checked, linearize, polar_limit, pole_point, sense, tan_minus_angle, Development, GeodesicPolygon, Linearization,
+    NoSolution, PolygonSolution, PolygonStep, Trig,
+};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// `0 < a < pi / 2` and `0 < |b| < pi`: a triangle inside the lower hemisphere (false for NaN).
+pub fn triangle_admissible(a: f64, b: f64) -> bool {
+    a > 0.0 && a < FRAC_PI_2 && b != 0.0 && b.abs() < PI
+}
+
+/// The largest polar angle of a point of the triangle, its legs' `a` ([`crate::polygon`], "The
+/// polar extent").
+pub fn triangle_max_polar_angle(a: f64, _b: f64) -> f64 {
+    a
+}
+
+/// Admissible, and every point within `max_polar_angle` of the south pole.
+pub fn triangle_admissible_within(a: f64, b: f64, max_polar_angle: f64) -> bool {
+    triangle_admissible(a, b) && triangle_max_polar_angle(a, b) <= max_polar_angle
+}
+
+/// The base `c`, the arc from `V1` to `V2`: `sin(c / 2) = sin a sin(|b| / 2)`.
+pub fn base_length(a: f64, b: f64) -> f64 {
+    2.0 * (a.sin() * (0.5 * b.abs()).sin()).asin()
+}
+
+/// The base angle `B` at `V1` and `V2`: `tan B = cot(|b| / 2) / cos a`.
+pub fn base_angle(a: f64, b: f64) -> f64 {
+    let (sin_beta, cos_beta) = (0.5 * b.abs()).sin_cos();
+    cos_beta.atan2(a.cos() * sin_beta)
+}
+
+/// Below this leg `a` the factor `2 a cos B - c` is computed from `tan x - x` and `tan a - a`
+/// (module doc); above it directly, as `asin` near 1 would make `tan x` inaccurate.
+const SMALL_LEGS: f64 = 0.5;
+
+/// The closed form of the step at `(a, b)` (module doc), on any [`Trig`] number; no admissibility
+/// check ([`triangle_step`] checks).
+pub fn triangle_shape<T: Trig>(a: T, b: T) -> PolygonStep<T> {
+    let s = sense(b.re());
+    let abs_b = b * s;
+    let (sin_a, cos_a) = a.sin_cos();
+    let (sin_beta, cos_beta) = (abs_b * 0.5).sin_cos();
+    let x = (sin_a * sin_beta).asin(); // half the base
+    let n = (cos_a * sin_beta * cos_a * sin_beta + cos_beta * cos_beta).sqrt();
+    let (cos_b, sin_b) = (cos_a * sin_beta / n, cos_beta / n); // of the base angle B
+                                                               // 2 a cos B - c; for small legs in the form that does not cancel (module doc).
+    let factor = if a.re() < SMALL_LEGS {
+        (a * tan_minus_angle(x) - x * tan_minus_angle(a)) * 2.0 / (sin_a / cos_a)
+    } else {
+        (a * cos_b - x) * 2.0
+    };
+    let (sh, ch) = (a * 0.5).sin_cos();
+    let t = sh * sh / (ch * ch); // tan^2(a / 2)
+    let (sin_ab, cos_ab) = abs_b.sin_cos();
+    let omega = (t * sin_ab).atan2(t * cos_ab + 1.0) * 2.0;
+    PolygonStep { chord: [factor * cos_b, -(factor * sin_b * s)], eta: omega * s }
+}
+
+/// One triangle step, `None` unless [`triangle_admissible`].
+pub fn triangle_step(a: f64, b: f64) -> Option<PolygonStep<f64>> {
+    triangle_admissible(a, b).then(|| triangle_shape(a, b))
+}
+
+/// The step and the Jacobian of `(h/R, eta)` in `(a, b)`, by dual numbers through the closed form;
+/// `None` unless [`triangle_admissible`].
+pub fn triangle_linearization(a: f64, b: f64) -> Option<Linearization> {
+    triangle_admissible(a, b).then(|| linearize(triangle_shape, a, b))
+}
+
+/// The development of the step on the plane: sides `a`, `c`, `a`, turns `s (pi - B)`, `s (pi - B)`,
+/// `s (pi - |b|)`; `None` unless [`triangle_admissible`].
+pub fn triangle_development(a: f64, b: f64) -> Option<Development> {
+    triangle_admissible(a, b).then(|| {
+        let (s, big_b) = (sense(b), base_angle(a, b));
+        Development { sides: vec![a, base_length(a, b), a], turns: vec![s * (PI - big_b), s * (PI - big_b), s * (PI - b.abs())] }
+    })
+}
+
+/// The body curve of the step at heading `theta`: the pole, `V1` at `(a, theta)` and `V2` at
+/// `(a, theta + b)`; `None` unless [`triangle_admissible`] and `theta` is finite.
+pub fn triangle_polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon> {
+    (triangle_admissible(a, b) && theta.is_finite())
+        .then(|| GeodesicPolygon { vertices: vec![[0.0, 0.0, -1.0], pole_point(a, theta), pole_point(a, theta + b)] })
+}
+
+/// Solves (12) and (18), `h(a, b) / R = length` and `eta(a, b) = eta`, for an admissible triangle
+/// within `max_polar_angle` of the south pole (`pi / 2` or more: the hemisphere), by the reduction
+/// of the module doc; `b` takes the sign of `eta`. Where no admissible triangle meets the
+/// requirement, the reason.
+pub fn solve_triangle(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution> {
+    if !(length.is_finite() && eta.is_finite()) {
+        return Err(NoSolution::NotFinite);
+    }
+    let (limit, open) = polar_limit(max_polar_angle)?;
+    if eta == 0.0 {
+        return Err(NoSolution::NoTurn);
+    }
+    let omega = eta.abs();
+    let t_max = (0.5 * limit).tan().powi(2);
+    let most = if open { PI } else { 2.0 * t_max.min(1.0).asin() };
+    let q = (0.5 * omega).sin() / t_max; // sin(|b| - Omega / 2) >= q
+    if omega >= most || q > 1.0 {
+        return Err(NoSolution::TurnTooLarge { eta: omega, most });
+    }
+    let arm = q.asin(); // Omega / 2 in the hemisphere
+    let (lo, hi) = (0.5 * omega + arm, (PI + 0.5 * omega - arm).min(PI));
+    let s = sense(eta);
+    let a_of = |abs_b: f64| 2.0 * ((0.5 * omega).sin() / (abs_b - 0.5 * omega).sin()).sqrt().atan();
+    let h_of = |abs_b: f64| triangle_shape(a_of(abs_b), s * abs_b).length();
+    // h falls from |b| = lo to hi; in the hemisphere both ends are degenerate (a = pi / 2), with
+    // the limits Omega and 2 pi sin^2(Omega / 4) (module doc).
+    let (h_lo, h_hi) = if open { (omega, 2.0 * PI * (0.25 * omega).sin().powi(2)) } else { (h_of(lo), h_of(hi)) };
+    let inside = if open { h_hi < length && length < h_lo } else { h_hi <= length && length <= h_lo };
+    if !inside {
+        return Err(NoSolution::LengthOutOfRange { length, lo: h_hi, hi: h_lo });
+    }
+    let abs_b = bisect(|abs_b| h_of(abs_b) - length, lo, hi, h_lo - length);
+    let (a, b) = (a_of(abs_b), s * abs_b);
+    if !triangle_admissible_within(a, b, limit) {
+        return Err(NoSolution::LengthOutOfRange { length, lo: h_hi, hi: h_lo });
+    }
+    checked(a, b, triangle_shape(a, b), length, eta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::PlaneState;
+    use crate::polygon::tests::{angle_gap, fuzz_config, number, roll_polygon, spread};
+    use proptest::prelude::*;
+
+    /// A spread of shapes over the region, both senses, near its edges too.
+    fn shapes() -> Vec<(f64, f64)> {
+        let mut out =
+            vec![(0.3, 0.8), (1.2, -2.5), (0.05, 0.3), (1.5, 3.0), (0.7, -0.05), (1.0, 1.6), (0.01, -0.01), (1.55, -1.0)];
+        out.extend((0..24).map(|k| {
+            let a = 0.02 + 1.5 * spread(k, 0.1);
+            let b = (0.02 + 3.1 * spread(k, 0.37)).min(3.12) * if k % 2 == 0 { 1.0 } else { -1.0 };
+            (a, b)
+        }));
+        out
+    }
+
+    #[test]
+    fn closed_forms_agree_with_rk4_of_3_to_5() {
+        let mut worst = [0.0_f64; 4]; // chord, psi, vertices, headings
+        for (k, (a, b)) in shapes().into_iter().enumerate() {
+            let radius = [0.2, 1.0, 3.0][k % 3];
+            let theta = -3.0 + 6.0 * spread(k, 0.71);
+            let polygon = triangle_polygon(a, b, theta).unwrap();
+            let step = triangle_step(a, b).unwrap();
+            let development = triangle_development(a, b).unwrap();
+            let start = PlaneState::origin();
+            let states = roll_polygon(&polygon, radius, start, 2048.0);
+            let end = states[3];
+            let chord = step.chord_at(theta);
+            let miss = (end.u_a / radius - chord[0]).hypot(end.v_a / radius - chord[1]);
+            assert!(miss < 1e-10, "({a}, {b}, {theta}) R {radius}: chord {miss:e}");
+            assert!((end.psi - step.eta).abs() < 1e-10, "({a}, {b}): psi {} vs eta {}", end.psi, step.eta);
+            // The development: every vertex's plane point and every side's heading.
+            let vertices = development.vertices(theta);
+            let headings = development.headings(theta);
+            for i in 0..3 {
+                let (p, q) = (states[i], states[i + 1]);
+                let v = vertices[i + 1];
+                let gap = (q.u_a / radius - v[0]).hypot(q.v_a / radius - v[1]);
+                let side = angle_gap((q.v_a - p.v_a).atan2(q.u_a - p.u_a), headings[i]).abs();
+                assert!(gap < 1e-10 && side < 1e-10, "({a}, {b}) side {i}: {gap:e} {side:e}");
+                worst[2] = worst[2].max(gap);
+                worst[3] = worst[3].max(side);
+            }
+            // The heading change: the next step's first leg runs at theta - eta.
+            let next = roll_polygon(&polygon, radius, end, 2048.0)[1];
+            let heading = (next.v_a - end.v_a).atan2(next.u_a - end.u_a);
+            let turn = angle_gap(heading, theta - step.eta).abs();
+            assert!(turn < 1e-10, "({a}, {b}): next heading off by {turn:e}");
+            assert!(angle_gap(development.total_turn(), -step.eta).abs() < 1e-13);
+            worst[0] = worst[0].max(miss);
+            worst[1] = worst[1].max((end.psi - step.eta).abs()).max(turn);
+        }
+        eprintln!(
+            "triangle vs RK4: chord {:e}, psi/heading {:e}, vertices {:e}, sides {:e}",
+            worst[0], worst[1], worst[2], worst[3]
+        );
+    }
+
+    #[test]
+    fn closed_form_is_the_development_and_eta_is_the_enclosed_solid_angle() {
+        let mut worst = 0.0_f64;
+        for (a, b) in shapes() {
+            let step = triangle_step(a, b).unwrap();
+            let development = triangle_development(a, b).unwrap();
+            let d = development.chord(0.0);
+            let scale = step.length().max(1e-300);
+            assert!((d[0] - step.chord[0]).hypot(d[1] - step.chord[1]) < 1e-14 + 1e-12 * scale, "({a}, {b})");
+            // Gauss-Bonnet from the vertices alone: interior angles summed, less pi, signed by sense.
+            let polygon = triangle_polygon(a, b, 0.4).unwrap();
+            let gauss_bonnet = polygon.solid_angle();
+            assert!((step.eta - gauss_bonnet).abs() < 1e-12, "({a}, {b}): {} vs {gauss_bonnet}", step.eta);
+            assert_eq!(step.eta.signum(), b.signum());
+            worst = worst.max((step.eta - gauss_bonnet).abs());
+            // The two forms of the area agree, and so do the two of cos B.
+            let omega = b.abs() + 2.0 * base_angle(a, b) - PI;
+            assert!((omega - step.eta.abs()).abs() < 1e-13);
+            let cos_b = (0.5 * base_length(a, b)).tan() / a.tan();
+            assert!((cos_b - base_angle(a, b).cos()).abs() < 1e-12);
+            // Both senses: mirror images with the same length.
+            let mirror = triangle_step(a, -b).unwrap();
+            assert!((mirror.length() - step.length()).abs() < 1e-15 && mirror.eta == -step.eta);
+        }
+        eprintln!("triangle eta vs Gauss-Bonnet: {worst:e}");
+    }
+
+    #[test]
+    fn small_triangles_keep_their_relative_precision() {
+        // h ~ a^3, the difference of two lengths ~ a: the scaling law at tiny sizes.
+        let ratio = |a: f64| triangle_step(a, 0.9).unwrap().length() / a.powi(3);
+        let (r1, r2) = (ratio(1e-3), ratio(1e-6));
+        // The flat limit: 2 a cos B - c -> (2 / 3) x (x^2 - a^2), x = a sin(b / 2).
+        let (sin, cos) = 0.45_f64.sin_cos();
+        let flat = 2.0 / 3.0 * sin * cos * cos;
+        assert!((r1 - flat).abs() < 1e-5 * flat && (r2 - flat).abs() < 1e-10 * flat, "{r1} {r2} {flat}");
+        assert!(triangle_step(1e-6, 0.9).unwrap().chord[0] < 0.0, "the step runs backwards");
+    }
+
+    #[test]
+    fn the_polar_extent_is_the_densely_sampled_one() {
+        for (a, b) in shapes() {
+            let polygon = triangle_polygon(a, b, 1.1).unwrap();
+            let sampled = polygon
+                .arcs()
+                .unwrap()
+                .iter()
+                .flat_map(|arc| (0..=10_000).map(|i| crate::polygon::polar_angle_of(&arc.point(arc.angle * i as f64 / 10_000.0))))
+                .fold(0.0, f64::max);
+            let extent = triangle_max_polar_angle(a, b);
+            assert!((extent - sampled).abs() < 1e-12 && (extent - polygon.max_polar_angle()).abs() < 1e-15, "({a}, {b})");
+        }
+    }
+
+    #[test]
+    fn the_jacobian_matches_central_differences() {
+        for (a, b) in shapes().into_iter().filter(|(a, b)| *a > 0.05 && *a < 1.5 && b.abs() > 0.05 && b.abs() < 3.05) {
+            let lin = triangle_linearization(a, b).unwrap();
+            let w = 1e-6;
+            for k in 0..2 {
+                let (da, db) = if k == 0 { (w, 0.0) } else { (0.0, w) };
+                let (p, m) = (triangle_step(a + da, b + db).unwrap(), triangle_step(a - da, b - db).unwrap());
+                let dh = (p.length() - m.length()) / (2.0 * w);
+                let de = (p.eta - m.eta) / (2.0 * w);
+                assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 * (1.0 + dh.abs()), "({a}, {b}) dh/d{k}");
+                assert!((lin.jacobian[(1, k)] - de).abs() < 1e-7 * (1.0 + de.abs()), "({a}, {b}) deta/d{k}");
+            }
+            assert!((lin.step.length() - triangle_step(a, b).unwrap().length()).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn h_falls_along_the_solve_curve() {
+        // The uniqueness claim of the module doc: at a fixed eta, h falls as |b| grows, between the
+        // limits Omega and 2 pi sin^2(Omega / 4) of the degenerate ends.
+        for omega in [1e-4_f64, 0.05, 0.4, 1.3, 2.5, 3.1] {
+            let a_of = |abs_b: f64| 2.0 * ((0.5 * omega).sin() / (abs_b - 0.5 * omega).sin()).sqrt().atan();
+            let mut last = f64::INFINITY;
+            for i in 1..2000 {
+                let abs_b = omega + (PI - omega) * i as f64 / 2000.0;
+                let step = triangle_shape(a_of(abs_b), abs_b);
+                assert!((step.eta - omega).abs() < 1e-10 * (1.0 + omega), "omega {omega} |b| {abs_b}: {}", step.eta);
+                assert!(step.length() < last, "omega {omega} |b| {abs_b}");
+                last = step.length();
+            }
+            let near = |abs_b: f64| triangle_shape(a_of(abs_b), abs_b).length();
+            let (h_lo, h_hi) = (near(omega + 1e-9), near(PI - 1e-9));
+            assert!((h_lo - omega).abs() < 1e-6 && (h_hi - 2.0 * PI * (0.25 * omega).sin().powi(2)).abs() < 1e-6, "{omega}");
+        }
+    }
+
+    #[test]
+    fn the_solve_recovers_shapes_from_their_steps() {
+        let mut worst = 0.0_f64;
+        for k in 0..400 {
+            let a = 1e-3 + 1.55 * spread(k, 0.2);
+            let b = (1e-3 + 3.13 * spread(k, 0.55)) * if k % 3 == 0 { -1.0 } else { 1.0 };
+            let step = triangle_step(a, b).unwrap();
+            let limit = if k % 4 == 0 { a + 0.01 } else { FRAC_PI_2 };
+            let sol = solve_triangle(step.length(), step.eta, limit).unwrap_or_else(|e| panic!("({a}, {b}): {e}"));
+            assert!((sol.a - a).abs() < 1e-9 && (sol.b - b).abs() < 1e-9, "({a}, {b}) -> ({}, {})", sol.a, sol.b);
+            let residual = (sol.step.length() - step.length()).abs().max((sol.step.eta - step.eta).abs());
+            assert!(residual < 1e-13, "({a}, {b}): {residual:e}");
+            assert!(sol.a <= limit);
+            worst = worst.max((sol.a - a).abs()).max((sol.b - b).abs());
+        }
+        eprintln!("triangle round trip: worst shape error {worst:e}");
+    }
+
+    #[test]
+    fn the_solve_reports_why_there_is_no_triangle() {
+        let step = triangle_step(0.8, 1.0).unwrap();
+        let (h, eta) = (step.length(), step.eta);
+        assert_eq!(solve_triangle(h, 0.0, FRAC_PI_2).unwrap_err(), NoSolution::NoTurn);
+        assert!(matches!(solve_triangle(h, 3.2, FRAC_PI_2), Err(NoSolution::TurnTooLarge { .. })));
+        assert!(matches!(solve_triangle(h, -PI, FRAC_PI_2), Err(NoSolution::TurnTooLarge { .. })));
+        // Under a limit below a, this eta needs a larger triangle... or is beyond the limit's area.
+        assert!(solve_triangle(h, eta, 0.75).is_err());
+        assert!(solve_triangle(h, eta, 0.81).is_ok());
+        assert!(matches!(solve_triangle(h, 2.0, 0.5), Err(NoSolution::TurnTooLarge { .. })));
+        // Too long and too short at this eta.
+        for length in [10.0, 1e-9, -1.0] {
+            match solve_triangle(length, eta, FRAC_PI_2) {
+                Err(NoSolution::LengthOutOfRange { lo, hi, .. }) => assert!(lo < h && h < hi, "{lo} {hi}"),
+                other => panic!("{length}: {other:?}"),
+            }
+        }
+        for (h, eta, limit) in
+            [(f64::NAN, 0.1, 1.0), (0.1, f64::INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0), (0.1, 0.2, 0.0)]
+        {
+            assert!(solve_triangle(h, eta, limit).is_err());
+        }
+        assert!(solve_triangle(0.1, 0.2, f64::INFINITY).is_ok_and(|s| s.a < FRAC_PI_2));
+    }
+
+    #[test]
+    fn the_admissible_region() {
+        assert!(triangle_admissible(0.5, 1.0) && triangle_admissible(0.5, -3.1));
+        for (a, b) in
+            [(0.0, 1.0), (FRAC_PI_2, 1.0), (0.5, 0.0), (0.5, PI), (0.5, -PI), (f64::NAN, 1.0), (0.5, f64::NAN), (-0.1, 1.0)]
+        {
+            assert!(!triangle_admissible(a, b) && triangle_step(a, b).is_none(), "({a}, {b})");
+        }
+        assert!(triangle_admissible_within(0.5, 1.0, 0.5) && !triangle_admissible_within(0.5, 1.0, 0.49));
+        assert!(!triangle_admissible_within(0.5, 1.0, f64::NAN));
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config(600))]
+
+        #[test]
+        fn triangles_never_panic(a in number(), b in number(), theta in number(), length in number(), eta in number(), limit in number()) {
+            let _ = triangle_step(a, b);
+            let _ = triangle_shape(a, b);
+            let _ = triangle_linearization(a, b);
+            let _ = triangle_development(a, b).map(|d| d.chord(theta));
+            if let Some(p) = triangle_polygon(a, b, theta) {
+                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a));
+            }
+            let _ = (triangle_max_polar_angle(a, b), triangle_admissible_within(a, b, limit), base_length(a, b), base_angle(a, b));
+            if let Ok(sol) = solve_triangle(length, eta, limit) {
+                prop_assert!(triangle_admissible_within(sol.a, sol.b, limit));
+                prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
+            }
+        }
+    }
+}
