@@ -33,6 +33,17 @@
 //! (13)-(19) takes a polygon step exactly as it takes a circle step: its displacement `P0 P1` at
 //! `theta = 0` ([`PolygonStep::chord`]) turned by `R_z(theta)`.
 //!
+//! # The contact state along the body curve
+//!
+//! `psi` at any point `X` of the curve, reached over the vertices `V_1 .. V_k`, is the holonomy of
+//! the closed curve that returns from `X` to the pole along the meridian, plus what that meridian
+//! takes away: `psi(X) = Omega(pole, V_1, .., V_k, X) + tau(X)`, with the signed solid angle
+//! `Omega` of the fan of triangles from the pole ([`triangle_solid_angle`]) and the twist `tau` of
+//! [`geodesic`](crate::geodesic) (rolling from the pole to `X` adds `tau`). The plane direction of
+//! the side from `V_k` is `pi - chi_k - psi(V_k)` (`chi_k` its tangent's angle from `e_u`), and the
+//! plane point is the chain of the sides before it: [`GeodesicPolygon::state_at`], a closed form of
+//! the whole contact state that needs neither the development nor an integration.
+//!
 //! # The polar extent
 //!
 //! On a great-circle arc from `p` with unit tangent `q`, the body point at arc angle `phi` is
@@ -43,7 +54,8 @@
 //! polar extent is the largest polar angle of its vertices; [`Arc::max_polar_angle`] computes the
 //! general case, interior maximum included.
 
-use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
+use crate::geodesic::{twist, ContactState};
+use crate::kinematics::{chart_coordinates, BodyCurve, CurvePoint, HalfAngle};
 use crate::numbers::{Dual2, Real};
 use nalgebra::Matrix2;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -292,6 +304,25 @@ pub fn turn_left(p: &[f64; 3], t: &[f64; 3], angle: f64) -> [f64; 3] {
     combine(c, t, s, &normal)
 }
 
+/// The signed solid angle of the spherical triangle of the unit vectors `p`, `q`, `r`, positive when
+/// `p, q, r` run counter-clockwise seen from inside (the sense of the headings at the pole), by the
+/// formula of Van Oosterom and Strackee: `tan(Omega / 2) = -p.(q x r) / (1 + p.q + q.r + r.p)`.
+pub fn triangle_solid_angle(p: &[f64; 3], q: &[f64; 3], r: &[f64; 3]) -> f64 {
+    let denominator = 1.0 + dot(p, q) + dot(q, r) + dot(r, p);
+    -2.0 * dot(p, &cross(q, r)).atan2(denominator)
+}
+
+/// The angle `chi` of the unit tangent `t` at the unit body point `c` from the chart's
+/// `e_u = c_u / cos v_o`, towards `e_v = c_v` ([`geodesic`](crate::geodesic)'s module doc), with the
+/// Cartesian `c_u = (z, 0, -x)` and `c_v = (-x y / rho, rho, -z y / rho)`, `rho = hypot(x, z)`.
+fn chart_angle(c: &[f64; 3], t: &[f64; 3]) -> f64 {
+    let [x, y, z] = *c;
+    let rho = x.hypot(z);
+    let along_u = (t[0] * z - t[2] * x) / rho;
+    let along_v = (-t[0] * x * y - t[2] * z * y) / rho + t[1] * rho;
+    along_v.atan2(along_u)
+}
+
 /// A great-circle arc on the unit sphere: from the unit point `from` along the unit tangent
 /// `direction`, over the angle `angle` (below `pi`). Its body curve on a sphere of radius `R` is
 /// [`ArcCurve`].
@@ -413,6 +444,49 @@ impl GeodesicPolygon {
     /// The largest polar angle of a point of the polygon's arcs ([`Arc::max_polar_angle`]).
     pub fn max_polar_angle(&self) -> f64 {
         self.arcs().map_or(f64::NAN, |arcs| arcs.iter().map(Arc::max_polar_angle).fold(0.0, f64::max))
+    }
+
+    /// The contact state at the arc angle `phi` from the pole along the body curve, rolled from the
+    /// start state (the origin, `psi = 0`) on a sphere of radius `radius`, in closed form (module
+    /// doc, "The contact state along the body curve"). `phi` in `[0, perimeter]` (to within 1e-12);
+    /// `None` outside it,
+    /// or for a polygon whose arcs are not defined or that leaves the chart (polar angle `pi / 2`).
+    /// From another start state, [`crate::kinematics::PlaneState`]'s `after` carries it over.
+    pub fn state_at(&self, radius: f64, phi: f64) -> Option<ContactState> {
+        let arcs = self.arcs()?;
+        let perimeter: f64 = arcs.iter().map(|arc| arc.angle).sum();
+        // (within rounding of the ends: the last arc's end is the perimeter summed in another order)
+        if !(phi >= -1e-12 && phi <= perimeter + 1e-12) {
+            return None;
+        }
+        let phi = phi.clamp(0.0, perimeter);
+        let pole = [0.0, 0.0, -1.0];
+        let (mut plane, mut fan, mut start) = ([0.0, 0.0], 0.0, 0.0);
+        for (k, arc) in arcs.iter().enumerate() {
+            let local = phi - start;
+            let last = k + 1 == arcs.len();
+            let psi_at = |fan: f64, x: &[f64; 3]| {
+                let (u_o, v_o) = chart_coordinates(&scaled(x, radius), radius);
+                (fan + triangle_solid_angle(&pole, &arc.from, x) + twist(u_o, v_o), u_o, v_o)
+            };
+            let (psi_start, _, _) = psi_at(fan, &arc.from);
+            let heading = PI - chart_angle(&arc.from, &arc.direction) - psi_start;
+            let (sin, cos) = heading.sin_cos();
+            if local <= arc.angle || last {
+                let local = local.clamp(0.0, arc.angle);
+                let x = arc.point(local);
+                if polar_angle_of(&x) >= FRAC_PI_2 {
+                    return None;
+                }
+                let (psi, u_o, v_o) = psi_at(fan, &x);
+                let (u_a, v_a) = (radius * (plane[0] + local * cos), radius * (plane[1] + local * sin));
+                return Some(ContactState { u_o, v_o, u_a, v_a, psi });
+            }
+            plane = [plane[0] + arc.angle * cos, plane[1] + arc.angle * sin];
+            fan += triangle_solid_angle(&pole, &arc.from, &arc.to());
+            start += arc.angle;
+        }
+        None
     }
 
     /// The body point (unit) at the arc angle `phi` from the pole along the body curve, `phi` in
@@ -663,6 +737,60 @@ pub(crate) mod tests {
         assert!(Arc::between(&points[0], &points[0]).is_none());
         assert!(Arc::between(&[0.0, 0.0, -1.0], &[0.0, 0.0, 1.0]).is_none());
         assert!(Arc::between(&[f64::NAN, 0.0, -1.0], &points[1]).is_none());
+    }
+
+    /// Irregular convex polygons through the pole, both senses, one reaching near the equator.
+    fn polygons() -> Vec<GeodesicPolygon> {
+        let pole = [0.0, 0.0, -1.0];
+        let mut out = Vec::new();
+        for (polars, headings) in [
+            (vec![0.4, 0.7, 0.5, 0.3], vec![0.2, 0.9, 1.6, 2.4]),
+            (vec![1.2, 1.4, 1.0], vec![-0.5, 0.4, 1.9]),
+            (vec![0.05, 0.08, 0.06], vec![3.0, 3.5, 4.4]),
+            (vec![1.5, 1.5], vec![0.0, 2.8]),
+        ] {
+            for flip in [1.0, -1.0] {
+                let mut vertices = vec![pole];
+                vertices.extend(polars.iter().zip(&headings).map(|(&g, &l)| pole_point(g, flip * l)));
+                out.push(GeodesicPolygon { vertices });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_closed_form_state_along_the_curve_is_rk4_of_3_to_5() {
+        let mut worst = 0.0_f64;
+        for (i, polygon) in polygons().iter().enumerate() {
+            let radius = [0.2, 1.0, 3.0][i % 3];
+            let arcs = polygon.arcs().unwrap();
+            let (mut start, mut phi0): (PlaneState<f64>, f64) = (PlaneState::origin(), 0.0);
+            for arc in &arcs {
+                for frac in [0.25, 0.5, 1.0] {
+                    let local = frac * arc.angle;
+                    let n = ((local * 2048.0 / 4.0).ceil() as usize).max(16) * 4;
+                    let rolled: PlaneState<f64> = roll_romberg(&arc.curve(radius), &PhiGrid::new(0.0, local, n), radius, start);
+                    let closed = polygon.state_at(radius, phi0 + local).unwrap();
+                    let miss =
+                        ((rolled.u_a - closed.u_a).hypot(rolled.v_a - closed.v_a) / radius).max((rolled.psi - closed.psi).abs());
+                    assert!(miss < 1e-10, "polygon {i} at {}: {rolled:?} vs {closed:?}", phi0 + local);
+                    let body = closed.body(radius);
+                    let on = arc.point(local);
+                    assert!((0..3).all(|k| (body[k] - radius * on[k]).abs() < 1e-13));
+                    worst = worst.max(miss);
+                    if frac == 1.0 {
+                        start = rolled;
+                    }
+                }
+                phi0 += arc.angle;
+            }
+            // The end: psi is the enclosed solid angle, and the fan of triangles is Gauss-Bonnet.
+            let end = polygon.state_at(radius, polygon.perimeter()).unwrap();
+            assert!((end.psi - polygon.solid_angle()).abs() < 1e-12, "polygon {i}: {} vs {}", end.psi, polygon.solid_angle());
+            assert!(end.u_o.abs() < 1e-12 && end.v_o.abs() < 1e-12);
+            assert!(polygon.state_at(radius, -1e-9).is_none() && polygon.state_at(radius, polygon.perimeter() + 1e-9).is_none());
+        }
+        eprintln!("polygon state_at vs RK4: {worst:e}");
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! The geodesic-triangle movement step (the literature's spherical triangles, [17] of the paper) in
+//! The geodesic-triangle movement step (the literature's spherical triangles, ref. 17 of the paper) in
 //! closed form, and the solution of (12) and (18) for its shape `(a, b)`.
 //!
 //! The triangle is isosceles with its apex at the south pole: its legs are arcs of polar angle `a`,
@@ -233,6 +233,10 @@ mod tests {
             let turn = angle_gap(heading, theta - step.eta).abs();
             assert!(turn < 1e-10, "({a}, {b}): next heading off by {turn:e}");
             assert!(angle_gap(development.total_turn(), -step.eta).abs() < 1e-13);
+            // The polygon's closed-form state at its end is the step's.
+            let closed = polygon.state_at(radius, polygon.perimeter()).unwrap();
+            assert!((closed.u_a / radius - chord[0]).hypot(closed.v_a / radius - chord[1]) < 1e-12);
+            assert!((closed.psi - step.eta).abs() < 1e-12);
             worst[0] = worst[0].max(miss);
             worst[1] = worst[1].max((end.psi - step.eta).abs()).max(turn);
         }
