@@ -12,14 +12,14 @@
 //! length `R g` (great circles have no geodesic curvature). At a vertex the motion stops and the
 //! body curve turns on the spot: the contact point is the same on both arcs, and (3)-(5) have no
 //! term that moves `u_ca` or `psi` while the contact point rests, so the state carries over
-//! unchanged. The tangent's angle `chi` jumps by the vertex's exterior angle and `psi` does not, so
-//! the plane direction turns by the same exterior angle the other way round in `chi`: `chi` is
-//! counted about the outward normal, which at the contact point looks down onto the plane, so in
-//! the plane's own sense (about its upward normal) the turn has the same sign as on the body seen
-//! from inside, in the sense of the headings at the pole (counter-clockwise about the body's `z`
-//! axis). At the start state the body frame is the plane's, so the first side runs at the heading
-//! `theta` of the first arc. The polygon thus develops on the plane as the chain of its sides with
-//! its exterior angles as turns ([`Development`]), exactly as two circles develop to two plane arcs.
+//! unchanged. Only the tangent turns: a left turn seen from inside the body (counter-clockwise
+//! about the inward normal, the sense in which the headings at the pole count, about the body's `z`
+//! axis) lowers `chi`, which is counted about the outward normal, by the exterior angle; `psi` does
+//! not jump, so the plane direction `pi - chi - psi` turns left (about the plane's upward normal) by
+//! the same angle. At the start state the body frame is the plane's, so the first side runs at the
+//! heading `theta` of the first arc. The polygon thus develops on the plane as the chain of its
+//! sides with its exterior angles as turns ([`Development`]), as two circles develop to two plane
+//! arcs (a `sigma = +1` circle turns left on the body and on the plane alike).
 //!
 //! # The turn `eta` (Gauss-Bonnet)
 //!
@@ -808,6 +808,34 @@ pub(crate) mod tests {
         assert!(c[0].abs() < 1e-15 && c[1].abs() < 1e-15);
         assert!((d.total_turn() - 2.0 * PI).abs() < 1e-15);
         assert_eq!(d.headings(0.0), vec![0.0, FRAC_PI_2, PI, 3.0 * FRAC_PI_2]);
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config(600))]
+
+        #[test]
+        fn polygons_never_panic(coordinates in prop::collection::vec(number(), 0..16), phi in number(), radius in number(),
+                                turn in number()) {
+            let clock = std::time::Instant::now();
+            let vertices: Vec<[f64; 3]> = coordinates.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            let polygon = GeodesicPolygon { vertices: vertices.clone() };
+            let _ = (polygon.arcs(), polygon.perimeter(), polygon.interior_angles(), polygon.sense(), polygon.solid_angle());
+            let _ = (polygon.max_polar_angle(), polygon.point(phi), polygon.state_at(radius, phi));
+            for pair in vertices.windows(2) {
+                if let Some(arc) = Arc::between(&pair[0], &pair[1]) {
+                    let _ = (arc.point(phi), arc.to(), arc.max_polar_angle());
+                }
+                let _ = (walk(&pair[0], &pair[1], phi), turn_left(&pair[0], &pair[1], turn), polar_angle_of(&pair[0]));
+            }
+            if vertices.len() >= 3 {
+                let _ = triangle_solid_angle(&vertices[0], &vertices[1], &vertices[2]);
+            }
+            let development = Development { sides: coordinates.clone(), turns: coordinates.iter().map(|x| x * turn).collect() };
+            let _ = (development.chord(phi), development.total_turn());
+            let _ = (tan_minus_angle(phi), tan_minus_angle(Dual2::variable(phi, 1)), pole_point(phi, turn));
+            let _ = polar_limit(phi);
+            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1));
+        }
     }
 
     #[test]

@@ -418,10 +418,13 @@ mod tests {
             let _ = rectangle_linearization(a, b);
             let _ = rectangle_development(a, b).map(|d| d.chord(theta));
             if let Some(p) = rectangle_polygon(a, b, theta) {
-                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.interior_angles());
+                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.interior_angles(), p.state_at(theta, a));
             }
             let _ = (rectangle_max_polar_angle(a, b), rectangle_admissible_within(a, b, limit), rectangle_angle(a, b));
-            if let Ok(sol) = solve_rectangle(length, eta, limit) {
+            let clock = std::time::Instant::now();
+            let solved = solve_rectangle(length, eta, limit);
+            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1), "the solve took {:?}", clock.elapsed());
+            if let Ok(sol) = solved {
                 prop_assert!(rectangle_admissible_within(sol.a, sol.b, limit));
                 prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
             }

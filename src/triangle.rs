@@ -21,10 +21,11 @@
 //! left turns (for `s = sign b = +1`) `pi - B`, `pi - B` and, at the pole into the next step,
 //! `pi - |b|`. At `theta = 0` the sides run at the headings `0`, `s (pi - B)` and `-2 s B`, so
 //! `P0 P1 / R = a (1, 0) + c (-cos B, s sin B) + a (cos 2B, -s sin 2B)`
-//! `= (2 a cos B - c) (cos B, -s sin B)`. The factor vanishes for a flat triangle and is negative
-//! on the sphere (the development does not close: the step moves backwards, away from the base);
-//! with `cos B = tan x / tan a` it reads `2 (a (tan x - x) - x (tan a - a)) / tan a`, which keeps its
-//! relative precision for small triangles, where `h ~ a^3`.
+//! `= (c - 2 a cos B) (-cos B, s sin B)`: the step moves along the base's plane direction, by
+//! what the base exceeds the legs' projections onto it. The factor vanishes for a flat triangle
+//! (the development closes) and is positive on the sphere. With `cos B = tan x / tan a`,
+//! `2 a cos B - c = 2 (a (tan x - x) - x (tan a - a)) / tan a`, which keeps its relative precision
+//! for small triangles, where `h ~ a^3`.
 //!
 //! *The turn* (Gauss-Bonnet): `Omega = |b| + 2 B - pi`, and `eta = s Omega`. The same area from two
 //! sides `a` and the angle `|b|` between them, `tan(Omega / 2) = T sin|b| / (1 + T cos|b|)` with
@@ -282,7 +283,7 @@ mod tests {
         let (sin, cos) = 0.45_f64.sin_cos();
         let flat = 2.0 / 3.0 * sin * cos * cos;
         assert!((r1 - flat).abs() < 1e-5 * flat && (r2 - flat).abs() < 1e-10 * flat, "{r1} {r2} {flat}");
-        assert!(triangle_step(1e-6, 0.9).unwrap().chord[0] < 0.0, "the step runs backwards");
+        assert!(triangle_step(1e-6, 0.9).unwrap().chord[0] < 0.0, "along the base, back towards the pole's side");
     }
 
     #[test]
@@ -403,10 +404,13 @@ mod tests {
             let _ = triangle_linearization(a, b);
             let _ = triangle_development(a, b).map(|d| d.chord(theta));
             if let Some(p) = triangle_polygon(a, b, theta) {
-                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a));
+                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.state_at(theta, a));
             }
             let _ = (triangle_max_polar_angle(a, b), triangle_admissible_within(a, b, limit), base_length(a, b), base_angle(a, b));
-            if let Ok(sol) = solve_triangle(length, eta, limit) {
+            let clock = std::time::Instant::now();
+            let solved = solve_triangle(length, eta, limit);
+            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1), "the solve took {:?}", clock.elapsed());
+            if let Ok(sol) = solved {
                 prop_assert!(triangle_admissible_within(sol.a, sol.b, limit));
                 prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
             }
