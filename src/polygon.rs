@@ -559,6 +559,34 @@ impl fmt::Display for NoSolution {
 
 impl std::error::Error for NoSolution {}
 
+/// The range of `h/R` that a family's steps reach at one `eta` within a polar limit: the image of
+/// the admissible region on the line of that `eta`, which decides (18) before any solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LengthRange {
+    /// The smallest `h/R` (or its infimum, if `lo_open`).
+    pub lo: f64,
+    /// The largest `h/R` (or its supremum, if `hi_open`).
+    pub hi: f64,
+    /// Whether `lo` is only approached: it lies on the hemisphere's own (open) boundary.
+    pub lo_open: bool,
+    /// Whether `hi` is only approached.
+    pub hi_open: bool,
+}
+
+impl LengthRange {
+    /// Whether a step of the family reaches `length` (false for NaN).
+    pub fn contains(&self, length: f64) -> bool {
+        let above = if self.lo_open { length > self.lo } else { length >= self.lo };
+        let below = if self.hi_open { length < self.hi } else { length <= self.hi };
+        above && below
+    }
+
+    /// The reason a `length` outside the range has no step.
+    pub(crate) fn refusal(&self, length: f64) -> NoSolution {
+        NoSolution::LengthOutOfRange { length, lo: self.lo, hi: self.hi }
+    }
+}
+
 /// A solved polygon step: its shape and its closed form.
 #[derive(Clone, Copy, Debug)]
 pub struct PolygonSolution {

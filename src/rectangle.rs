@@ -50,8 +50,8 @@
 //! determined only to about the square root of rounding.
 
 use crate::polygon::{
-    bisect, checked, linearize, polar_limit, pole_point, sense, turn_left, walk, Development, GeodesicPolygon, Linearization,
-    NoSolution, PolygonSolution, PolygonStep, Trig,
+    bisect, checked, linearize, polar_limit, pole_point, sense, turn_left, walk, Development, GeodesicPolygon, LengthRange,
+    Linearization, NoSolution, PolygonSolution, PolygonStep, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -130,6 +130,74 @@ pub fn rectangle_polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon> 
     Some(GeodesicPolygon { vertices: vec![pole, first, opposite, pole_point(b.abs(), theta + s * angle)] })
 }
 
+/// The supremum of `|eta|` over the rectangles within `max_polar_angle` of the south pole:
+/// `4 asin(sigma / (2 - sigma))`, `sigma = sin^2(P / 2)` (module doc; `4 asin(1 / 3)` in the
+/// hemisphere); 0 for a limit that admits none.
+pub fn rectangle_max_turn(max_polar_angle: f64) -> f64 {
+    polar_limit(max_polar_angle).map_or(0.0, |(limit, _)| {
+        let sigma = (0.5 * limit).sin().powi(2);
+        4.0 * (sigma / (2.0 - sigma)).asin()
+    })
+}
+
+/// The curve of (12) at one `eta` in the shape plane, parameterized by `r` in `[0, r_max]`, with the
+/// range of `h/R` along it (module doc, "The solve").
+struct SolveCurve {
+    p: f64,
+    sense: f64,
+    r_max: f64,
+    limit: f64,
+    range: LengthRange,
+}
+
+impl SolveCurve {
+    fn new(eta: f64, max_polar_angle: f64) -> Result<Self, NoSolution> {
+        if !eta.is_finite() {
+            return Err(NoSolution::NotFinite);
+        }
+        let (limit, open) = polar_limit(max_polar_angle)?;
+        if eta == 0.0 {
+            return Err(NoSolution::NoTurn);
+        }
+        let omega = eta.abs();
+        let most = rectangle_max_turn(max_polar_angle);
+        if omega > most || (open && omega == most) {
+            return Err(NoSolution::TurnTooLarge { eta: omega, most });
+        }
+        let sigma = (0.5 * limit).sin().powi(2);
+        let p = (0.25 * omega).sin();
+        let bound = (sigma * (1.0 + p * p) - 2.0 * p * p) / (1.0 - sigma); // of t^2 + u^2
+        let r_max = (bound / (2.0 * p)).max(1.0).acosh();
+        let mut curve = SolveCurve {
+            p,
+            sense: sense(eta),
+            r_max,
+            limit,
+            range: LengthRange { lo: 0.0, hi: 0.0, lo_open: false, hi_open: open },
+        };
+        // h grows from the square's at r = 0 to r_max (module doc).
+        (curve.range.lo, curve.range.hi) = (curve.h_of(0.0), curve.h_of(r_max));
+        Ok(curve)
+    }
+
+    /// The shape at `r`: `t = sqrt(p) e^(r / 2)`, `u = p / t`.
+    fn shape_of(&self, r: f64) -> (f64, f64) {
+        let t = self.p.sqrt() * (0.5 * r).exp();
+        (2.0 * t.atan(), self.sense * 2.0 * (self.p / t).atan())
+    }
+
+    fn h_of(&self, r: f64) -> f64 {
+        let (a, b) = self.shape_of(r);
+        rectangle_shape(a, b).length()
+    }
+}
+
+/// The range of `h/R` of the rectangles with the turn `eta` within `max_polar_angle` of the south
+/// pole (`pi / 2` or more: the hemisphere, whose upper end is open), or why there is none.
+pub fn rectangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
+    SolveCurve::new(eta, max_polar_angle).map(|curve| curve.range)
+}
+
 /// Solves (12) and (18), `h(a, b) / R = length` and `eta(a, b) = eta`, for an admissible rectangle
 /// within `max_polar_angle` of the south pole (`pi / 2` or more: the hemisphere), by the reduction
 /// of the module doc; of the two mirror images the one with `a >= |b|`, and `b` takes the sign of
@@ -138,37 +206,13 @@ pub fn solve_rectangle(length: f64, eta: f64, max_polar_angle: f64) -> Result<Po
     if !(length.is_finite() && eta.is_finite()) {
         return Err(NoSolution::NotFinite);
     }
-    let (limit, open) = polar_limit(max_polar_angle)?;
-    if eta == 0.0 {
-        return Err(NoSolution::NoTurn);
+    let curve = SolveCurve::new(eta, max_polar_angle)?;
+    if !curve.range.contains(length) {
+        return Err(curve.range.refusal(length));
     }
-    let omega = eta.abs();
-    let sigma = (0.5 * limit).sin().powi(2);
-    let p_max = sigma / (2.0 - sigma);
-    let most = 4.0 * p_max.asin();
-    if omega > most || (open && omega == most) {
-        return Err(NoSolution::TurnTooLarge { eta: omega, most });
-    }
-    let p = (0.25 * omega).sin();
-    let bound = (sigma * (1.0 + p * p) - 2.0 * p * p) / (1.0 - sigma); // of t^2 + u^2
-    let r_max = (bound / (2.0 * p)).max(1.0).acosh();
-    let shape_of = |r: f64| {
-        let t = p.sqrt() * (0.5 * r).exp();
-        (2.0 * t.atan(), sense(eta) * 2.0 * (p / t).atan())
-    };
-    let h_of = |r: f64| {
-        let (a, b) = shape_of(r);
-        rectangle_shape(a, b).length()
-    };
-    // h grows from the square's at r = 0 to r_max (module doc).
-    let (h_lo, h_hi) = (h_of(0.0), h_of(r_max));
-    let range = NoSolution::LengthOutOfRange { length, lo: h_lo, hi: h_hi };
-    if !(h_lo <= length && length <= h_hi) {
-        return Err(range);
-    }
-    let (a, b) = shape_of(bisect(|r| h_of(r) - length, 0.0, r_max, h_lo - length));
-    if !rectangle_admissible_within(a, b, limit) {
-        return Err(range); // at the hemisphere's own (open) boundary
+    let (a, b) = curve.shape_of(bisect(|r| curve.h_of(r) - length, 0.0, curve.r_max, curve.range.lo - length));
+    if !rectangle_admissible_within(a, b, curve.limit) {
+        return Err(curve.range.refusal(length)); // at the hemisphere's own (open) boundary
     }
     checked(a, b, rectangle_shape(a, b), length, eta)
 }
@@ -393,6 +437,61 @@ mod tests {
         for (h, eta, limit) in [(f64::NAN, 0.1, 1.0), (0.1, f64::NEG_INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0)] {
             assert!(solve_rectangle(h, eta, limit).is_err());
         }
+    }
+
+    /// (18) on every branch of (12) for `n` equal steps: `eta = (psi_des + 2 pi k) / n` and
+    /// `h/R = (h_des/R) |sin(eta / 2) / sin(n eta / 2)|`, where `|sin(n eta / 2)| = |sin(psi_des / 2)|`.
+    fn requirements(distance: f64, psi_des: f64, n: usize) -> Vec<(f64, f64)> {
+        let n_f = n as f64;
+        (-(n as i64)..=n as i64)
+            .map(|k| (psi_des + 2.0 * PI * k as f64) / n_f)
+            .filter(|eta| (0.5 * n_f * eta).sin().abs() > 1e-9)
+            .map(|eta| (distance * (0.5 * eta).sin().abs() / (0.5 * n_f * eta).sin().abs(), eta))
+            .collect()
+    }
+
+    #[test]
+    fn the_length_range_is_the_image_of_the_region() {
+        for (k, (a, b)) in shapes().into_iter().enumerate() {
+            let step = rectangle_step(a, b).unwrap();
+            let extent = rectangle_max_polar_angle(a, b);
+            let limit = if k % 2 == 0 { FRAC_PI_2 } else { extent + 0.05 * spread(k, 0.3) };
+            let range = rectangle_length_range(step.eta, limit).unwrap();
+            assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
+            let span = range.hi - range.lo;
+            for (length, inside) in
+                [(range.lo, true), (range.hi - 1e-6 * span, true), (range.lo - 1e-9, false), (range.hi + 1e-9, false)]
+            {
+                assert_eq!(solve_rectangle(length, step.eta, limit).is_ok(), inside, "({a}, {b}) at {length} of {range:?}");
+            }
+        }
+        assert!((rectangle_max_turn(FRAC_PI_2) - 4.0 * (1.0_f64 / 3.0).asin()).abs() < 1e-15);
+        assert_eq!(rectangle_max_turn(-1.0), 0.0);
+    }
+
+    #[test]
+    fn n_equal_steps_reach_less_than_1_82_r_sin_half_psi_des() {
+        // By (16)-(18) n steps reach |d| / R = (h/R) |sin(psi_des / 2) / sin(eta / 2)|; the
+        // supremum of h/R / sin(eta / 2) over the hemisphere's rectangles, measured, is 1.8137.
+        let most = rectangle_max_turn(FRAC_PI_2);
+        let mut sup = 0.0_f64;
+        for i in 1..4000 {
+            let omega = most * i as f64 / 4000.0;
+            let range = rectangle_length_range(omega, FRAC_PI_2).unwrap();
+            sup = sup.max(range.hi / (0.5 * omega).sin());
+        }
+        eprintln!("rectangle: sup of h/R / sin(eta / 2) = {sup}");
+        assert!(sup > 1.81 && sup < 1.82);
+        // The paper's example lies beyond it: 1.80 > 1.82 sin(pi / 12) = 0.47.
+        let distance = 0.2_f64.hypot(0.3) / 0.2;
+        for n in 1..=64 {
+            for (h, eta) in requirements(distance, PI / 6.0, n) {
+                assert!(solve_rectangle(h, eta, FRAC_PI_2).is_err(), "n {n}, eta {eta}");
+            }
+        }
+        let reached = (1..=16)
+            .any(|n| requirements(0.3, PI / 6.0, n).into_iter().any(|(h, eta)| solve_rectangle(h, eta, FRAC_PI_2).is_ok()));
+        assert!(reached);
     }
 
     #[test]

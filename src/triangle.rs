@@ -56,8 +56,8 @@
 //! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
 
 use crate::polygon::{
-    bisect, checked, linearize, polar_limit, pole_point, sense, tan_minus_angle, Development, GeodesicPolygon, Linearization,
-    NoSolution, PolygonSolution, PolygonStep, Trig,
+    bisect, checked, linearize, polar_limit, pole_point, sense, tan_minus_angle, Development, GeodesicPolygon, LengthRange,
+    Linearization, NoSolution, PolygonSolution, PolygonStep, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -142,6 +142,77 @@ pub fn triangle_polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon> {
         .then(|| GeodesicPolygon { vertices: vec![[0.0, 0.0, -1.0], pole_point(a, theta), pole_point(a, theta + b)] })
 }
 
+/// The supremum of `|eta|` over the triangles within `max_polar_angle` of the south pole: `pi` in
+/// the hemisphere, else `2 asin(tan^2(P / 2))` (module doc); 0 for a limit that admits none.
+pub fn triangle_max_turn(max_polar_angle: f64) -> f64 {
+    match polar_limit(max_polar_angle) {
+        Ok((_, true)) => PI,
+        Ok((limit, false)) => 2.0 * (0.5 * limit).tan().powi(2).min(1.0).asin(),
+        Err(_) => 0.0,
+    }
+}
+
+/// The curve of (12) at one `eta` in the shape plane, parameterized by `|b|` in `[lo, hi]`, with
+/// the range of `h/R` along it (module doc, "The solve").
+struct SolveCurve {
+    omega: f64,
+    sense: f64,
+    lo: f64,
+    hi: f64,
+    limit: f64,
+    range: LengthRange,
+}
+
+impl SolveCurve {
+    fn new(eta: f64, max_polar_angle: f64) -> Result<Self, NoSolution> {
+        if !eta.is_finite() {
+            return Err(NoSolution::NotFinite);
+        }
+        let (limit, open) = polar_limit(max_polar_angle)?;
+        if eta == 0.0 {
+            return Err(NoSolution::NoTurn);
+        }
+        let omega = eta.abs();
+        let t_max = (0.5 * limit).tan().powi(2);
+        let most = triangle_max_turn(max_polar_angle);
+        let q = (0.5 * omega).sin() / t_max; // sin(|b| - Omega / 2) >= q
+        if omega >= most || q > 1.0 {
+            return Err(NoSolution::TurnTooLarge { eta: omega, most });
+        }
+        let arm = q.asin(); // Omega / 2 in the hemisphere
+        let (lo, hi) = (0.5 * omega + arm, (PI + 0.5 * omega - arm).min(PI));
+        let mut curve = SolveCurve {
+            omega,
+            sense: sense(eta),
+            lo,
+            hi,
+            limit,
+            range: LengthRange { lo: 0.0, hi: 0.0, lo_open: open, hi_open: open },
+        };
+        // h falls from |b| = lo to hi; in the hemisphere both ends are degenerate (a = pi / 2), with
+        // the limits Omega and 2 pi sin^2(Omega / 4) (module doc).
+        let (h_lo, h_hi) = if open { (omega, 2.0 * PI * (0.25 * omega).sin().powi(2)) } else { (curve.h_of(lo), curve.h_of(hi)) };
+        curve.range.lo = h_hi;
+        curve.range.hi = h_lo;
+        Ok(curve)
+    }
+
+    /// (12): `tan^2(a / 2) = sin(Omega / 2) / sin(|b| - Omega / 2)`.
+    fn a_of(&self, abs_b: f64) -> f64 {
+        2.0 * ((0.5 * self.omega).sin() / (abs_b - 0.5 * self.omega).sin()).sqrt().atan()
+    }
+
+    fn h_of(&self, abs_b: f64) -> f64 {
+        triangle_shape(self.a_of(abs_b), self.sense * abs_b).length()
+    }
+}
+
+/// The range of `h/R` of the triangles with the turn `eta` within `max_polar_angle` of the south
+/// pole (`pi / 2` or more: the hemisphere, whose ends are open), or why there is none.
+pub fn triangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
+    SolveCurve::new(eta, max_polar_angle).map(|curve| curve.range)
+}
+
 /// Solves (12) and (18), `h(a, b) / R = length` and `eta(a, b) = eta`, for an admissible triangle
 /// within `max_polar_angle` of the south pole (`pi / 2` or more: the hemisphere), by the reduction
 /// of the module doc; `b` takes the sign of `eta`. Where no admissible triangle meets the
@@ -150,33 +221,14 @@ pub fn solve_triangle(length: f64, eta: f64, max_polar_angle: f64) -> Result<Pol
     if !(length.is_finite() && eta.is_finite()) {
         return Err(NoSolution::NotFinite);
     }
-    let (limit, open) = polar_limit(max_polar_angle)?;
-    if eta == 0.0 {
-        return Err(NoSolution::NoTurn);
+    let curve = SolveCurve::new(eta, max_polar_angle)?;
+    if !curve.range.contains(length) {
+        return Err(curve.range.refusal(length));
     }
-    let omega = eta.abs();
-    let t_max = (0.5 * limit).tan().powi(2);
-    let most = if open { PI } else { 2.0 * t_max.min(1.0).asin() };
-    let q = (0.5 * omega).sin() / t_max; // sin(|b| - Omega / 2) >= q
-    if omega >= most || q > 1.0 {
-        return Err(NoSolution::TurnTooLarge { eta: omega, most });
-    }
-    let arm = q.asin(); // Omega / 2 in the hemisphere
-    let (lo, hi) = (0.5 * omega + arm, (PI + 0.5 * omega - arm).min(PI));
-    let s = sense(eta);
-    let a_of = |abs_b: f64| 2.0 * ((0.5 * omega).sin() / (abs_b - 0.5 * omega).sin()).sqrt().atan();
-    let h_of = |abs_b: f64| triangle_shape(a_of(abs_b), s * abs_b).length();
-    // h falls from |b| = lo to hi; in the hemisphere both ends are degenerate (a = pi / 2), with
-    // the limits Omega and 2 pi sin^2(Omega / 4) (module doc).
-    let (h_lo, h_hi) = if open { (omega, 2.0 * PI * (0.25 * omega).sin().powi(2)) } else { (h_of(lo), h_of(hi)) };
-    let inside = if open { h_hi < length && length < h_lo } else { h_hi <= length && length <= h_lo };
-    if !inside {
-        return Err(NoSolution::LengthOutOfRange { length, lo: h_hi, hi: h_lo });
-    }
-    let abs_b = bisect(|abs_b| h_of(abs_b) - length, lo, hi, h_lo - length);
-    let (a, b) = (a_of(abs_b), s * abs_b);
-    if !triangle_admissible_within(a, b, limit) {
-        return Err(NoSolution::LengthOutOfRange { length, lo: h_hi, hi: h_lo });
+    let abs_b = bisect(|abs_b| curve.h_of(abs_b) - length, curve.lo, curve.hi, curve.range.hi - length);
+    let (a, b) = (curve.a_of(abs_b), curve.sense * abs_b);
+    if !triangle_admissible_within(a, b, curve.limit) {
+        return Err(curve.range.refusal(length));
     }
     checked(a, b, triangle_shape(a, b), length, eta)
 }
@@ -380,6 +432,70 @@ mod tests {
             assert!(solve_triangle(h, eta, limit).is_err());
         }
         assert!(solve_triangle(0.1, 0.2, f64::INFINITY).is_ok_and(|s| s.a < FRAC_PI_2));
+    }
+
+    /// (18) on every branch of (12) for `n` equal steps: `eta = (psi_des + 2 pi k) / n` and
+    /// `h/R = (h_des/R) |sin(eta / 2) / sin(n eta / 2)|`, where `|sin(n eta / 2)| = |sin(psi_des / 2)|`.
+    fn requirements(distance: f64, psi_des: f64, n: usize) -> Vec<(f64, f64)> {
+        let n_f = n as f64;
+        (-(n as i64)..=n as i64)
+            .map(|k| (psi_des + 2.0 * PI * k as f64) / n_f)
+            .filter(|eta| (0.5 * n_f * eta).sin().abs() > 1e-9)
+            .map(|eta| (distance * (0.5 * eta).sin().abs() / (0.5 * n_f * eta).sin().abs(), eta))
+            .collect()
+    }
+
+    #[test]
+    fn the_length_range_is_the_image_of_the_region() {
+        for (k, (a, b)) in shapes().into_iter().enumerate() {
+            let step = triangle_step(a, b).unwrap();
+            let limit = if k % 2 == 0 { FRAC_PI_2 } else { a + 0.05 * spread(k, 0.3) };
+            let range = triangle_length_range(step.eta, limit).unwrap();
+            assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
+            // Just inside both ends a solve succeeds, just outside it fails. (Nearer the
+            // hemisphere's degenerate ends than ~1e-4 of the span, the shape that doubles can hold
+            // misses eta by more than the tolerance: Unresolved.)
+            let span = range.hi - range.lo;
+            let near = if range.lo_open { 1e-3 } else { 1e-9 };
+            for (length, inside) in [
+                (range.lo + near * span, true),
+                (range.hi - near * span, true),
+                (range.lo - 1e-9, false),
+                (range.hi + 1e-9, false),
+            ] {
+                assert_eq!(solve_triangle(length, step.eta, limit).is_ok(), inside, "({a}, {b}) at {length} of {range:?}");
+            }
+        }
+        assert_eq!(triangle_max_turn(FRAC_PI_2), PI);
+        assert!((triangle_max_turn(1.0) - 2.0 * 0.5_f64.tan().powi(2).asin()).abs() < 1e-15);
+        assert_eq!(triangle_max_turn(f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn n_equal_steps_reach_less_than_pi_r_sin_half_psi_des() {
+        // h/R < |eta| at every eta (the range's supremum), so by (16)-(18) n steps reach at most
+        // |d| / R = (h/R) |sin(psi_des / 2) / sin(eta / 2)| < pi |sin(psi_des / 2)|.
+        let mut sup = 0.0_f64;
+        for i in 1..4000 {
+            let omega = PI * i as f64 / 4000.0;
+            let range = triangle_length_range(omega, FRAC_PI_2).unwrap();
+            assert!(range.hi <= omega && range.hi_open);
+            sup = sup.max(range.hi / (0.5 * omega).sin());
+        }
+        assert!(sup < PI);
+        // The paper's example (R = 0.2, target (0.2, 0.3), psi_des = pi / 6) lies beyond it:
+        // 1.80 > pi sin(pi / 12) = 0.81. No n and no branch has a triangle.
+        let distance = 0.2_f64.hypot(0.3) / 0.2;
+        assert!(distance > PI * (PI / 12.0).sin());
+        for n in 1..=64 {
+            for (h, eta) in requirements(distance, PI / 6.0, n) {
+                assert!(solve_triangle(h, eta, FRAC_PI_2).is_err(), "n {n}, eta {eta}");
+            }
+        }
+        // A target within the bound is reached on some branch.
+        let reached = (1..=16)
+            .any(|n| requirements(0.5, PI / 6.0, n).into_iter().any(|(h, eta)| solve_triangle(h, eta, FRAC_PI_2).is_ok()));
+        assert!(reached);
     }
 
     #[test]
