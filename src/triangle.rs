@@ -50,7 +50,11 @@
 //! (`a -> pi / 2`), and `h` tends there to limits: at `|b| -> Omega` the legs reach the equator and
 //! the base runs along it, `c -> Omega`, `B -> pi / 2`, so `h/R -> Omega`; at `|b| -> pi`,
 //! `cos B -> cos(Omega / 2)` and `c -> pi`, so `h/R -> pi (1 - cos(Omega / 2)) = 2 pi sin^2(Omega / 4)`.
-//! The range at `Omega` is the open interval between the two. A polar limit `P` reads
+//! The range at `Omega` is the open interval between the two. Near its lower end the shape
+//! approaches the corner `a = pi / 2`, `|b| = pi` of the region, where `eta` is discontinuous (the
+//! degenerate triangle there encloses anything from 0 to `pi`): within ~1e-4 of the range's span
+//! of it (1e-3 at `|eta| = 3`) the nearest shape in doubles misses `eta` by more than
+//! [`TOLERANCE`](crate::polygon::TOLERANCE), and the solve says so ([`NoSolution::Unresolved`]). A polar limit `P` reads
 //! `T <= tan^2(P / 2)`, that is `sin(|b| - Omega / 2) >= sin(Omega / 2) / tan^2(P / 2)`: a closed
 //! interval of `|b|` with regular ends (`a = P` at both), empty beyond
 //! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
@@ -452,9 +456,9 @@ mod tests {
             let limit = if k % 2 == 0 { FRAC_PI_2 } else { a + 0.05 * spread(k, 0.3) };
             let range = triangle_length_range(step.eta, limit).unwrap();
             assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
-            // Just inside both ends a solve succeeds, just outside it fails. (Nearer the
-            // hemisphere's degenerate ends than ~1e-4 of the span, the shape that doubles can hold
-            // misses eta by more than the tolerance: Unresolved.)
+            // Just inside both ends a solve succeeds, just outside it fails. (Nearer the lower end
+            // in the hemisphere than ~1e-4 of the span, 1e-3 at |eta| = 3, the shape that doubles
+            // can hold misses eta by more than the tolerance: Unresolved; module doc.)
             let span = range.hi - range.lo;
             let near = if range.lo_open { 1e-3 } else { 1e-9 };
             for (length, inside) in [
