@@ -671,6 +671,43 @@ pub(crate) mod tests {
         states
     }
 
+    /// A maneuver of `n` equal polygon steps planned by hand as (12)-(19) plan it: on the branches
+    /// of (12) from the smallest `|eta|`, the first that `solve` meets; `theta` from the direction
+    /// of `d^(0)` (14), (16)-(17) by [`crate::planner::composition`]; then all `n` steps rolled by
+    /// RK4 of (40)-(42) along the arcs of `polygon(a, b, theta)`. Returns the distance of the end
+    /// from the target (divided by `R`) and its `psi` error, or `None` if no `n <= 32` and branch
+    /// has a step.
+    pub(crate) fn plan_and_roll(
+        solve: impl Fn(f64, f64) -> Option<(f64, f64, PolygonStep<f64>)>,
+        polygon: impl Fn(f64, f64, f64) -> Option<GeodesicPolygon>,
+        target: [f64; 2],
+        psi_des: f64,
+        radius: f64,
+    ) -> Option<(usize, f64, f64)> {
+        let distance = target[0].hypot(target[1]) / radius;
+        for n in 1..=32usize {
+            let mut branches: Vec<f64> = (-(n as i64)..=n as i64).map(|k| (psi_des + 2.0 * PI * k as f64) / n as f64).collect();
+            branches.sort_by(|x, y| x.abs().total_cmp(&y.abs()));
+            for eta in branches {
+                let (gain, turn) = crate::planner::composition(n, eta);
+                if gain.abs() < 1e-9 {
+                    continue;
+                }
+                let Some((a, b, step)) = solve(distance / gain.abs(), eta) else { continue };
+                let total = turn * nalgebra::Vector2::new(step.chord[0], step.chord[1]) * gain; // d^(0), (16)
+                let theta = target[1].atan2(target[0]) - total.y.atan2(total.x); // (14)
+                let polygon = polygon(a, b, theta)?;
+                let mut state = PlaneState::origin();
+                for _ in 0..n {
+                    state = *roll_polygon(&polygon, radius, state, 1024.0).last()?;
+                }
+                let miss = (state.u_a - target[0]).hypot(state.v_a - target[1]) / radius;
+                return Some((n, miss, (state.psi - n as f64 * eta).abs().max(angle_gap(state.psi, psi_des).abs())));
+            }
+        }
+        None
+    }
+
     /// The difference of two angles, wrapped to `(-pi, pi]`.
     pub(crate) fn angle_gap(x: f64, y: f64) -> f64 {
         let d = (x - y).rem_euclid(2.0 * PI);

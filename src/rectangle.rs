@@ -495,6 +495,25 @@ mod tests {
     }
 
     #[test]
+    fn maneuvers_planned_by_12_to_19_land_on_their_targets() {
+        // The composition (13)-(19) takes a polygon step unchanged: n steps rolled by RK4 land on
+        // the target with the requested psi.
+        for (target, psi_des, radius) in
+            [([0.03, 0.02], PI / 6.0, 0.2), ([-0.2, 0.5], 2.0, 1.0), ([0.9, -0.2], -1.0, 3.0), ([0.01, 0.02], 0.3, 0.2)]
+        {
+            let solve = |h: f64, eta: f64| solve_rectangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
+            let (n, miss, psi) = crate::polygon::tests::plan_and_roll(solve, rectangle_polygon, target, psi_des, radius)
+                .unwrap_or_else(|| panic!("{target:?} {psi_des}: no plan"));
+            eprintln!("rectangle plan to {target:?}, psi {psi_des}, R {radius}: n = {n}, miss {miss:e}, psi {psi:e}");
+            assert!(miss < 1e-10 && psi < 1e-10, "{target:?}: n {n}, {miss:e} {psi:e}");
+        }
+        // A rectangle cannot turn without moving: at each eta, h/R is at least the square's, so a
+        // target this near with this turn needs more than 32 steps.
+        let solve = |h: f64, eta: f64| solve_rectangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
+        assert!(crate::polygon::tests::plan_and_roll(solve, rectangle_polygon, [0.001, 0.002], 0.3, 0.2).is_none());
+    }
+
+    #[test]
     fn the_admissible_region() {
         assert!(rectangle_admissible(0.5, 0.5) && rectangle_admissible(0.5, -0.5) && rectangle_admissible(1.0, 1.0));
         assert!(!rectangle_admissible(1.1, 1.1), "a square of 1.1 rad reaches beyond the equator");

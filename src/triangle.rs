@@ -503,6 +503,21 @@ mod tests {
     }
 
     #[test]
+    fn maneuvers_planned_by_12_to_19_land_on_their_targets() {
+        // The composition (13)-(19) takes a polygon step unchanged: n steps rolled by RK4 land on
+        // the target with the requested psi.
+        for (target, psi_des, radius) in
+            [([0.05, 0.03], PI / 6.0, 0.2), ([-0.4, 0.9], 2.0, 1.0), ([1.0, -0.2], -1.0, 3.0), ([0.001, 0.002], 0.3, 0.2)]
+        {
+            let solve = |h: f64, eta: f64| solve_triangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
+            let (n, miss, psi) = crate::polygon::tests::plan_and_roll(solve, triangle_polygon, target, psi_des, radius)
+                .unwrap_or_else(|| panic!("{target:?} {psi_des}: no plan"));
+            eprintln!("triangle plan to {target:?}, psi {psi_des}, R {radius}: n = {n}, miss {miss:e}, psi {psi:e}");
+            assert!(miss < 1e-10 && psi < 1e-10, "{target:?}: n {n}, {miss:e} {psi:e}");
+        }
+    }
+
+    #[test]
     fn the_admissible_region() {
         assert!(triangle_admissible(0.5, 1.0) && triangle_admissible(0.5, -3.1));
         for (a, b) in
