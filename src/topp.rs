@@ -1557,8 +1557,9 @@ mod tests {
         assert!(at.c[1].abs() <= 1e-12, "{at:?}");
     }
 
-    #[test]
-    fn a_jerk_limited_circle_plan_is_finite_and_rests_at_its_junctions() {
+    /// The paper's circle plan (R = 0.2, target (0.2, 0.3), psi_des = pi/6, n = 4), its shape
+    /// as the planner solves it.
+    fn paper_circle_maneuver() -> Maneuver {
         let step = crate::curves::MovementStep {
             method: crate::curves::Method::Circles,
             a: 0.08461715867329195,
@@ -1566,7 +1567,12 @@ mod tests {
             radius: 0.2,
             theta: -1.640965303278847,
         };
-        let maneuver = Maneuver::new(&step, 4).unwrap();
+        Maneuver::new(&step, 4).unwrap()
+    }
+
+    #[test]
+    fn a_jerk_limited_circle_plan_is_finite_and_rests_at_its_junctions() {
+        let maneuver = paper_circle_maneuver();
         let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
         let limits = Limits::new(Some(0.05), Some(0.2), Some(1.0), Norm::Euclidean).unwrap();
         let profile = fastest_under(&path, &limits.constraints(), 1000).unwrap();
@@ -1605,14 +1611,7 @@ mod tests {
         // The paper's circle plan on 1000 intervals: every interval is interpolated, and at its
         // quarter points d p/ds and d^2 p/ds^2 match the maneuver's own jets, relative, far
         // below the bar of 1e-6; on 16 intervals some bend too much and take the exact jets.
-        let step = crate::curves::MovementStep {
-            method: crate::curves::Method::Circles,
-            a: 0.08461715867329195,
-            b: 0.0750503367956833,
-            radius: 0.2,
-            theta: -1.640965303278847,
-        };
-        let maneuver = Maneuver::new(&step, 4).unwrap();
+        let maneuver = paper_circle_maneuver();
         let path = TurnedManeuver { maneuver: &maneuver, psi: 0.3 };
         let grid = Grid::new(&path, 1000, false).unwrap();
         assert!(grid.jets.iter().all(|j| j.len() == 2));
