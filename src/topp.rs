@@ -176,6 +176,21 @@ impl Row {
         }
     }
 
+    /// Whether the row's value at `(u, x)` comes within [`PEAK_BAND`] of its bound, relative, or
+    /// is beyond it.
+    fn near_bound(&self, u: f64, x: f64) -> bool {
+        let near = |w: f64, bound: f64| bound.is_finite() && (w - bound).abs() <= PEAK_BAND * bound.abs();
+        match *self {
+            Row::Affine { a, b, c, lo, hi } => {
+                let w = a * u + b * x + c;
+                !(lo..=hi).contains(&w) || near(w, hi) || near(w, lo)
+            }
+            Row::Disc { a, b, c, bound } => {
+                (a[0] * u + b[0] * x + c[0]).hypot(a[1] * u + b[1] * x + c[1]) >= (1.0 - PEAK_BAND) * bound
+            }
+        }
+    }
+
     /// The bounds on `x` of a row without `u` (`a = 0`) that is affine, else `None`.
     fn x_range(&self) -> Option<(f64, f64)> {
         match *self {
@@ -960,16 +975,19 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
     let mut used: Vec<Vec<f64>> =
         constraints.iter().map(|c| points.iter().map(|p| c.utilization(&p.0, &p.2)).collect()).collect();
     // Where a limit peaks between two samples near its bound: the vertex of the parabola through
-    // a sample that is a local maximum and its two neighbours (a limit that peaks there by 1e-6
-    // was found so).
+    // three samples (a limit that peaks there by 1e-6 was found so).
     let mut extra = vec![];
     for along in &used {
         for m in 1..count {
             let [y0, y1, y2] = [along[m - 1], along[m], along[m + 1]];
             let bend = y0 - 2.0 * y1 + y2;
-            if y1 >= y0 && y1 >= y2 && y1 > 1.0 - PEAK_BAND && bend < 0.0 {
+            if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && bend < 0.0 {
+                // (Each vertex once, from the triple it lies nearest the middle of; next to an
+                // end, anywhere up to the end.)
                 let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
-                if vertex > (m - 1) as f64 && vertex < (m + 1) as f64 {
+                let (from, to) =
+                    (if m == 1 { 0.0 } else { m as f64 - 0.5 }, if m + 1 == count { count as f64 } else { m as f64 + 0.5 });
+                if vertex > from && vertex <= to && vertex < count as f64 {
                     let offset = vertex * h;
                     extra.push((jet_at(offset), offset, motion_at(arcs, start + offset), true));
                 }
@@ -999,11 +1017,11 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
         if !tighten {
             continue;
         }
-        let mut cuts: Vec<(Jet, f64)> = vec![];
+        let mut cuts: Vec<(Jet, f64, Motion)> = vec![];
         let mut worst: Option<usize> = None;
-        for (m, (jet, at, _, inside)) in points.iter().enumerate() {
+        for (m, (jet, at, motion, inside)) in points.iter().enumerate() {
             if *inside && used[c][m] > 1.0 + TIGHTEN_ABOVE {
-                cuts.push((*jet, *at));
+                cuts.push((*jet, *at, *motion));
                 worst = worst.filter(|&w| used[c][w] >= used[c][m]).or(Some(m));
             }
         }
@@ -1012,14 +1030,17 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
             let halvings = ((used[c][m] - 1.0) / TIGHTEN_ABOVE).log(64.0).ceil().clamp(0.0, 8.0) as i32;
             for k in 1..=halvings {
                 for at in [offset * 8f64.powi(-k), delta - (delta - offset) * 8f64.powi(-k)] {
-                    cuts.push((jet_at(at), at));
+                    cuts.push((jet_at(at), at, motion_at(arcs, start + at)));
                 }
             }
         }
-        for (jet, at) in cuts {
+        // Of a limit's rows at a cut, those near their bound there (in the box norm, the axis
+        // that binds; the other joins when it is exceeded in its turn).
+        for (jet, at, motion) in cuts {
             let mut rows = vec![];
             constraint.rows(&jet, &mut rows);
-            out.rows.extend(rows.into_iter().map(|row| (c, row.shifted(at))));
+            let (u, x) = (motion.acceleration, motion.speed * motion.speed);
+            out.rows.extend(rows.into_iter().filter(|row| row.near_bound(u, x)).map(|row| (c, row.shifted(at))));
         }
     }
     out
