@@ -53,7 +53,8 @@ pub const VERIFY_SAMPLES: usize = 10;
 const INTERVAL_BYTES: u128 = ((VERIFY_SAMPLES + 1) * 64 + 1024) as u128;
 
 /// The most an interval may bend (its length times the rate at which the path's derivatives grow)
-/// for the jets inside it to be interpolated from its ends rather than evaluated ([`Hermite`]).
+/// for the jets inside it to be interpolated from its ends (two-point Hermite interpolation) rather
+/// than evaluated.
 pub const MAX_BEND: f64 = 0.1;
 
 /// Equally spaced points per grid interval (and its two ends) at which the profile is verified.
