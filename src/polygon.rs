@@ -1,6 +1,8 @@
 //! Geodesic polygons through the south pole as movement steps: the spherical geometry that the
 //! [`triangle`](crate::triangle) and [`rectangle`](crate::rectangle) families share
-//! (CONVENTIONS.md, "Geodesic polygon steps"). Everything is on the unit sphere: the shape
+//! (CONVENTIONS.md, "Geodesic polygon steps"), and the part of their solves of (12) and (18) that
+//! does not depend on the family: the bisection of (18) along a family's curve of (12), on which
+//! `h/R` is monotone, and the checks of its result. Everything is on the unit sphere: the shape
 //! parameters `(a, b)` are angles, the plane lengths are in units of `R`, and `eta` does not depend
 //! on `R`.
 //!
@@ -643,13 +645,84 @@ pub(crate) fn checked(a: f64, b: f64, step: PolygonStep<f64>, length: f64, eta: 
     }
 }
 
+/// The turn `Omega = |eta|` a solve of (12) asks for and the effective polar limit
+/// ([`polar_limit`]), or why there is no polygon: the checks both families' solve curves open with.
+pub(crate) fn required_turn(eta: f64, max_polar_angle: f64) -> Result<(f64, f64, bool), NoSolution> {
+    if !eta.is_finite() {
+        return Err(NoSolution::NotFinite);
+    }
+    let (limit, open) = polar_limit(max_polar_angle)?;
+    if eta == 0.0 {
+        return Err(NoSolution::NoTurn);
+    }
+    Ok((eta.abs(), limit, open))
+}
+
+/// The curve of (12) at one `eta` in a family's shape plane, on whose parameter `h/R` is monotone,
+/// so that (18) has one root on it ([`SolveCurve::solve`]).
+pub(crate) struct SolveCurve<S> {
+    /// The parameter's interval.
+    pub(crate) interval: (f64, f64),
+    /// Whether `h/R` grows along the interval (else it falls).
+    pub(crate) rising: bool,
+    /// The range of `h/R` along the curve.
+    pub(crate) range: LengthRange,
+    /// The effective polar limit ([`polar_limit`]).
+    pub(crate) limit: f64,
+    /// The shape `(a, b)` at a parameter.
+    pub(crate) shape_of: S,
+    /// The family's closed form, without the admissibility check.
+    pub(crate) step: fn(f64, f64) -> PolygonStep<f64>,
+    /// The family's `admissible_within(a, b, max_polar_angle)`.
+    pub(crate) admissible_within: fn(f64, f64, f64) -> bool,
+}
+
+impl<S: Fn(f64) -> (f64, f64)> SolveCurve<S> {
+    /// `h/R` at the parameter `x`.
+    pub(crate) fn h_of(&self, x: f64) -> f64 {
+        let (a, b) = (self.shape_of)(x);
+        (self.step)(a, b).length()
+    }
+
+    /// Solves (18), `h/R = length`, on the curve: `length` checked against its range, the root
+    /// bisected to adjacent doubles, and the shape checked as admissible and against [`TOLERANCE`]
+    /// on both equations (`eta` the turn the curve was built for).
+    pub(crate) fn solve(&self, length: f64, eta: f64) -> Result<PolygonSolution, NoSolution> {
+        if !self.range.contains(length) {
+            return Err(self.range.refusal(length));
+        }
+        let (lo, hi) = self.interval;
+        let h_lo = if self.rising { self.range.lo } else { self.range.hi }; // h at the interval's start
+        let (a, b) = (self.shape_of)(bisect(|x| self.h_of(x) - length, lo, hi, h_lo - length));
+        if !(self.admissible_within)(a, b, self.limit) {
+            return Err(self.range.refusal(length)); // at the hemisphere's own (open) boundary
+        }
+        checked(a, b, (self.step)(a, b), length, eta)
+    }
+}
+
+/// Solves (12) and (18) for `(length, eta)` on the curve that `curve` builds for `eta` (after the
+/// check that both are finite), or why there is no polygon.
+pub(crate) fn solve_on<S: Fn(f64) -> (f64, f64)>(
+    length: f64,
+    eta: f64,
+    curve: impl FnOnce() -> Result<SolveCurve<S>, NoSolution>,
+) -> Result<PolygonSolution, NoSolution> {
+    if !(length.is_finite() && eta.is_finite()) {
+        return Err(NoSolution::NotFinite);
+    }
+    curve()?.solve(length, eta)
+}
+
+/// The checks both families' tests run, on a [`checks::Family`]'s functions: each family's tests
+/// keep only its shapes and its closed forms.
 #[cfg(test)]
-pub(crate) mod tests {
+pub(crate) mod checks {
     use super::*;
     use crate::integration::{roll_romberg, PhiGrid};
     use crate::kinematics::PlaneState;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngSeed};
+    use proptest::test_runner::{Config, RngSeed, TestCaseError};
 
     /// The plane state at every vertex of `polygon` rolled on a sphere of radius `radius` from
     /// `start`: RK4 of (40)-(42) along each arc (`steps` a multiple of 4 per radian of arc, at
@@ -743,6 +816,248 @@ pub(crate) mod tests {
     pub(crate) fn spread(k: usize, seed: f64) -> f64 {
         (seed + k as f64 * 0.618_033_988_749_894_9).fract()
     }
+
+    /// The states of `polygon` (the step at heading `theta`) rolled from the origin by
+    /// [`roll_polygon`] on a sphere of radius `radius`, against the closed forms `step` and `development` of the shape `(a, b)`: the chord, `psi`
+    /// (the turn `eta`), every vertex and side of the development, the next step's heading
+    /// `theta - eta`, and the closed-form state at the end. Returns the worst chord, psi/heading,
+    /// vertex and side errors.
+    pub(crate) fn agrees_with_rk4(
+        polygon: &GeodesicPolygon,
+        step: &PolygonStep<f64>,
+        development: &Development,
+        radius: f64,
+        theta: f64,
+        (a, b): (f64, f64),
+    ) -> [f64; 4] {
+        let sides = development.sides.len();
+        let mut worst = [0.0_f64; 4]; // chord, psi/heading, vertices, sides
+        let states = roll_polygon(polygon, radius, PlaneState::origin(), 2048.0);
+        let end = states[sides];
+        let chord = step.chord_at(theta);
+        let miss = (end.u_a / radius - chord[0]).hypot(end.v_a / radius - chord[1]);
+        assert!(miss < 1e-10, "({a}, {b}, {theta}) R {radius}: chord {miss:e}");
+        assert!((end.psi - step.eta).abs() < 1e-10, "({a}, {b}): psi {} vs eta {}", end.psi, step.eta);
+        // The development: every vertex's plane point and every side's heading.
+        let vertices = development.vertices(theta);
+        let headings = development.headings(theta);
+        for i in 0..sides {
+            let (p, q) = (states[i], states[i + 1]);
+            let v = vertices[i + 1];
+            let gap = (q.u_a / radius - v[0]).hypot(q.v_a / radius - v[1]);
+            let side = angle_gap((q.v_a - p.v_a).atan2(q.u_a - p.u_a), headings[i]).abs();
+            assert!(gap < 1e-10 && side < 1e-10, "({a}, {b}) side {i}: {gap:e} {side:e}");
+            worst[2] = worst[2].max(gap);
+            worst[3] = worst[3].max(side);
+        }
+        // The heading change: the next step's first side runs at theta - eta.
+        let next = roll_polygon(polygon, radius, end, 2048.0)[1];
+        let heading = (next.v_a - end.v_a).atan2(next.u_a - end.u_a);
+        let turn = angle_gap(heading, theta - step.eta).abs();
+        assert!(turn < 1e-10, "({a}, {b}): next heading off by {turn:e}");
+        assert!(angle_gap(development.total_turn(), -step.eta).abs() < 1e-13);
+        // The polygon's closed-form state at its end is the step's.
+        let closed = polygon.state_at(radius, polygon.perimeter()).unwrap();
+        assert!((closed.u_a / radius - chord[0]).hypot(closed.v_a / radius - chord[1]) < 1e-12);
+        assert!((closed.psi - step.eta).abs() < 1e-12);
+        worst[0] = miss;
+        worst[1] = (end.psi - step.eta).abs().max(turn);
+        worst
+    }
+
+    /// (18) on every branch of (12) for `n` equal steps: `eta = (psi_des + 2 pi k) / n` and
+    /// `h/R = (h_des/R) |sin(eta / 2) / sin(n eta / 2)|`, where `|sin(n eta / 2)| = |sin(psi_des / 2)|`.
+    pub(crate) fn requirements(distance: f64, psi_des: f64, n: usize) -> Vec<(f64, f64)> {
+        let n_f = n as f64;
+        (-(n as i64)..=n as i64)
+            .map(|k| (psi_des + 2.0 * PI * k as f64) / n_f)
+            .filter(|eta| (0.5 * n_f * eta).sin().abs() > 1e-9)
+            .map(|eta| (distance * (0.5 * eta).sin().abs() / (0.5 * n_f * eta).sin().abs(), eta))
+            .collect()
+    }
+
+    /// A family's public functions, for the checks they share.
+    pub(crate) struct Family {
+        /// The family's name in the tests' reports.
+        pub name: &'static str,
+        /// `step(a, b)`.
+        pub step: fn(f64, f64) -> Option<PolygonStep<f64>>,
+        /// The closed form without the admissibility check.
+        pub shape: fn(f64, f64) -> PolygonStep<f64>,
+        /// `linearization(a, b)`.
+        pub linearization: fn(f64, f64) -> Option<Linearization>,
+        /// `development(a, b)`.
+        pub development: fn(f64, f64) -> Option<Development>,
+        /// `polygon(a, b, theta)`.
+        pub polygon: fn(f64, f64, f64) -> Option<GeodesicPolygon>,
+        /// `admissible_within(a, b, max_polar_angle)`.
+        pub admissible_within: fn(f64, f64, f64) -> bool,
+        /// `solve(length, eta, max_polar_angle)`.
+        pub solve: fn(f64, f64, f64) -> Result<PolygonSolution, NoSolution>,
+    }
+
+    impl Family {
+        /// [`agrees_with_rk4`] at every shape, `R` cycling through 0.2, 1, 3 and `theta` spread
+        /// by `theta_seed`; reports the worst errors.
+        pub(crate) fn closed_forms_agree_with_rk4(&self, shapes: &[(f64, f64)], theta_seed: f64) {
+            let mut worst = [0.0_f64; 4];
+            for (k, &(a, b)) in shapes.iter().enumerate() {
+                let radius = [0.2, 1.0, 3.0][k % 3];
+                let theta = -3.0 + 6.0 * spread(k, theta_seed);
+                let polygon = (self.polygon)(a, b, theta).unwrap();
+                let (step, development) = ((self.step)(a, b).unwrap(), (self.development)(a, b).unwrap());
+                let errors = agrees_with_rk4(&polygon, &step, &development, radius, theta, (a, b));
+                (0..4).for_each(|i| worst[i] = worst[i].max(errors[i]));
+            }
+            eprintln!(
+                "{} vs RK4: chord {:e}, psi/heading {:e}, vertices {:e}, sides {:e}",
+                self.name, worst[0], worst[1], worst[2], worst[3]
+            );
+        }
+
+        /// At every shape the closed form is its development's chord (to `chord_tolerance`) and its
+        /// `eta` the solid angle of its polygon at `theta` (Gauss-Bonnet, to 1e-12), and `more`
+        /// holds of the shape and its step; reports the worst Gauss-Bonnet gap.
+        pub(crate) fn closed_form_is_the_development_and_gauss_bonnet(
+            &self,
+            shapes: &[(f64, f64)],
+            theta: f64,
+            chord_tolerance: impl Fn(&PolygonStep<f64>) -> f64,
+            more: impl Fn((f64, f64), &PolygonStep<f64>),
+        ) {
+            let mut worst = 0.0_f64;
+            for &(a, b) in shapes {
+                let step = (self.step)(a, b).unwrap();
+                let d = (self.development)(a, b).unwrap().chord(0.0);
+                assert!((d[0] - step.chord[0]).hypot(d[1] - step.chord[1]) < chord_tolerance(&step), "({a}, {b})");
+                // Gauss-Bonnet from the vertices alone: interior angles summed, less pi, signed by sense.
+                let gauss_bonnet = (self.polygon)(a, b, theta).unwrap().solid_angle();
+                assert!((step.eta - gauss_bonnet).abs() < 1e-12, "({a}, {b}): {} vs {gauss_bonnet}", step.eta);
+                worst = worst.max((step.eta - gauss_bonnet).abs());
+                more((a, b), &step);
+            }
+            eprintln!("{} eta vs Gauss-Bonnet: {worst:e}", self.name);
+        }
+
+        /// The Jacobian at `(a, b)` against central differences of width 1e-6 (1e-7 relative); a
+        /// difference whose `step` is `None` is skipped.
+        pub(crate) fn jacobian_matches_central_differences(
+            &self,
+            lin: &Linearization,
+            step: impl Fn(f64, f64) -> Option<PolygonStep<f64>>,
+            (a, b): (f64, f64),
+        ) {
+            let w = 1e-6;
+            for k in 0..2 {
+                let (da, db) = if k == 0 { (w, 0.0) } else { (0.0, w) };
+                let (Some(p), Some(m)) = (step(a + da, b + db), step(a - da, b - db)) else { continue };
+                let dh = (p.length() - m.length()) / (2.0 * w);
+                let de = (p.eta - m.eta) / (2.0 * w);
+                assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 * (1.0 + dh.abs()), "{} ({a}, {b}) dh/d{k}", self.name);
+                assert!((lin.jacobian[(1, k)] - de).abs() < 1e-7 * (1.0 + de.abs()), "{} ({a}, {b}) deta/d{k}", self.name);
+            }
+        }
+
+        /// The solve refuses no turn, and lengths far outside the range at the `eta` of `shape`'s
+        /// step (the range brackets its `h`), and every requirement of `bad`; returns that step's
+        /// `(h/R, eta)`.
+        pub(crate) fn refuses(&self, (a, b): (f64, f64), bad: &[(f64, f64, f64)]) -> (f64, f64) {
+            let step = (self.step)(a, b).unwrap();
+            let (h, eta) = (step.length(), step.eta);
+            assert_eq!((self.solve)(h, 0.0, FRAC_PI_2).unwrap_err(), NoSolution::NoTurn);
+            for length in [10.0, 1e-9, -1.0] {
+                match (self.solve)(length, eta, FRAC_PI_2) {
+                    Err(NoSolution::LengthOutOfRange { lo, hi, .. }) => assert!(lo < h && h < hi, "{lo} {hi}"),
+                    other => panic!("{length}: {other:?}"),
+                }
+            }
+            for &(h, eta, limit) in bad {
+                assert!((self.solve)(h, eta, limit).is_err());
+            }
+            (h, eta)
+        }
+
+        /// The `range` at `eta` under `limit` holds the step of `(a, b)`, the solve succeeds at the
+        /// two lengths `inside` and fails just outside both ends.
+        pub(crate) fn range_is_the_image(
+            &self,
+            range: &LengthRange,
+            step: &PolygonStep<f64>,
+            limit: f64,
+            inside: [f64; 2],
+            (a, b): (f64, f64),
+        ) {
+            assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
+            for (length, inside) in [(inside[0], true), (inside[1], true), (range.lo - 1e-9, false), (range.hi + 1e-9, false)] {
+                assert_eq!((self.solve)(length, step.eta, limit).is_ok(), inside, "({a}, {b}) at {length} of {range:?}");
+            }
+        }
+
+        /// No `n <= 64` equal steps on any branch reach the paper's example (R = 0.2, target
+        /// (0.2, 0.3), psi_des = pi / 6) in the hemisphere, and some `n <= 16` reach `distance`.
+        pub(crate) fn misses_the_papers_example_and_reaches(&self, distance: f64) {
+            let example = 0.2_f64.hypot(0.3) / 0.2;
+            for n in 1..=64 {
+                for (h, eta) in requirements(example, PI / 6.0, n) {
+                    assert!((self.solve)(h, eta, FRAC_PI_2).is_err(), "n {n}, eta {eta}");
+                }
+            }
+            let reached = (1..=16)
+                .any(|n| requirements(distance, PI / 6.0, n).into_iter().any(|(h, eta)| (self.solve)(h, eta, FRAC_PI_2).is_ok()));
+            assert!(reached);
+        }
+
+        /// [`plan_and_roll`] with the family's hemisphere solve and polygon.
+        pub(crate) fn plan(&self, target: [f64; 2], psi_des: f64, radius: f64) -> Option<(usize, f64, f64)> {
+            let solve = |h: f64, eta: f64| (self.solve)(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
+            plan_and_roll(solve, self.polygon, target, psi_des, radius)
+        }
+
+        /// The composition (13)-(19) takes a polygon step unchanged: for each `(target, psi_des, R)`,
+        /// n steps rolled by RK4 land on the target with the requested psi (1e-10).
+        pub(crate) fn lands_on_targets(&self, cases: &[([f64; 2], f64, f64)]) {
+            for &(target, psi_des, radius) in cases {
+                let (n, miss, psi) =
+                    self.plan(target, psi_des, radius).unwrap_or_else(|| panic!("{target:?} {psi_des}: no plan"));
+                eprintln!("{} plan to {target:?}, psi {psi_des}, R {radius}: n = {n}, miss {miss:e}, psi {psi:e}", self.name);
+                assert!(miss < 1e-10 && psi < 1e-10, "{target:?}: n {n}, {miss:e} {psi:e}");
+            }
+        }
+
+        /// Every function on any numbers returns, the solve within a second, and what the solve
+        /// returns is admissible and meets `(length, eta)` to 1e-12.
+        pub(crate) fn never_panics(
+            &self,
+            (a, b, theta): (f64, f64, f64),
+            length: f64,
+            eta: f64,
+            limit: f64,
+        ) -> Result<(), TestCaseError> {
+            let _ = ((self.step)(a, b), (self.shape)(a, b), (self.linearization)(a, b));
+            let _ = (self.development)(a, b).map(|d| d.chord(theta));
+            if let Some(p) = (self.polygon)(a, b, theta) {
+                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.interior_angles(), p.state_at(theta, a));
+            }
+            let _ = (self.admissible_within)(a, b, limit);
+            let clock = std::time::Instant::now();
+            let solved = (self.solve)(length, eta, limit);
+            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1), "the solve took {:?}", clock.elapsed());
+            if let Ok(sol) = solved {
+                prop_assert!((self.admissible_within)(sol.a, sol.b, limit));
+                prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
+            }
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::checks::{fuzz_config, number};
+    use super::*;
+    use crate::integration::{roll_romberg, PhiGrid};
+    use crate::kinematics::PlaneState;
+    use proptest::prelude::*;
 
     #[test]
     fn tan_minus_angle_is_accurate_on_both_sides_of_the_switch() {

@@ -50,8 +50,8 @@
 //! determined only to about the square root of rounding.
 
 use crate::polygon::{
-    bisect, checked, linearize, polar_limit, pole_point, sense, turn_left, walk, Development, GeodesicPolygon, LengthRange,
-    Linearization, NoSolution, PolygonSolution, PolygonStep, Trig,
+    linearize, polar_limit, pole_point, required_turn, sense, solve_on, turn_left, walk, Development, GeodesicPolygon,
+    LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -142,60 +142,40 @@ pub fn rectangle_max_turn(max_polar_angle: f64) -> f64 {
 
 /// The curve of (12) at one `eta` in the shape plane, parameterized by `r` in `[0, r_max]`, with the
 /// range of `h/R` along it (module doc, "The solve").
-struct SolveCurve {
-    p: f64,
-    sense: f64,
-    r_max: f64,
-    limit: f64,
-    range: LengthRange,
-}
-
-impl SolveCurve {
-    fn new(eta: f64, max_polar_angle: f64) -> Result<Self, NoSolution> {
-        if !eta.is_finite() {
-            return Err(NoSolution::NotFinite);
-        }
-        let (limit, open) = polar_limit(max_polar_angle)?;
-        if eta == 0.0 {
-            return Err(NoSolution::NoTurn);
-        }
-        let omega = eta.abs();
-        let most = rectangle_max_turn(max_polar_angle);
-        if omega > most || (open && omega == most) {
-            return Err(NoSolution::TurnTooLarge { eta: omega, most });
-        }
-        let sigma = (0.5 * limit).sin().powi(2);
-        let p = (0.25 * omega).sin();
-        let bound = (sigma * (1.0 + p * p) - 2.0 * p * p) / (1.0 - sigma); // of t^2 + u^2
-        let r_max = (bound / (2.0 * p)).max(1.0).acosh();
-        let mut curve = SolveCurve {
-            p,
-            sense: sense(eta),
-            r_max,
-            limit,
-            range: LengthRange { lo: 0.0, hi: 0.0, lo_open: false, hi_open: open },
-        };
-        // h grows from the square's at r = 0 to r_max (module doc).
-        (curve.range.lo, curve.range.hi) = (curve.h_of(0.0), curve.h_of(r_max));
-        Ok(curve)
+fn solve_curve(eta: f64, max_polar_angle: f64) -> Result<SolveCurve<impl Fn(f64) -> (f64, f64)>, NoSolution> {
+    let (omega, limit, open) = required_turn(eta, max_polar_angle)?;
+    let most = rectangle_max_turn(max_polar_angle);
+    if omega > most || (open && omega == most) {
+        return Err(NoSolution::TurnTooLarge { eta: omega, most });
     }
-
-    /// The shape at `r`: `t = sqrt(p) e^(r / 2)`, `u = p / t`.
-    fn shape_of(&self, r: f64) -> (f64, f64) {
-        let t = self.p.sqrt() * (0.5 * r).exp();
-        (2.0 * t.atan(), self.sense * 2.0 * (self.p / t).atan())
-    }
-
-    fn h_of(&self, r: f64) -> f64 {
-        let (a, b) = self.shape_of(r);
-        rectangle_shape(a, b).length()
-    }
+    let sigma = (0.5 * limit).sin().powi(2);
+    let p = (0.25 * omega).sin();
+    let bound = (sigma * (1.0 + p * p) - 2.0 * p * p) / (1.0 - sigma); // of t^2 + u^2
+    let r_max = (bound / (2.0 * p)).max(1.0).acosh();
+    let s = sense(eta);
+    // The shape at r: t = sqrt(p) e^(r / 2), u = p / t.
+    let shape_of = move |r: f64| {
+        let t = p.sqrt() * (0.5 * r).exp();
+        (2.0 * t.atan(), s * 2.0 * (p / t).atan())
+    };
+    let mut curve = SolveCurve {
+        interval: (0.0, r_max),
+        rising: true,
+        range: LengthRange { lo: 0.0, hi: 0.0, lo_open: false, hi_open: open },
+        limit,
+        shape_of,
+        step: rectangle_shape,
+        admissible_within: rectangle_admissible_within,
+    };
+    // h grows from the square's at r = 0 to r_max (module doc).
+    (curve.range.lo, curve.range.hi) = (curve.h_of(0.0), curve.h_of(r_max));
+    Ok(curve)
 }
 
 /// The range of `h/R` of the rectangles with the turn `eta` within `max_polar_angle` of the south
 /// pole (`pi / 2` or more: the hemisphere, whose upper end is open), or why there is none.
 pub fn rectangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
-    SolveCurve::new(eta, max_polar_angle).map(|curve| curve.range)
+    solve_curve(eta, max_polar_angle).map(|curve| curve.range)
 }
 
 /// Solves (12) and (18), `h(a, b) / R = length` and `eta(a, b) = eta`, for an admissible rectangle
@@ -203,27 +183,26 @@ pub fn rectangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRa
 /// of the module doc; of the two mirror images the one with `a >= |b|`, and `b` takes the sign of
 /// `eta`. Where no admissible rectangle meets the requirement, the reason.
 pub fn solve_rectangle(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution> {
-    if !(length.is_finite() && eta.is_finite()) {
-        return Err(NoSolution::NotFinite);
-    }
-    let curve = SolveCurve::new(eta, max_polar_angle)?;
-    if !curve.range.contains(length) {
-        return Err(curve.range.refusal(length));
-    }
-    let (a, b) = curve.shape_of(bisect(|r| curve.h_of(r) - length, 0.0, curve.r_max, curve.range.lo - length));
-    if !rectangle_admissible_within(a, b, curve.limit) {
-        return Err(curve.range.refusal(length)); // at the hemisphere's own (open) boundary
-    }
-    checked(a, b, rectangle_shape(a, b), length, eta)
+    solve_on(length, eta, || solve_curve(eta, max_polar_angle))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::PlaneState;
-    use crate::polygon::tests::{angle_gap, fuzz_config, number, roll_polygon, spread};
+    use crate::polygon::checks::{angle_gap, fuzz_config, number, spread, Family};
     use crate::polygon::{polar_angle_of, Arc};
     use proptest::prelude::*;
+
+    const RECTANGLES: Family = Family {
+        name: "rectangle",
+        step: rectangle_step,
+        shape: rectangle_shape,
+        linearization: rectangle_linearization,
+        development: rectangle_development,
+        polygon: rectangle_polygon,
+        admissible_within: rectangle_admissible_within,
+        solve: solve_rectangle,
+    };
 
     /// A spread of admissible shapes, both senses, near the region's edge too.
     fn shapes() -> Vec<(f64, f64)> {
@@ -267,69 +246,27 @@ mod tests {
 
     #[test]
     fn closed_forms_agree_with_rk4_of_3_to_5() {
-        let mut worst = [0.0_f64; 4]; // chord, psi/heading, vertices, sides
-        for (k, (a, b)) in shapes().into_iter().enumerate() {
-            let radius = [0.2, 1.0, 3.0][k % 3];
-            let theta = -3.0 + 6.0 * spread(k, 0.29);
-            let polygon = rectangle_polygon(a, b, theta).unwrap();
-            let step = rectangle_step(a, b).unwrap();
-            let development = rectangle_development(a, b).unwrap();
-            let states = roll_polygon(&polygon, radius, PlaneState::origin(), 2048.0);
-            let end = states[4];
-            let chord = step.chord_at(theta);
-            let miss = (end.u_a / radius - chord[0]).hypot(end.v_a / radius - chord[1]);
-            assert!(miss < 1e-10, "({a}, {b}, {theta}) R {radius}: chord {miss:e}");
-            assert!((end.psi - step.eta).abs() < 1e-10, "({a}, {b}): psi {} vs eta {}", end.psi, step.eta);
-            let vertices = development.vertices(theta);
-            let headings = development.headings(theta);
-            for i in 0..4 {
-                let (p, q) = (states[i], states[i + 1]);
-                let v = vertices[i + 1];
-                let gap = (q.u_a / radius - v[0]).hypot(q.v_a / radius - v[1]);
-                let side = angle_gap((q.v_a - p.v_a).atan2(q.u_a - p.u_a), headings[i]).abs();
-                assert!(gap < 1e-10 && side < 1e-10, "({a}, {b}) side {i}: {gap:e} {side:e}");
-                worst[2] = worst[2].max(gap);
-                worst[3] = worst[3].max(side);
-            }
-            let next = roll_polygon(&polygon, radius, end, 2048.0)[1];
-            let heading = (next.v_a - end.v_a).atan2(next.u_a - end.u_a);
-            let turn = angle_gap(heading, theta - step.eta).abs();
-            assert!(turn < 1e-10, "({a}, {b}): next heading off by {turn:e}");
-            assert!(angle_gap(development.total_turn(), -step.eta).abs() < 1e-13);
-            // The polygon's closed-form state at its end is the step's.
-            let closed = polygon.state_at(radius, polygon.perimeter()).unwrap();
-            assert!((closed.u_a / radius - chord[0]).hypot(closed.v_a / radius - chord[1]) < 1e-12);
-            assert!((closed.psi - step.eta).abs() < 1e-12);
-            worst[0] = worst[0].max(miss);
-            worst[1] = worst[1].max((end.psi - step.eta).abs()).max(turn);
-        }
-        eprintln!(
-            "rectangle vs RK4: chord {:e}, psi/heading {:e}, vertices {:e}, sides {:e}",
-            worst[0], worst[1], worst[2], worst[3]
-        );
+        RECTANGLES.closed_forms_agree_with_rk4(&shapes(), 0.29);
     }
 
     #[test]
     fn closed_form_is_the_development_and_eta_is_the_enclosed_solid_angle() {
-        let mut worst = 0.0_f64;
-        for (a, b) in shapes() {
-            let step = rectangle_step(a, b).unwrap();
-            let d = rectangle_development(a, b).unwrap().chord(0.0);
-            assert!((d[0] - step.chord[0]).hypot(d[1] - step.chord[1]) < 1e-14, "({a}, {b})");
-            let h = 2.0
-                * (0.5 * a).tan()
-                * (0.5 * b.abs()).tan()
-                * (a * a + b * b + 2.0 * a * b.abs() * -rectangle_angle(a, b).cos()).sqrt();
-            assert!((step.length() - h).abs() < 1e-14);
-            let gauss_bonnet = rectangle_polygon(a, b, -0.8).unwrap().solid_angle();
-            assert!((step.eta - gauss_bonnet).abs() < 1e-12, "({a}, {b}): {} vs {gauss_bonnet}", step.eta);
-            assert!((step.eta - b.signum() * (4.0 * rectangle_angle(a, b) - 2.0 * PI)).abs() < 1e-14);
-            worst = worst.max((step.eta - gauss_bonnet).abs());
-            // Mirror images: same h and eta.
-            let mirror = rectangle_step(b.abs(), b.signum() * a).unwrap();
-            assert!((mirror.length() - step.length()).abs() < 1e-15 && (mirror.eta - step.eta).abs() < 1e-15);
-        }
-        eprintln!("rectangle eta vs Gauss-Bonnet: {worst:e}");
+        RECTANGLES.closed_form_is_the_development_and_gauss_bonnet(
+            &shapes(),
+            -0.8,
+            |_| 1e-14,
+            |(a, b), step| {
+                let h = 2.0
+                    * (0.5 * a).tan()
+                    * (0.5 * b.abs()).tan()
+                    * (a * a + b * b + 2.0 * a * b.abs() * -rectangle_angle(a, b).cos()).sqrt();
+                assert!((step.length() - h).abs() < 1e-14);
+                assert!((step.eta - b.signum() * (4.0 * rectangle_angle(a, b) - 2.0 * PI)).abs() < 1e-14);
+                // Mirror images: same h and eta.
+                let mirror = rectangle_step(b.abs(), b.signum() * a).unwrap();
+                assert!((mirror.length() - step.length()).abs() < 1e-15 && (mirror.eta - step.eta).abs() < 1e-15);
+            },
+        );
     }
 
     #[test]
@@ -356,15 +293,7 @@ mod tests {
     fn the_jacobian_matches_central_differences() {
         for (a, b) in shapes().into_iter().filter(|(a, b)| a.min(b.abs()) > 0.02) {
             let Some(lin) = rectangle_linearization(a, b) else { continue };
-            let w = 1e-6;
-            for k in 0..2 {
-                let (da, db) = if k == 0 { (w, 0.0) } else { (0.0, w) };
-                let (Some(p), Some(m)) = (rectangle_step(a + da, b + db), rectangle_step(a - da, b - db)) else { continue };
-                let dh = (p.length() - m.length()) / (2.0 * w);
-                let de = (p.eta - m.eta) / (2.0 * w);
-                assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 * (1.0 + dh.abs()), "({a}, {b}) dh/d{k}");
-                assert!((lin.jacobian[(1, k)] - de).abs() < 1e-7 * (1.0 + de.abs()), "({a}, {b}) deta/d{k}");
-            }
+            RECTANGLES.jacobian_matches_central_differences(&lin, rectangle_step, (a, b));
         }
     }
 
@@ -418,9 +347,8 @@ mod tests {
 
     #[test]
     fn the_solve_reports_why_there_is_no_rectangle() {
-        let step = rectangle_step(0.8, 0.4).unwrap();
-        let (h, eta) = (step.length(), step.eta);
-        assert_eq!(solve_rectangle(h, 0.0, FRAC_PI_2).unwrap_err(), NoSolution::NoTurn);
+        let bad = [(f64::NAN, 0.1, 1.0), (0.1, f64::NEG_INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0)];
+        let (h, eta) = RECTANGLES.refuses((0.8, 0.4), &bad);
         let most = 4.0 * (1.0_f64 / 3.0).asin();
         for eta in [most, -most, 1.5, 7.0, -100.0] {
             assert!(matches!(solve_rectangle(h, eta, FRAC_PI_2), Err(NoSolution::TurnTooLarge { .. })), "{eta}");
@@ -428,26 +356,6 @@ mod tests {
         assert!(solve_rectangle(h, most - 1e-6, FRAC_PI_2).is_err_and(|e| matches!(e, NoSolution::LengthOutOfRange { .. })));
         let extent = rectangle_max_polar_angle(0.8, 0.4);
         assert!(solve_rectangle(h, eta, extent - 0.02).is_err() && solve_rectangle(h, eta, extent + 1e-9).is_ok());
-        for length in [10.0, 1e-9, -1.0] {
-            match solve_rectangle(length, eta, FRAC_PI_2) {
-                Err(NoSolution::LengthOutOfRange { lo, hi, .. }) => assert!(lo < h && h < hi, "{lo} {hi}"),
-                other => panic!("{length}: {other:?}"),
-            }
-        }
-        for (h, eta, limit) in [(f64::NAN, 0.1, 1.0), (0.1, f64::NEG_INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0)] {
-            assert!(solve_rectangle(h, eta, limit).is_err());
-        }
-    }
-
-    /// (18) on every branch of (12) for `n` equal steps: `eta = (psi_des + 2 pi k) / n` and
-    /// `h/R = (h_des/R) |sin(eta / 2) / sin(n eta / 2)|`, where `|sin(n eta / 2)| = |sin(psi_des / 2)|`.
-    fn requirements(distance: f64, psi_des: f64, n: usize) -> Vec<(f64, f64)> {
-        let n_f = n as f64;
-        (-(n as i64)..=n as i64)
-            .map(|k| (psi_des + 2.0 * PI * k as f64) / n_f)
-            .filter(|eta| (0.5 * n_f * eta).sin().abs() > 1e-9)
-            .map(|eta| (distance * (0.5 * eta).sin().abs() / (0.5 * n_f * eta).sin().abs(), eta))
-            .collect()
     }
 
     #[test]
@@ -457,13 +365,7 @@ mod tests {
             let extent = rectangle_max_polar_angle(a, b);
             let limit = if k % 2 == 0 { FRAC_PI_2 } else { extent + 0.05 * spread(k, 0.3) };
             let range = rectangle_length_range(step.eta, limit).unwrap();
-            assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
-            let span = range.hi - range.lo;
-            for (length, inside) in
-                [(range.lo, true), (range.hi - 1e-6 * span, true), (range.lo - 1e-9, false), (range.hi + 1e-9, false)]
-            {
-                assert_eq!(solve_rectangle(length, step.eta, limit).is_ok(), inside, "({a}, {b}) at {length} of {range:?}");
-            }
+            RECTANGLES.range_is_the_image(&range, &step, limit, [range.lo, range.hi - 1e-6 * (range.hi - range.lo)], (a, b));
         }
         assert!((rectangle_max_turn(FRAC_PI_2) - 4.0 * (1.0_f64 / 3.0).asin()).abs() < 1e-15);
         assert_eq!(rectangle_max_turn(-1.0), 0.0);
@@ -483,34 +385,17 @@ mod tests {
         eprintln!("rectangle: sup of h/R / sin(eta / 2) = {sup}");
         assert!(sup > 1.81 && sup < 1.82);
         // The paper's example lies beyond it: 1.80 > 1.82 sin(pi / 12) = 0.47.
-        let distance = 0.2_f64.hypot(0.3) / 0.2;
-        for n in 1..=64 {
-            for (h, eta) in requirements(distance, PI / 6.0, n) {
-                assert!(solve_rectangle(h, eta, FRAC_PI_2).is_err(), "n {n}, eta {eta}");
-            }
-        }
-        let reached = (1..=16)
-            .any(|n| requirements(0.3, PI / 6.0, n).into_iter().any(|(h, eta)| solve_rectangle(h, eta, FRAC_PI_2).is_ok()));
-        assert!(reached);
+        RECTANGLES.misses_the_papers_example_and_reaches(0.3);
     }
 
     #[test]
     fn maneuvers_planned_by_12_to_19_land_on_their_targets() {
-        // The composition (13)-(19) takes a polygon step unchanged: n steps rolled by RK4 land on
-        // the target with the requested psi.
-        for (target, psi_des, radius) in
-            [([0.03, 0.02], PI / 6.0, 0.2), ([-0.2, 0.5], 2.0, 1.0), ([0.9, -0.2], -1.0, 3.0), ([0.01, 0.02], 0.3, 0.2)]
-        {
-            let solve = |h: f64, eta: f64| solve_rectangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
-            let (n, miss, psi) = crate::polygon::tests::plan_and_roll(solve, rectangle_polygon, target, psi_des, radius)
-                .unwrap_or_else(|| panic!("{target:?} {psi_des}: no plan"));
-            eprintln!("rectangle plan to {target:?}, psi {psi_des}, R {radius}: n = {n}, miss {miss:e}, psi {psi:e}");
-            assert!(miss < 1e-10 && psi < 1e-10, "{target:?}: n {n}, {miss:e} {psi:e}");
-        }
+        let targets =
+            [([0.03, 0.02], PI / 6.0, 0.2), ([-0.2, 0.5], 2.0, 1.0), ([0.9, -0.2], -1.0, 3.0), ([0.01, 0.02], 0.3, 0.2)];
+        RECTANGLES.lands_on_targets(&targets);
         // A rectangle cannot turn without moving: at each eta, h/R is at least the square's, so a
         // target this near with this turn needs more than 32 steps.
-        let solve = |h: f64, eta: f64| solve_rectangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
-        assert!(crate::polygon::tests::plan_and_roll(solve, rectangle_polygon, [0.001, 0.002], 0.3, 0.2).is_none());
+        assert!(RECTANGLES.plan([0.001, 0.002], 0.3, 0.2).is_none());
     }
 
     #[test]
@@ -531,21 +416,8 @@ mod tests {
 
         #[test]
         fn rectangles_never_panic(a in number(), b in number(), theta in number(), length in number(), eta in number(), limit in number()) {
-            let _ = rectangle_step(a, b);
-            let _ = rectangle_shape(a, b);
-            let _ = rectangle_linearization(a, b);
-            let _ = rectangle_development(a, b).map(|d| d.chord(theta));
-            if let Some(p) = rectangle_polygon(a, b, theta) {
-                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.interior_angles(), p.state_at(theta, a));
-            }
-            let _ = (rectangle_max_polar_angle(a, b), rectangle_admissible_within(a, b, limit), rectangle_angle(a, b));
-            let clock = std::time::Instant::now();
-            let solved = solve_rectangle(length, eta, limit);
-            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1), "the solve took {:?}", clock.elapsed());
-            if let Ok(sol) = solved {
-                prop_assert!(rectangle_admissible_within(sol.a, sol.b, limit));
-                prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
-            }
+            RECTANGLES.never_panics((a, b, theta), length, eta, limit)?;
+            let _ = (rectangle_max_polar_angle(a, b), rectangle_angle(a, b));
         }
     }
 }

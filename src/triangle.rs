@@ -60,8 +60,8 @@
 //! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
 
 use crate::polygon::{
-    bisect, checked, linearize, polar_limit, pole_point, sense, tan_minus_angle, Development, GeodesicPolygon, LengthRange,
-    Linearization, NoSolution, PolygonSolution, PolygonStep, Trig,
+    linearize, polar_limit, pole_point, required_turn, sense, solve_on, tan_minus_angle, Development, GeodesicPolygon,
+    LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -158,63 +158,40 @@ pub fn triangle_max_turn(max_polar_angle: f64) -> f64 {
 
 /// The curve of (12) at one `eta` in the shape plane, parameterized by `|b|` in `[lo, hi]`, with
 /// the range of `h/R` along it (module doc, "The solve").
-struct SolveCurve {
-    omega: f64,
-    sense: f64,
-    lo: f64,
-    hi: f64,
-    limit: f64,
-    range: LengthRange,
-}
-
-impl SolveCurve {
-    fn new(eta: f64, max_polar_angle: f64) -> Result<Self, NoSolution> {
-        if !eta.is_finite() {
-            return Err(NoSolution::NotFinite);
-        }
-        let (limit, open) = polar_limit(max_polar_angle)?;
-        if eta == 0.0 {
-            return Err(NoSolution::NoTurn);
-        }
-        let omega = eta.abs();
-        let t_max = (0.5 * limit).tan().powi(2);
-        let most = triangle_max_turn(max_polar_angle);
-        let q = (0.5 * omega).sin() / t_max; // sin(|b| - Omega / 2) >= q
-        if omega >= most || q > 1.0 {
-            return Err(NoSolution::TurnTooLarge { eta: omega, most });
-        }
-        let arm = q.asin(); // Omega / 2 in the hemisphere
-        let (lo, hi) = (0.5 * omega + arm, (PI + 0.5 * omega - arm).min(PI));
-        let mut curve = SolveCurve {
-            omega,
-            sense: sense(eta),
-            lo,
-            hi,
-            limit,
-            range: LengthRange { lo: 0.0, hi: 0.0, lo_open: open, hi_open: open },
-        };
-        // h falls from |b| = lo to hi; in the hemisphere both ends are degenerate (a = pi / 2), with
-        // the limits Omega and 2 pi sin^2(Omega / 4) (module doc).
-        let (h_lo, h_hi) = if open { (omega, 2.0 * PI * (0.25 * omega).sin().powi(2)) } else { (curve.h_of(lo), curve.h_of(hi)) };
-        curve.range.lo = h_hi;
-        curve.range.hi = h_lo;
-        Ok(curve)
+fn solve_curve(eta: f64, max_polar_angle: f64) -> Result<SolveCurve<impl Fn(f64) -> (f64, f64)>, NoSolution> {
+    let (omega, limit, open) = required_turn(eta, max_polar_angle)?;
+    let t_max = (0.5 * limit).tan().powi(2);
+    let most = triangle_max_turn(max_polar_angle);
+    let q = (0.5 * omega).sin() / t_max; // sin(|b| - Omega / 2) >= q
+    if omega >= most || q > 1.0 {
+        return Err(NoSolution::TurnTooLarge { eta: omega, most });
     }
-
-    /// (12): `tan^2(a / 2) = sin(Omega / 2) / sin(|b| - Omega / 2)`.
-    fn a_of(&self, abs_b: f64) -> f64 {
-        2.0 * ((0.5 * self.omega).sin() / (abs_b - 0.5 * self.omega).sin()).sqrt().atan()
-    }
-
-    fn h_of(&self, abs_b: f64) -> f64 {
-        triangle_shape(self.a_of(abs_b), self.sense * abs_b).length()
-    }
+    let arm = q.asin(); // Omega / 2 in the hemisphere
+    let (lo, hi) = (0.5 * omega + arm, (PI + 0.5 * omega - arm).min(PI));
+    let s = sense(eta);
+    // (12): tan^2(a / 2) = sin(Omega / 2) / sin(|b| - Omega / 2).
+    let shape_of = move |abs_b: f64| (2.0 * ((0.5 * omega).sin() / (abs_b - 0.5 * omega).sin()).sqrt().atan(), s * abs_b);
+    let mut curve = SolveCurve {
+        interval: (lo, hi),
+        rising: false,
+        range: LengthRange { lo: 0.0, hi: 0.0, lo_open: open, hi_open: open },
+        limit,
+        shape_of,
+        step: triangle_shape,
+        admissible_within: triangle_admissible_within,
+    };
+    // h falls from |b| = lo to hi; in the hemisphere both ends are degenerate (a = pi / 2), with
+    // the limits Omega and 2 pi sin^2(Omega / 4) (module doc).
+    let (h_lo, h_hi) = if open { (omega, 2.0 * PI * (0.25 * omega).sin().powi(2)) } else { (curve.h_of(lo), curve.h_of(hi)) };
+    curve.range.lo = h_hi;
+    curve.range.hi = h_lo;
+    Ok(curve)
 }
 
 /// The range of `h/R` of the triangles with the turn `eta` within `max_polar_angle` of the south
 /// pole (`pi / 2` or more: the hemisphere, whose ends are open), or why there is none.
 pub fn triangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
-    SolveCurve::new(eta, max_polar_angle).map(|curve| curve.range)
+    solve_curve(eta, max_polar_angle).map(|curve| curve.range)
 }
 
 /// Solves (12) and (18), `h(a, b) / R = length` and `eta(a, b) = eta`, for an admissible triangle
@@ -222,27 +199,25 @@ pub fn triangle_length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRan
 /// of the module doc; `b` takes the sign of `eta`. Where no admissible triangle meets the
 /// requirement, the reason.
 pub fn solve_triangle(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution> {
-    if !(length.is_finite() && eta.is_finite()) {
-        return Err(NoSolution::NotFinite);
-    }
-    let curve = SolveCurve::new(eta, max_polar_angle)?;
-    if !curve.range.contains(length) {
-        return Err(curve.range.refusal(length));
-    }
-    let abs_b = bisect(|abs_b| curve.h_of(abs_b) - length, curve.lo, curve.hi, curve.range.hi - length);
-    let (a, b) = (curve.a_of(abs_b), curve.sense * abs_b);
-    if !triangle_admissible_within(a, b, curve.limit) {
-        return Err(curve.range.refusal(length));
-    }
-    checked(a, b, triangle_shape(a, b), length, eta)
+    solve_on(length, eta, || solve_curve(eta, max_polar_angle))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::PlaneState;
-    use crate::polygon::tests::{angle_gap, fuzz_config, number, roll_polygon, spread};
+    use crate::polygon::checks::{fuzz_config, number, spread, Family};
     use proptest::prelude::*;
+
+    const TRIANGLES: Family = Family {
+        name: "triangle",
+        step: triangle_step,
+        shape: triangle_shape,
+        linearization: triangle_linearization,
+        development: triangle_development,
+        polygon: triangle_polygon,
+        admissible_within: triangle_admissible_within,
+        solve: solve_triangle,
+    };
 
     /// A spread of shapes over the region, both senses, near its edges too.
     fn shapes() -> Vec<(f64, f64)> {
@@ -258,66 +233,14 @@ mod tests {
 
     #[test]
     fn closed_forms_agree_with_rk4_of_3_to_5() {
-        let mut worst = [0.0_f64; 4]; // chord, psi, vertices, headings
-        for (k, (a, b)) in shapes().into_iter().enumerate() {
-            let radius = [0.2, 1.0, 3.0][k % 3];
-            let theta = -3.0 + 6.0 * spread(k, 0.71);
-            let polygon = triangle_polygon(a, b, theta).unwrap();
-            let step = triangle_step(a, b).unwrap();
-            let development = triangle_development(a, b).unwrap();
-            let start = PlaneState::origin();
-            let states = roll_polygon(&polygon, radius, start, 2048.0);
-            let end = states[3];
-            let chord = step.chord_at(theta);
-            let miss = (end.u_a / radius - chord[0]).hypot(end.v_a / radius - chord[1]);
-            assert!(miss < 1e-10, "({a}, {b}, {theta}) R {radius}: chord {miss:e}");
-            assert!((end.psi - step.eta).abs() < 1e-10, "({a}, {b}): psi {} vs eta {}", end.psi, step.eta);
-            // The development: every vertex's plane point and every side's heading.
-            let vertices = development.vertices(theta);
-            let headings = development.headings(theta);
-            for i in 0..3 {
-                let (p, q) = (states[i], states[i + 1]);
-                let v = vertices[i + 1];
-                let gap = (q.u_a / radius - v[0]).hypot(q.v_a / radius - v[1]);
-                let side = angle_gap((q.v_a - p.v_a).atan2(q.u_a - p.u_a), headings[i]).abs();
-                assert!(gap < 1e-10 && side < 1e-10, "({a}, {b}) side {i}: {gap:e} {side:e}");
-                worst[2] = worst[2].max(gap);
-                worst[3] = worst[3].max(side);
-            }
-            // The heading change: the next step's first leg runs at theta - eta.
-            let next = roll_polygon(&polygon, radius, end, 2048.0)[1];
-            let heading = (next.v_a - end.v_a).atan2(next.u_a - end.u_a);
-            let turn = angle_gap(heading, theta - step.eta).abs();
-            assert!(turn < 1e-10, "({a}, {b}): next heading off by {turn:e}");
-            assert!(angle_gap(development.total_turn(), -step.eta).abs() < 1e-13);
-            // The polygon's closed-form state at its end is the step's.
-            let closed = polygon.state_at(radius, polygon.perimeter()).unwrap();
-            assert!((closed.u_a / radius - chord[0]).hypot(closed.v_a / radius - chord[1]) < 1e-12);
-            assert!((closed.psi - step.eta).abs() < 1e-12);
-            worst[0] = worst[0].max(miss);
-            worst[1] = worst[1].max((end.psi - step.eta).abs()).max(turn);
-        }
-        eprintln!(
-            "triangle vs RK4: chord {:e}, psi/heading {:e}, vertices {:e}, sides {:e}",
-            worst[0], worst[1], worst[2], worst[3]
-        );
+        TRIANGLES.closed_forms_agree_with_rk4(&shapes(), 0.71);
     }
 
     #[test]
     fn closed_form_is_the_development_and_eta_is_the_enclosed_solid_angle() {
-        let mut worst = 0.0_f64;
-        for (a, b) in shapes() {
-            let step = triangle_step(a, b).unwrap();
-            let development = triangle_development(a, b).unwrap();
-            let d = development.chord(0.0);
-            let scale = step.length().max(1e-300);
-            assert!((d[0] - step.chord[0]).hypot(d[1] - step.chord[1]) < 1e-14 + 1e-12 * scale, "({a}, {b})");
-            // Gauss-Bonnet from the vertices alone: interior angles summed, less pi, signed by sense.
-            let polygon = triangle_polygon(a, b, 0.4).unwrap();
-            let gauss_bonnet = polygon.solid_angle();
-            assert!((step.eta - gauss_bonnet).abs() < 1e-12, "({a}, {b}): {} vs {gauss_bonnet}", step.eta);
+        let chord_tolerance = |step: &PolygonStep<f64>| 1e-14 + 1e-12 * step.length().max(1e-300);
+        TRIANGLES.closed_form_is_the_development_and_gauss_bonnet(&shapes(), 0.4, chord_tolerance, |(a, b), step| {
             assert_eq!(step.eta.signum(), b.signum());
-            worst = worst.max((step.eta - gauss_bonnet).abs());
             // The two forms of the area agree, and so do the two of cos B.
             let omega = b.abs() + 2.0 * base_angle(a, b) - PI;
             assert!((omega - step.eta.abs()).abs() < 1e-13);
@@ -326,8 +249,7 @@ mod tests {
             // Both senses: mirror images with the same length.
             let mirror = triangle_step(a, -b).unwrap();
             assert!((mirror.length() - step.length()).abs() < 1e-15 && mirror.eta == -step.eta);
-        }
-        eprintln!("triangle eta vs Gauss-Bonnet: {worst:e}");
+        });
     }
 
     #[test]
@@ -361,15 +283,7 @@ mod tests {
     fn the_jacobian_matches_central_differences() {
         for (a, b) in shapes().into_iter().filter(|(a, b)| *a > 0.05 && *a < 1.5 && b.abs() > 0.05 && b.abs() < 3.05) {
             let lin = triangle_linearization(a, b).unwrap();
-            let w = 1e-6;
-            for k in 0..2 {
-                let (da, db) = if k == 0 { (w, 0.0) } else { (0.0, w) };
-                let (p, m) = (triangle_step(a + da, b + db).unwrap(), triangle_step(a - da, b - db).unwrap());
-                let dh = (p.length() - m.length()) / (2.0 * w);
-                let de = (p.eta - m.eta) / (2.0 * w);
-                assert!((lin.jacobian[(0, k)] - dh).abs() < 1e-7 * (1.0 + dh.abs()), "({a}, {b}) dh/d{k}");
-                assert!((lin.jacobian[(1, k)] - de).abs() < 1e-7 * (1.0 + de.abs()), "({a}, {b}) deta/d{k}");
-            }
+            TRIANGLES.jacobian_matches_central_differences(&lin, |a, b| Some(triangle_step(a, b).unwrap()), (a, b));
             assert!((lin.step.length() - triangle_step(a, b).unwrap().length()).abs() < 1e-15);
         }
     }
@@ -414,39 +328,16 @@ mod tests {
 
     #[test]
     fn the_solve_reports_why_there_is_no_triangle() {
-        let step = triangle_step(0.8, 1.0).unwrap();
-        let (h, eta) = (step.length(), step.eta);
-        assert_eq!(solve_triangle(h, 0.0, FRAC_PI_2).unwrap_err(), NoSolution::NoTurn);
+        // No turn, too long and too short at this eta, and requirements that are not numbers.
+        let bad = [(f64::NAN, 0.1, 1.0), (0.1, f64::INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0), (0.1, 0.2, 0.0)];
+        let (h, eta) = TRIANGLES.refuses((0.8, 1.0), &bad);
         assert!(matches!(solve_triangle(h, 3.2, FRAC_PI_2), Err(NoSolution::TurnTooLarge { .. })));
         assert!(matches!(solve_triangle(h, -PI, FRAC_PI_2), Err(NoSolution::TurnTooLarge { .. })));
         // Under a limit below a, this eta needs a larger triangle... or is beyond the limit's area.
         assert!(solve_triangle(h, eta, 0.75).is_err());
         assert!(solve_triangle(h, eta, 0.81).is_ok());
         assert!(matches!(solve_triangle(h, 2.0, 0.5), Err(NoSolution::TurnTooLarge { .. })));
-        // Too long and too short at this eta.
-        for length in [10.0, 1e-9, -1.0] {
-            match solve_triangle(length, eta, FRAC_PI_2) {
-                Err(NoSolution::LengthOutOfRange { lo, hi, .. }) => assert!(lo < h && h < hi, "{lo} {hi}"),
-                other => panic!("{length}: {other:?}"),
-            }
-        }
-        for (h, eta, limit) in
-            [(f64::NAN, 0.1, 1.0), (0.1, f64::INFINITY, 1.0), (0.1, 0.2, f64::NAN), (0.1, 0.2, -1.0), (0.1, 0.2, 0.0)]
-        {
-            assert!(solve_triangle(h, eta, limit).is_err());
-        }
         assert!(solve_triangle(0.1, 0.2, f64::INFINITY).is_ok_and(|s| s.a < FRAC_PI_2));
-    }
-
-    /// (18) on every branch of (12) for `n` equal steps: `eta = (psi_des + 2 pi k) / n` and
-    /// `h/R = (h_des/R) |sin(eta / 2) / sin(n eta / 2)|`, where `|sin(n eta / 2)| = |sin(psi_des / 2)|`.
-    fn requirements(distance: f64, psi_des: f64, n: usize) -> Vec<(f64, f64)> {
-        let n_f = n as f64;
-        (-(n as i64)..=n as i64)
-            .map(|k| (psi_des + 2.0 * PI * k as f64) / n_f)
-            .filter(|eta| (0.5 * n_f * eta).sin().abs() > 1e-9)
-            .map(|eta| (distance * (0.5 * eta).sin().abs() / (0.5 * n_f * eta).sin().abs(), eta))
-            .collect()
     }
 
     #[test]
@@ -455,20 +346,12 @@ mod tests {
             let step = triangle_step(a, b).unwrap();
             let limit = if k % 2 == 0 { FRAC_PI_2 } else { a + 0.05 * spread(k, 0.3) };
             let range = triangle_length_range(step.eta, limit).unwrap();
-            assert!(range.contains(step.length()), "({a}, {b}): {} not in {range:?}", step.length());
             // Just inside both ends a solve succeeds, just outside it fails. (Nearer the lower end
             // in the hemisphere than ~1e-4 of the span, 1e-3 at |eta| = 3, the shape that doubles
             // can hold misses eta by more than the tolerance: Unresolved; module doc.)
             let span = range.hi - range.lo;
             let near = if range.lo_open { 1e-3 } else { 1e-9 };
-            for (length, inside) in [
-                (range.lo + near * span, true),
-                (range.hi - near * span, true),
-                (range.lo - 1e-9, false),
-                (range.hi + 1e-9, false),
-            ] {
-                assert_eq!(solve_triangle(length, step.eta, limit).is_ok(), inside, "({a}, {b}) at {length} of {range:?}");
-            }
+            TRIANGLES.range_is_the_image(&range, &step, limit, [range.lo + near * span, range.hi - near * span], (a, b));
         }
         assert_eq!(triangle_max_turn(FRAC_PI_2), PI);
         assert!((triangle_max_turn(1.0) - 2.0 * 0.5_f64.tan().powi(2).asin()).abs() < 1e-15);
@@ -488,33 +371,17 @@ mod tests {
         }
         assert!(sup < PI);
         // The paper's example (R = 0.2, target (0.2, 0.3), psi_des = pi / 6) lies beyond it:
-        // 1.80 > pi sin(pi / 12) = 0.81. No n and no branch has a triangle.
-        let distance = 0.2_f64.hypot(0.3) / 0.2;
-        assert!(distance > PI * (PI / 12.0).sin());
-        for n in 1..=64 {
-            for (h, eta) in requirements(distance, PI / 6.0, n) {
-                assert!(solve_triangle(h, eta, FRAC_PI_2).is_err(), "n {n}, eta {eta}");
-            }
-        }
-        // A target within the bound is reached on some branch.
-        let reached = (1..=16)
-            .any(|n| requirements(0.5, PI / 6.0, n).into_iter().any(|(h, eta)| solve_triangle(h, eta, FRAC_PI_2).is_ok()));
-        assert!(reached);
+        // 1.80 > pi sin(pi / 12) = 0.81. No n and no branch has a triangle; a target within the
+        // bound is reached on some branch.
+        assert!(0.2_f64.hypot(0.3) / 0.2 > PI * (PI / 12.0).sin());
+        TRIANGLES.misses_the_papers_example_and_reaches(0.5);
     }
 
     #[test]
     fn maneuvers_planned_by_12_to_19_land_on_their_targets() {
-        // The composition (13)-(19) takes a polygon step unchanged: n steps rolled by RK4 land on
-        // the target with the requested psi.
-        for (target, psi_des, radius) in
-            [([0.05, 0.03], PI / 6.0, 0.2), ([-0.4, 0.9], 2.0, 1.0), ([1.0, -0.2], -1.0, 3.0), ([0.001, 0.002], 0.3, 0.2)]
-        {
-            let solve = |h: f64, eta: f64| solve_triangle(h, eta, FRAC_PI_2).ok().map(|s| (s.a, s.b, s.step));
-            let (n, miss, psi) = crate::polygon::tests::plan_and_roll(solve, triangle_polygon, target, psi_des, radius)
-                .unwrap_or_else(|| panic!("{target:?} {psi_des}: no plan"));
-            eprintln!("triangle plan to {target:?}, psi {psi_des}, R {radius}: n = {n}, miss {miss:e}, psi {psi:e}");
-            assert!(miss < 1e-10 && psi < 1e-10, "{target:?}: n {n}, {miss:e} {psi:e}");
-        }
+        let targets =
+            [([0.05, 0.03], PI / 6.0, 0.2), ([-0.4, 0.9], 2.0, 1.0), ([1.0, -0.2], -1.0, 3.0), ([0.001, 0.002], 0.3, 0.2)];
+        TRIANGLES.lands_on_targets(&targets);
     }
 
     #[test]
@@ -534,21 +401,8 @@ mod tests {
 
         #[test]
         fn triangles_never_panic(a in number(), b in number(), theta in number(), length in number(), eta in number(), limit in number()) {
-            let _ = triangle_step(a, b);
-            let _ = triangle_shape(a, b);
-            let _ = triangle_linearization(a, b);
-            let _ = triangle_development(a, b).map(|d| d.chord(theta));
-            if let Some(p) = triangle_polygon(a, b, theta) {
-                let _ = (p.max_polar_angle(), p.solid_angle(), p.point(a), p.state_at(theta, a));
-            }
-            let _ = (triangle_max_polar_angle(a, b), triangle_admissible_within(a, b, limit), base_length(a, b), base_angle(a, b));
-            let clock = std::time::Instant::now();
-            let solved = solve_triangle(length, eta, limit);
-            prop_assert!(clock.elapsed() < std::time::Duration::from_secs(1), "the solve took {:?}", clock.elapsed());
-            if let Ok(sol) = solved {
-                prop_assert!(triangle_admissible_within(sol.a, sol.b, limit));
-                prop_assert!((sol.step.length() - length).abs() <= 1e-12 * (1.0 + length) && (sol.step.eta - eta).abs() <= 1e-12);
-            }
+            TRIANGLES.never_panics((a, b, theta), length, eta, limit)?;
+            let _ = (triangle_max_polar_angle(a, b), base_length(a, b), base_angle(a, b));
         }
     }
 }
