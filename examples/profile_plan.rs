@@ -1,4 +1,4 @@
-use ballplate::curves::Method;
+use ballplate::families::Method;
 use ballplate::planner::{plan, Request};
 use std::time::Instant;
 fn main() {

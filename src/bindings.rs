@@ -4,11 +4,11 @@
 //! between them.
 
 use crate::budget::{self, TooLarge};
-use crate::curves::{Method, MovementStep};
+use crate::families::{Method, MovementStep};
 use crate::geodesic::{self, ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
 use crate::kinematics::PlaneState;
-use crate::{curves, execution, feasibility, maps, planner, topp, trajectory};
+use crate::{execution, families, maps, planner, topp, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
@@ -87,7 +87,7 @@ fn simd() -> &'static str {
 }
 
 fn method(name: &str) -> PyResult<Method> {
-    Method::parse(name).ok_or_else(|| PyValueError::new_err(format!("method: must be 'circles' or 'viviani', not {name:?}")))
+    Method::parse(name).ok_or_else(|| PyValueError::new_err(format!("method: must be {}, not {name:?}", Method::names())))
 }
 
 fn slice<'a>(array: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
@@ -238,8 +238,7 @@ fn reachable<'py>(
 ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
     let (method, n) = (method(method_name)?, step_count(n)?);
     let psi = slice(&psi, "psi")?;
-    let (branches, bounds) =
-        guarded(py, || planner::reachable_bounds(&feasibility::Image::new(method, max_polar_angle), n, psi))?;
+    let (branches, bounds) = guarded(py, || planner::reachable_bounds(&families::Image::new(method, max_polar_angle), n, psi))?;
     let rows = branches.len();
     let side = |k: usize| bounds.iter().flat_map(|row| row.iter().map(move |b| b[k])).collect::<Vec<f64>>();
     Ok((
@@ -265,7 +264,7 @@ fn reachable_mask<'py>(
         return Err(PyValueError::new_err("psi_des: must have the shape of h_des"));
     }
     let mask = guarded(py, || {
-        let image = feasibility::Image::new(method, max_polar_angle);
+        let image = families::Image::new(method, max_polar_angle);
         h.iter().zip(psi).map(|(&h, &psi)| planner::reachable(&image, n, h, psi)).collect::<Vec<bool>>()
     })?;
     Ok(mask.into_pyarray(py))
@@ -769,11 +768,7 @@ fn movement_steps<'py>(
     let scheme = if extrapolate { Scheme::Extrapolated } else { Scheme::Rk4 };
     let (mut h, mut eta) = (Vec::with_capacity(a.len()), Vec::with_capacity(a.len()));
     for (a, b) in a.chunks(CHUNK).zip(b.chunks(CHUNK)) {
-        let (h_chunk, eta_chunk) = guarded(py, || match method {
-            Method::Circles => Ok(maps::circle_steps(a, b, radius)),
-            Method::Viviani => maps::viviani_steps(a, b, radius, steps, scheme),
-        })?
-        .map_err(too_large)?;
+        let (h_chunk, eta_chunk) = guarded(py, || maps::steps(method, a, b, radius, steps, scheme))?.map_err(too_large)?;
         h.extend(h_chunk);
         eta.extend(eta_chunk);
         py.check_signals()?;
@@ -781,17 +776,20 @@ fn movement_steps<'py>(
     Ok((h.into_pyarray(py), eta.into_pyarray(py)))
 }
 
-/// The mask of (35)-(37).
+/// The mask of `method`'s admissible region.
 #[pyfunction]
-fn viviani_admissible<'py>(
+#[pyo3(signature = (method_name, a, b, radius))]
+fn admissible<'py>(
     py: Python<'py>,
+    method_name: &str,
     a: PyReadonlyArray1<'py, f64>,
     b: PyReadonlyArray1<'py, f64>,
     radius: f64,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let method = method(method_name)?;
     let (a, b) = (slice(&a, "a")?, slice(&b, "b")?);
     check_lengths(a, b)?;
-    let mask: Vec<bool> = a.iter().zip(b).map(|(&a, &b)| curves::viviani_admissible(a, b, radius)).collect();
+    let mask: Vec<bool> = a.iter().zip(b).map(|(&a, &b)| method.admissible(a, b, radius)).collect();
     Ok(mask.into_pyarray(py))
 }
 
@@ -820,7 +818,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fastest_plan, m)?)?;
     m.add_function(wrap_pyfunction!(fastest_line, m)?)?;
     m.add_function(wrap_pyfunction!(movement_steps, m)?)?;
-    m.add_function(wrap_pyfunction!(viviani_admissible, m)?)?;
+    m.add_function(wrap_pyfunction!(admissible, m)?)?;
     m.add_function(wrap_pyfunction!(execute, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
     m.add("PHI_RATE", execution::PHI_RATE)?;

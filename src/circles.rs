@@ -1,9 +1,149 @@
-//! The circle-based movement step in closed form, (6)-(11), and the solution of (12) and (18) for
-//! the radii `(a, b)`.
+//! The step family of two circles through the south pole (Section III-A): the body curve, the
+//! movement step in closed form, (6)-(11), the solution of (12) and (18) for the radii `(a, b)`,
+//! and the image of the admissible region.
+//!
+//! The image, closed form: with `s = sqrt(1 - (a/R)^2)`, (11) fixes `s_b - s_a = eta / 2 pi`, and
+//! the limit `P` reads `s >= cos(P/2)` ([`circle_max_polar_angle`]). Along that segment both chords
+//! (8) shrink as `s_a` grows while the cross term of (10) keeps the factor `cos(eta/2) > 0`, so `h`
+//! falls monotonically and the segment's ends are the range's ends.
 
-use crate::curves::{circle_admissible, circle_admissible_within};
+use crate::budget::TooLarge;
+use crate::curves::{Heading, Segment, SmoothPiece};
+use crate::family::{sweep, Shape, StepFamily};
+use crate::feasibility::Region;
+use crate::integration::Scheme;
+use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
+use crate::numbers::Real;
 use nalgebra::{Rotation2, Vector2};
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
+
+/// The family: one step is a circle of radius `a` turning left on the plane (`sigma = +1`), then
+/// one of radius `b` turning right (`sigma = -1`), both through the pole and tangent there to the
+/// heading; `phi` in `[0, 2 pi]` is the first, `[2 pi, 4 pi]` the second at `phi - 2 pi`.
+#[derive(Clone, Copy, Debug)]
+pub struct CircleSteps;
+
+impl StepFamily for CircleSteps {
+    const NAME: &'static str = "circles";
+    type Piece = Circle<f64>;
+    type Image = CircleImage;
+
+    fn segments(a: f64, b: f64, radius: f64, heading: Heading) -> impl Iterator<Item = Segment<Circle<f64>>> {
+        [
+            Segment { start: 0.0, length: 2.0 * PI, piece: Circle { a, sigma: 1.0, radius, heading } },
+            Segment { start: 2.0 * PI, length: 2.0 * PI, piece: Circle { a: b, sigma: -1.0, radius, heading } },
+        ]
+        .into_iter()
+    }
+
+    fn admissible(a: f64, b: f64, radius: f64) -> bool {
+        circle_admissible(a, radius) && circle_admissible(b, radius)
+    }
+
+    fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
+        circle_max_polar_angle(a, radius).max(circle_max_polar_angle(b, radius))
+    }
+
+    fn image(max_polar_angle: f64) -> CircleImage {
+        let floor = if max_polar_angle >= FRAC_PI_2 { FRAC_1_SQRT_2 } else { (max_polar_angle / 2.0).cos() };
+        CircleImage { floor }
+    }
+
+    fn solve(h: f64, eta: f64, max_polar_angle: f64) -> Option<Shape> {
+        let (a, b) = solve_radii(h, eta, 1.0, max_polar_angle)?;
+        let step = circle_step(a, b, 1.0)?;
+        Some(Shape { a, b, chord: step.chord, eta: step.eta })
+    }
+
+    fn map(a: &[f64], b: &[f64], radius: f64, _steps: usize, _scheme: Scheme) -> Result<(Vec<f64>, Vec<f64>), TooLarge> {
+        Ok(circle_steps(a, b, radius))
+    }
+}
+
+/// One circle of radius `a` through the south pole, tangent there to the heading
+/// `t = (cos theta, sin theta, 0)`, for `phi` in `[0, 2 pi]`:
+/// `c(phi) = p0 + a w - a cos(phi) w + a sin(phi) t`, `w = sigma sqrt(1 - (a/R)^2) s + (a/R) z_hat`,
+/// with `s` the left normal of `t`. `sigma = +1` turns left on the plane, `-1` right.
+#[derive(Clone, Copy, Debug)]
+pub struct Circle<T> {
+    /// The circle's radius on the body, in `[0, R / sqrt(2))` for the lower hemisphere.
+    pub a: T,
+    /// `+1` for a circle that turns left on the plane, `-1` right.
+    pub sigma: f64,
+    /// Radius `R` of the body.
+    pub radius: f64,
+    /// The heading `theta` of the tangent at the pole.
+    pub heading: Heading,
+}
+
+impl<T: Real> BodyCurve<T> for Circle<T> {
+    #[inline(always)]
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        let k = self.a / self.radius;
+        let w_s = (-(k * k) + 1.0).sqrt() * self.sigma;
+        let (sin, cos) = (angle.sin_full(), angle.cos_full());
+        let a = self.a;
+        self.heading.turn(CurvePoint {
+            point: [a * sin, a * w_s * (-cos + 1.0), a * k * (-cos + 1.0) - self.radius],
+            tangent: [a * cos, a * w_s * sin, a * k * sin],
+        })
+    }
+}
+
+impl SmoothPiece for Circle<f64> {
+    #[inline(always)]
+    fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        Circle { a: T::from(self.a), sigma: self.sigma, radius: self.radius, heading: self.heading }.at(angle)
+    }
+}
+
+/// A circle of radius `a` stays on the lower hemisphere iff `0 <= a < R / sqrt(2)`.
+pub fn circle_admissible(a: f64, radius: f64) -> bool {
+    (0.0..radius * FRAC_1_SQRT_2).contains(&a)
+}
+
+/// The largest polar angle (from the south pole) of a body point on a circle of radius `a`
+/// through the pole: its far point `p0 + 2 a w` has `cos = 1 - 2 (a/R)^2`, so the angle is
+/// `2 asin(a/R)`.
+pub fn circle_max_polar_angle(a: f64, radius: f64) -> f64 {
+    2.0 * (a / radius).clamp(-1.0, 1.0).asin()
+}
+
+/// On the lower hemisphere, and every body point within `max_polar_angle` of the south pole.
+pub fn circle_admissible_within(a: f64, radius: f64, max_polar_angle: f64) -> bool {
+    circle_admissible(a, radius) && circle_max_polar_angle(a, radius) <= max_polar_angle
+}
+
+/// The image of the two-circle region: the range of `h` follows in closed form from the least
+/// `s = sqrt(1 - (a/R)^2)` that the limit allows.
+#[derive(Clone, Copy, Debug)]
+pub struct CircleImage {
+    /// The least `s`, `cos(P/2)`.
+    floor: f64,
+}
+
+impl Region for CircleImage {
+    fn eta_max(&self) -> f64 {
+        2.0 * PI * (1.0 - self.floor)
+    }
+
+    fn band(&self, x: f64) -> f64 {
+        1e-12 * (1.0 + x)
+    }
+
+    fn range_within(&self, eta: f64) -> Option<(f64, f64)> {
+        // s_b = s_a + eta / 2 pi; s_a runs from floor to 1 - eta / 2 pi (where b = 0).
+        let shift = eta / (2.0 * PI);
+        let radius = |s: f64| (1.0 - s * s).max(0.0).sqrt();
+        let h = |s_a: f64| step_length(radius(s_a), radius(s_a + shift), 1.0);
+        Some((h(1.0 - shift), h(self.floor)))
+    }
+}
+
+/// (10)-(11) for every cell: `h(a, b)` (a length) and `eta(a, b)` of a two-circle step.
+pub fn circle_steps(a: &[f64], b: &[f64], radius: f64) -> (Vec<f64>, Vec<f64>) {
+    sweep(a, b, |a, b| circle_step(a, b, radius).map(|s| (s.chord.norm(), s.eta)))
+}
 
 /// `sqrt(1 - (a/R)^2)`, the cosine of the circle's angular radius seen from the sphere centre.
 fn cos_angular_radius(a: f64, radius: f64) -> f64 {
@@ -118,7 +258,7 @@ pub fn solve_radii(h: f64, eta: f64, radius: f64, max_polar_angle: f64) -> Optio
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curves::{Circle, Heading, Method, MovementStep};
+    use crate::families::{Method, MovementStep};
     use crate::integration::{roll, PhiGrid};
     use crate::kinematics::PlaneState;
 
@@ -181,5 +321,48 @@ mod tests {
             assert!(solve_radii(0.3, 0.05, 1.0, limit).is_none(), "{limit}");
         }
         assert!(solve_radii(f64::NAN, 0.05, 1.0, 0.8).is_none());
+    }
+    use crate::feasibility::Verdict;
+
+    /// Deterministic uniform numbers in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    const LIMITS: [f64; 4] = [FRAC_PI_2, 1.3, 0.9, 0.5];
+
+    #[test]
+    fn every_admissible_circle_step_lies_in_the_image() {
+        let mut u = uniform(11);
+        for limit in LIMITS {
+            let image = CircleSteps::image(limit);
+            let top = (limit / 2.0).sin().min(FRAC_1_SQRT_2);
+            for _ in 0..500 {
+                let (a, b) = (top * u(), top * u());
+                if !(circle_admissible_within(a, 1.0, limit) && circle_admissible_within(b, 1.0, limit)) {
+                    continue;
+                }
+                let step = circle_step(a, b, 1.0).unwrap();
+                assert_ne!(image.verdict(step.chord.norm(), step.eta), Verdict::Outside, "({a}, {b}) within {limit}");
+            }
+            // The range's ends are the steps at the segment's ends: b = 0, and a on the limit.
+            let eta = 0.3 * image.eta_max();
+            let (lo, hi) = image.range(eta).unwrap();
+            let s = |r: f64| (1.0 - r * r).sqrt();
+            // (11): s_b = s_a + eta / 2 pi.
+            let b_of = |a: f64| (1.0 - (s(a) + eta / (2.0 * PI)).powi(2)).sqrt();
+            let a_lo = (1.0 - (1.0 - eta / (2.0 * PI)).powi(2)).sqrt();
+            let low = circle_step(a_lo, 0.0, 1.0).unwrap();
+            assert!((low.chord.norm() - lo).abs() < 1e-12 && (low.eta - eta).abs() < 1e-12);
+            let a_hi = top * (1.0 - 1e-15);
+            let high = circle_step(a_hi, b_of(a_hi), 1.0).unwrap();
+            assert!((high.chord.norm() - hi).abs() < 1e-9 && (high.eta - eta).abs() < 1e-9);
+        }
     }
 }

@@ -68,7 +68,7 @@
 //! - `measurement`: each of the five coordinates gets noise of this standard deviation (times `R`
 //!   for `u_a, v_a`).
 
-use crate::curves::{MovementStep, Piece};
+use crate::families::{MovementStep, Piece};
 use crate::geodesic::{ContactState, Geodesic, GeodesicCurve, Way};
 use crate::integration::Rk4;
 use crate::kinematics::{chart_coordinates, contact_rates, BodyCurve, CurvePoint, HalfAngle, PlaneState};
@@ -964,7 +964,7 @@ pub fn monte_carlo(request: &ExecutionRequest, runs: usize) -> Vec<Result<RunSum
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curves::Method;
+    use crate::families::Method;
 
     fn request(start: ContactState, disturbance: Disturbance, feedback: Feedback) -> ExecutionRequest {
         let goal = ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.2, v_a: 0.3, psi: PI / 6.0 };

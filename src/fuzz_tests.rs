@@ -5,14 +5,13 @@
 //! ([`CALL_BOUND`]). Budgets are fixed for CI: `cases` per test and a minute per case.
 
 use crate::budget;
-use crate::circles::{circle_step, solve_radii};
-use crate::curves::{Method, MovementStep};
+use crate::circles::{circle_step, circle_steps, solve_radii};
+use crate::families::{Method, MovementStep};
 use crate::integration::{roll, PhiGrid, Scheme};
 use crate::kinematics::PlaneState;
-use crate::maps::{circle_steps, viviani_steps};
 use crate::planner::{closure_residual, composition, plan, simulate, wrap_angle, Request, Steps, MAX_RESIDUAL};
 use crate::trajectory::Maneuver;
-use crate::viviani::{solve_shape, step_grid};
+use crate::viviani::{solve_shape, step_grid, viviani_steps};
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestCaseError};
 use std::f64::consts::PI;
@@ -40,7 +39,7 @@ fn size() -> impl Strategy<Value = usize> {
 }
 
 fn method() -> impl Strategy<Value = Method> {
-    prop::sample::select(vec![Method::Circles, Method::Viviani])
+    prop::sample::select(Method::ALL.to_vec())
 }
 
 /// `cases` cases, each in a subprocess given at most a minute: a case that hangs fails with its
@@ -120,7 +119,7 @@ proptest! {
     fn steps_and_maps_never_panic(a in number(), b in number(), theta in number(), radius in number(),
                                   n in count(), samples in size(), steps in size()) {
         let step = MovementStep { method: Method::Viviani, a, b, radius, theta };
-        for method in [Method::Circles, Method::Viviani] {
+        for &method in Method::ALL {
             let step = MovementStep { method, ..step };
             match timed("simulate", || simulate(&step, n.min(4), samples))? {
                 Ok(sim) => prop_assert_eq!(sim.phi.len(), sim.psi.len()),

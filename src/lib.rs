@@ -12,31 +12,36 @@
 //! 2. [`kinematics`]: the science, (2)-(5) written along a body curve as (40)-(42);
 //! 3. [`integration`]: RK4 of (40)-(42) on a `phi` grid, step tables, Richardson/Romberg, `Scheme`,
 //!    and the SIMD dispatch;
-//! 4. [`curves`]: the geometry of the body curves, circles and (33)-(37);
+//! 4. [`curves`]: what every body curve shares: the heading, smooth pieces and their segments of
+//!    `phi`, and their step tables on SIMD lanes;
 //! 5. [`geodesic`]: contact states anywhere on the body, and the great-circle stages between a
 //!    body point and the south pole with their closed forms;
-//! 6. [`circles`] and [`viviani`]: one movement step and its solve for `(a, b)`;
-//! 7. [`feasibility`]: the image of the admissible region, which decides (12) and (18) before
-//!    any solve;
-//! 8. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
-//!    `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
-//!    parking, geodesic);
-//! 9. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
-//! 10. [`body`], [`dynamics`] and [`feedforward`]: the physical hemisphere and its load (the model
+//! 6. [`feasibility`]: the image of an admissible region and its verdicts, which decide (12) and
+//!    (18) before any solve;
+//! 7. [`family`]: the [`family::StepFamily`] trait that a step family implements: its body curve,
+//!    admissible region, polar extent, solve for `(a, b)`, image and map;
+//! 8. the step families, one module each: [`circles`] and [`viviani`];
+//! 9. [`families`]: the registry, the one place that names the families (`Method`, and the
+//!    `MovementStep` of any family);
+//! 10. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
+//!     `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
+//!     parking, geodesic), written once against the registry;
+//! 11. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 12. [`body`], [`dynamics`] and [`feedforward`]: the physical hemisphere and its load (the model
 //!     and its statics), the equations of motion and their RK4 integration with the inverse
 //!     dynamics at an instant, and the load path that makes the dynamics follow a trajectory
 //!     (stable inversion);
-//! 11. [`topp`]: the fastest execution of a path under limits (TOPP-RA over the plan's jets);
-//! 12. [`execution`]: plans executed under disturbances, open loop and with replanning from the
+//! 13. [`topp`]: the fastest execution of a path under limits (TOPP-RA over the plan's jets);
+//! 14. [`execution`]: plans executed under disturbances, open loop and with replanning from the
 //!     measured state, and Monte Carlo over many runs;
-//! 13. `bindings`: the Python extension.
+//! 15. `bindings`: the Python extension.
 //!
 //! ```
-//! use ballplate::curves::Method;
+//! use ballplate::families::Method;
 //! use ballplate::planner::{plan, Request};
 //!
 //! // The paper's example (Section III-B.3): R = 0.2, target (0.2, 0.3), psi_des = pi/6, n = 4.
-//! let request = Request::new(Method::Viviani, 0.2, 4, [0.2, 0.3], std::f64::consts::PI / 6.0);
+//! let request = Request::new(Method::parse("viviani").unwrap(), 0.2, 4, [0.2, 0.3], std::f64::consts::PI / 6.0);
 //! let plan = plan(&request).unwrap();
 //! assert!((plan.step.a - 0.1495).abs() < 5e-5 && (plan.step.b - 0.0072).abs() < 5e-5);
 //! assert!((plan.step.theta + 0.1491).abs() < 5e-5);
@@ -56,10 +61,14 @@ pub mod curves;
 
 pub mod geodesic;
 
+pub mod feasibility;
+
+pub mod family;
+
 pub mod circles;
 pub mod viviani;
 
-pub mod feasibility;
+pub mod families;
 
 pub mod planner;
 

@@ -1,16 +1,16 @@
 //! Tests of the numerical tricks that make the core fast: each against the plain computation it
 //! replaces.
 
-use crate::curves::{viviani_admissible, Heading, LanePiece, Method, MovementStep, Viviani};
+use crate::curves::{Heading, LanePiece, SmoothPiece};
+use crate::families::{Method, MovementStep};
 use crate::integration::{
     roll, roll_extrapolated, roll_levels_table, roll_pair, roll_pair_table, roll_romberg, romberg, step_table, PhiGrid, RollPair,
     Scheme, StepTable,
 };
 use crate::kinematics::{contact_rates, plane_velocity, BodyCurve, HalfAngle, PlaneState, Turn, SMALL_ANGLE};
-use crate::maps::viviani_steps;
 use crate::numbers::{Dual2, Lanes};
 use crate::planner::{closure_residual, plan, Request, SOLVE_STEPS};
-use crate::viviani::{integrate_step, linearize, probe, solve_shape, step_grid};
+use crate::viviani::{integrate_step, linearize, probe, solve_shape, step_grid, viviani_admissible, viviani_steps, Viviani};
 use nalgebra::Vector2;
 use num_dual::DualSVec64;
 use std::f64::consts::PI;

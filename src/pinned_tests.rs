@@ -2,9 +2,9 @@
 //! computed them before its modules were split into layers. A refactoring that moves code must not
 //! change a single bit; a change of the numerics must update these pins on purpose, saying why.
 
-use crate::curves::Method;
+use crate::families::Method;
 use crate::integration::Scheme;
-use crate::maps::{circle_steps, viviani_steps};
+use crate::maps;
 use crate::planner::{plan, Request};
 use std::f64::consts::PI;
 
@@ -44,10 +44,10 @@ fn map_is_bit_identical() {
     let pinned =
         [(Scheme::Rk4, 0xdf64f15be582cfbd, 0x898992671e307330), (Scheme::Extrapolated, 0x345216a43985e3b5, 0x51093821ff188a89)];
     for (scheme, h_pin, eta_pin) in pinned {
-        let (h, eta) = viviani_steps(&a, &b, 0.2, 128, scheme).unwrap();
+        let (h, eta) = maps::steps(Method::Viviani, &a, &b, 0.2, 128, scheme).unwrap();
         assert_eq!(h.iter().filter(|v| v.is_finite()).count(), 1610, "admissible cells");
         assert_eq!((fingerprint(&h), fingerprint(&eta)), (h_pin, eta_pin), "{scheme:?} map");
     }
-    let (h, eta) = circle_steps(&a, &b, 0.2);
+    let (h, eta) = maps::steps(Method::Circles, &a, &b, 0.2, 128, Scheme::Rk4).unwrap();
     assert_eq!((fingerprint(&h), fingerprint(&eta)), (0x1d120edb3c6dd7ff, 0x609ea58efef9fac7), "circle map");
 }

@@ -6,13 +6,12 @@
 //! stages (footnote 1).
 
 use crate::budget::{self, TooLarge};
-use crate::circles::{self, solve_radii};
-use crate::curves::{Method, MovementStep, Segment};
-use crate::feasibility::{Image, Verdict};
+use crate::curves::{Segment, SmoothPiece};
+use crate::families::{Image, Method, MovementStep};
+use crate::feasibility::{Region, Verdict};
 use crate::geodesic::{ContactState, Geodesic, Way};
 use crate::integration::{roll, roll_levels_table, romberg, PhiGrid, Rk4, StepTable};
 use crate::kinematics::{chart_coordinates, BodyCurve, HalfAngle, PlaneState};
-use crate::viviani::{solve_shape, step_grid};
 use nalgebra::{Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -94,9 +93,7 @@ pub const RADIUS_RANGE: (f64, f64) = (1e-150, 1e150);
 pub const MAX_SEARCHED_N: usize = 256;
 /// No plan is returned whose re-simulated closure residual exceeds this.
 pub const MAX_RESIDUAL: f64 = 1e-8;
-/// RK4 steps per movement step in the Viviani solve, Richardson-extrapolated with RK4 on half as
-/// many.
-pub const SOLVE_STEPS: usize = 256;
+pub use crate::family::SOLVE_STEPS;
 /// Verification integrates the whole maneuver at `2 SOLVE_STEPS` and `SOLVE_STEPS` RK4 steps per
 /// movement step (each level Richardson-extrapolated), doubling on until two levels agree within
 /// [`VERIFY_AGREEMENT`] (times `R`, and in `psi`); the two combined give the residual. Circles near the hemisphere limit pass close to the chart's pole
@@ -254,19 +251,12 @@ struct Shape {
     eta: f64,
 }
 
-fn solve_requirement(request: &Request, req: Requirement, grid: &PhiGrid) -> Option<Shape> {
-    let (radius, limit) = (request.radius, request.max_polar_angle);
-    match request.method {
-        Method::Circles => {
-            let (a, b) = solve_radii(req.h / radius, req.eta, 1.0, limit)?;
-            let step = circles::circle_step(a, b, 1.0)?;
-            Some(Shape { a: a * radius, b: b * radius, chord: step.chord * radius, eta: step.eta })
-        }
-        Method::Viviani => {
-            let sol = solve_shape(req.h / radius, req.eta, grid, limit)?;
-            Some(Shape { a: sol.shape[0] * radius, b: sol.shape[1] * radius, chord: sol.chord * radius, eta: sol.eta })
-        }
-    }
+/// The family's solve on the unit sphere ([`crate::family::StepFamily::solve`]), scaled to the
+/// request's radius.
+fn solve_requirement(request: &Request, req: Requirement) -> Option<Shape> {
+    let radius = request.radius;
+    let unit = request.method.solve(req.h / radius, req.eta, request.max_polar_angle)?;
+    Some(Shape { a: unit.a * radius, b: unit.b * radius, chord: unit.chord * radius, eta: unit.eta })
 }
 
 /// Checks that every field of `request` is in its domain; the error names the field.
@@ -317,10 +307,9 @@ pub fn plan(request: &Request) -> Result<Plan, PlanError> {
         };
     }
     let image = Image::new(request.method, request.max_polar_angle);
-    let grid = solve_grid();
     let found = match request.n {
-        Steps::Given(n) => attempt(request, n, &image, grid),
-        Steps::Auto => fewest_steps(request, h_des, &image).find_map(|n| attempt(request, n, &image, grid)),
+        Steps::Given(n) => attempt(request, n, &image),
+        Steps::Auto => fewest_steps(request, h_des, &image).find_map(|n| attempt(request, n, &image)),
     };
     found.ok_or_else(|| {
         let given = match request.n {
@@ -328,7 +317,7 @@ pub fn plan(request: &Request) -> Result<Plan, PlanError> {
             Steps::Auto => None,
         };
         let smallest_n =
-            fewest_steps(request, h_des, &image).filter(|&m| Some(m) != given).find(|&m| reaches(request, m, &image, grid));
+            fewest_steps(request, h_des, &image).filter(|&m| Some(m) != given).find(|&m| reaches(request, m, &image));
         let r = request.radius;
         let mut detail = format!("h_des / R = {:.6}, psi_des = {:.6}", h_des / r, wrap_angle(request.psi));
         if request.max_polar_angle < FRAC_PI_2 {
@@ -351,22 +340,22 @@ fn fewest_steps(request: &Request, h_des: f64, image: &Image) -> impl Iterator<I
 
 /// Whether `n` steps reach the target, by the image alone where it is sure, else by a solve
 /// (without the re-simulation).
-fn reaches(request: &Request, n: usize, image: &Image, grid: &PhiGrid) -> bool {
+fn reaches(request: &Request, n: usize, image: &Image) -> bool {
     let h_des = Vector2::from(request.target).norm();
     requirements(image, n, h_des, request.psi).into_iter().any(|req| match image.verdict(req.h / request.radius, req.eta) {
         Verdict::Inside => true,
-        Verdict::Edge => solve_requirement(request, req, grid).is_some(),
+        Verdict::Edge => solve_requirement(request, req).is_some(),
         Verdict::Outside => false,
     })
 }
 
-fn attempt(request: &Request, n: usize, image: &Image, grid: &PhiGrid) -> Option<Plan> {
+fn attempt(request: &Request, n: usize, image: &Image) -> Option<Plan> {
     let target = Vector2::from(request.target);
     let h_des = target.norm();
     requirements(image, n, h_des, request.psi)
         .into_iter()
         .filter(|req| image.verdict(req.h / request.radius, req.eta) != Verdict::Outside)
-        .filter_map(|req| solve_requirement(request, req, grid))
+        .filter_map(|req| solve_requirement(request, req))
         .find_map(|shape| {
             let (gain, turn) = composition(n, shape.eta);
             let total = turn * shape.chord * gain; // d^(0), (16)
@@ -416,12 +405,6 @@ pub struct VerifiedEnd {
     pub steps: usize,
 }
 
-/// The Viviani solve's RK4 grid, built once: its nodes' trigonometry is the same for every plan.
-fn solve_grid() -> &'static PhiGrid {
-    static GRID: OnceLock<PhiGrid> = OnceLock::new();
-    GRID.get_or_init(|| step_grid(SOLVE_STEPS))
-}
-
 /// The planner's verification, as described at [`VERIFY_AGREEMENT`]: levels doubling until two
 /// agree, each level Richardson-extrapolated. Level `N` is `(16 RK4(N) - RK4(N / 2)) / 15` over the whole maneuver, and the
 /// end returned is the two agreeing levels combined by [`romberg`]; the first
@@ -439,11 +422,13 @@ pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Op
     let (mut steps, mut convergence) = (2 * SOLVE_STEPS, Convergence::default());
     while steps <= MAX_VERIFY_STEPS {
         let built;
-        let grids = if steps == 2 * SOLVE_STEPS {
-            first_verify_grids(step.method)
-        } else {
-            built = segment_grids(&segments, steps);
-            &built
+        let cached = if steps == 2 * SOLVE_STEPS { first_verify_grids(step.method, &segments) } else { None };
+        let grids = match cached {
+            Some(grids) => grids,
+            None => {
+                built = segment_grids(&segments, steps);
+                &built
+            }
         };
         let tables: Vec<StepTable> =
             grids.iter().zip(&segments).map(|(grid, seg)| seg.piece.step_table(grid, step.radius, 3)).collect();
@@ -514,32 +499,32 @@ fn level_gap(level: &PlaneState<f64>, previous: &PlaneState<f64>, radius: f64) -
     }
 }
 
-/// The grids of the first verification level of `method`, built once (the trigonometry of their
-/// nodes is the same for every plan).
-fn first_verify_grids(method: Method) -> &'static [PhiGrid] {
-    static CIRCLES: OnceLock<Vec<PhiGrid>> = OnceLock::new();
-    static VIVIANI: OnceLock<Vec<PhiGrid>> = OnceLock::new();
-    let cell = match method {
-        Method::Circles => &CIRCLES,
-        Method::Viviani => &VIVIANI,
-    };
-    cell.get_or_init(|| {
-        let probe = MovementStep { method, a: 0.0, b: 0.0, radius: 1.0, theta: 0.0 };
-        segment_grids(&probe.segments(), 2 * SOLVE_STEPS)
-    })
+/// The segments' spans of `phi`, `(start, length)` each.
+type Layout = Vec<(f64, f64)>;
+
+/// The grids of the first verification level of `method`'s steps, built once for the first step
+/// seen (the trigonometry of their nodes is the same for every plan), and the grids for
+/// `segments` if they have that step's layout of `phi` (`None` for a family whose segments'
+/// spans depend on the shape, when they differ).
+fn first_verify_grids<P>(method: Method, segments: &[Segment<P>]) -> Option<&'static [PhiGrid]> {
+    static CELLS: [OnceLock<(Layout, Vec<PhiGrid>)>; Method::ALL.len()] = [const { OnceLock::new() }; Method::ALL.len()];
+    let layout = segments.iter().map(|s| (s.start, s.length));
+    let (cached, grids) =
+        CELLS[method.index()].get_or_init(|| (layout.clone().collect(), segment_grids(segments, 2 * SOLVE_STEPS)));
+    cached.iter().copied().eq(layout).then_some(grids.as_slice())
 }
 
 /// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
-pub(crate) fn segment_grids(segments: &[Segment], steps_per_step: usize) -> Vec<PhiGrid> {
+pub(crate) fn segment_grids<P>(segments: &[Segment<P>], steps_per_step: usize) -> Vec<PhiGrid> {
     let steps = segment_steps(segments, steps_per_step);
     segments.iter().zip(steps).map(|(s, steps)| PhiGrid::new(0.0, s.length, steps)).collect()
 }
 
 /// The RK4 steps of each segment's grid in [`segment_grids`]: `steps_per_step` in all (rounded
 /// where the segments end, so that odd counts are not rounded up twice), at least one a segment.
-fn segment_steps(segments: &[Segment], steps_per_step: usize) -> Vec<usize> {
-    let end = |s: &Segment| (steps_per_step as f64 * (s.start + s.length) / (4.0 * PI)).round() as usize;
-    let start = |s: &Segment| (steps_per_step as f64 * s.start / (4.0 * PI)).round() as usize;
+fn segment_steps<P>(segments: &[Segment<P>], steps_per_step: usize) -> Vec<usize> {
+    let end = |s: &Segment<P>| (steps_per_step as f64 * (s.start + s.length) / (4.0 * PI)).round() as usize;
+    let start = |s: &Segment<P>| (steps_per_step as f64 * s.start / (4.0 * PI)).round() as usize;
     segments.iter().map(|s| (end(s) - start(s)).max(1)).collect()
 }
 

@@ -1391,8 +1391,8 @@ mod tests {
 
     #[test]
     fn a_jerk_limited_circle_plan_is_finite_and_rests_at_its_junctions() {
-        let step = crate::curves::MovementStep {
-            method: crate::curves::Method::Circles,
+        let step = crate::families::MovementStep {
+            method: crate::families::Method::Circles,
             a: 0.08461715867329195,
             b: 0.0750503367956833,
             radius: 0.2,

@@ -8,7 +8,8 @@
 //! acceleration carries the contact point past it along the same body curve and back.
 
 use crate::budget::{self, TooLarge};
-use crate::curves::{MovementStep, Segment};
+use crate::curves::{Segment, SmoothPiece};
+use crate::families::{MovementStep, Piece};
 use crate::integration::{roll, PhiGrid};
 use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, HalfAngle, PlaneState};
 use crate::planner::{segment_grids, verified_end, MAX_VERIFY_STEPS};
@@ -62,7 +63,7 @@ pub struct Maneuver {
     resolution: usize,
     /// Nodes `0, stride, 2 stride, ...` and the last of each piece are kept.
     stride: usize,
-    segments: Vec<Segment>,
+    segments: Vec<Segment<Piece>>,
     grids: Vec<PhiGrid>,
     /// `nodes[p][j]`: the plane state at node `min(j stride, steps)` of piece `p`.
     nodes: Vec<Vec<PlaneState<f64>>>,
@@ -165,7 +166,7 @@ impl Maneuver {
     }
 
     /// The path point at `phi` of a segment whose plane state there is `state`.
-    fn point(&self, seg: &Segment, phi: f64, state: PlaneState<f64>) -> PathPoint {
+    fn point(&self, seg: &Segment<Piece>, phi: f64, state: PlaneState<f64>) -> PathPoint {
         // The curve on a jet in phi: (40)-(42) then give the jets of d u_ca/d phi at psi = 0 and
         // of d psi/d phi; with psi's own jet (psi, psi', psi'', psi'''), plane_velocity is the jet
         // (u', u'', u''', u'''') of the plane path.
@@ -187,7 +188,7 @@ impl Maneuver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curves::Method;
+    use crate::families::Method;
     use crate::planner::simulate;
     use std::f64::consts::PI;
 

@@ -1,17 +1,135 @@
-//! The generalized Viviani movement step: `h(a, b)` and `eta(a, b)` by RK4 of (40)-(42) over
-//! `phi` in `[0, 4 pi]`, their Jacobian by forward-mode differentiation of the integration itself,
-//! and a damped Newton solve of (12) and (18) for `(a, b)`.
+//! The step family of the generalized Viviani curve (33)-(34) with its admissible region
+//! (35)-(37): `h(a, b)` and `eta(a, b)` by RK4 of (40)-(42) over `phi` in `[0, 4 pi]`, their
+//! Jacobian by forward-mode differentiation of the integration itself, a damped Newton solve of
+//! (12) and (18) for `(a, b)`, the maps of many shapes on SIMD lanes, and the image of the
+//! admissible region.
 //!
 //! Everything is computed on the unit sphere in the normalized parameters `(a/R, b/R)`: `h/R` and
 //! `eta` do not depend on `R`.
+//!
+//! The image, tabulated once: the limit `P` reads `a - |b| >= R cos^2(P/2)`
+//! ([`viviani_max_polar_angle`]). For `b >= 0` the largest `h` at a given `eta` lies on the line
+//! `a - b = R cos^2(P/2)` (the upper edge, one per limit, cached), the smallest on the region's far
+//! boundary (the lower edge, shared by every limit: it ends at `a = R, b = 0`); `eta` rises along
+//! both. Each edge is a table of `(eta, h/R)`, read by cubic interpolation. The tests check this
+//! against a dense sample of the region.
 
-use crate::curves::{viviani_admissible, viviani_admissible_within, viviani_max_polar_angle, Heading, Piece, Viviani};
-use crate::integration::{on_best_lanes, roll_levels_table, roll_to_end, romberg, LaneWork, PhiGrid, Scheme, StepTable};
-use crate::kinematics::PlaneState;
+use crate::budget::{self, TooLarge};
+use crate::curves::{Heading, Segment, SmoothPiece};
+use crate::family::{Shape, StepFamily, SOLVE_STEPS};
+use crate::feasibility::{Edge, Region};
+use crate::integration::{on_best_lanes, roll_levels_table, roll_to_end, romberg, LaneWork, PhiGrid, Scheme, StepTable, LANES};
+use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle, PlaneState};
 use crate::numbers::{Dual2, Lanes, Real};
 use nalgebra::{Matrix2, Vector2};
-use std::f64::consts::PI;
-use std::sync::OnceLock;
+use rayon::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::{Arc, OnceLock, RwLock};
+
+/// The family: one step is the whole figure eight (33) with `d(phi) = a - b sin(phi/2)`, `phi` in
+/// `[0, 4 pi]`, one smooth piece.
+#[derive(Clone, Copy, Debug)]
+pub struct VivianiSteps;
+
+impl StepFamily for VivianiSteps {
+    const NAME: &'static str = "viviani";
+    type Piece = Viviani<f64>;
+    type Image = VivianiImage;
+
+    fn segments(a: f64, b: f64, radius: f64, heading: Heading) -> impl Iterator<Item = Segment<Viviani<f64>>> {
+        std::iter::once(Segment { start: 0.0, length: 4.0 * PI, piece: Viviani { a, b, radius, heading } })
+    }
+
+    fn admissible(a: f64, b: f64, radius: f64) -> bool {
+        viviani_admissible(a, b, radius)
+    }
+
+    fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
+        viviani_max_polar_angle(a, b, radius)
+    }
+
+    fn image(max_polar_angle: f64) -> VivianiImage {
+        VivianiImage { upper: upper_edge(max_polar_angle), lower: lower_edge() }
+    }
+
+    fn solve(h: f64, eta: f64, max_polar_angle: f64) -> Option<Shape> {
+        let sol = solve_shape(h, eta, solve_grid(), max_polar_angle)?;
+        Some(Shape { a: sol.shape[0], b: sol.shape[1], chord: sol.chord, eta: sol.eta })
+    }
+
+    fn map(a: &[f64], b: &[f64], radius: f64, steps: usize, scheme: Scheme) -> Result<(Vec<f64>, Vec<f64>), TooLarge> {
+        viviani_steps(a, b, radius, steps, scheme)
+    }
+}
+
+/// The generalized Viviani curve (33) with `d(phi) = a - b sin(phi/2)` (34), `phi` in `[0, 4 pi]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Viviani<T> {
+    /// The parameter `a` of `d(phi)` (34).
+    pub a: T,
+    /// The parameter `b` of `d(phi)` (34); 0 for the symmetric curve (33).
+    pub b: T,
+    /// Radius `R` of the body.
+    pub radius: f64,
+    /// The heading `theta` of the curve's first tangent line (14).
+    pub heading: Heading,
+}
+
+impl<T: Real> BodyCurve<T> for Viviani<T> {
+    #[inline(always)]
+    fn at(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        let r = self.radius;
+        let (s, c) = (angle.sin, angle.cos);
+        let (sin, cos) = (angle.sin_full(), angle.cos_full());
+        let d = self.a - self.b * s; // (34)
+        let dd = -(self.b * c * 0.5); // d'(phi): (33) is differentiated with d varying
+        let root = (d * (-d + r)).sqrt(); // sqrt(d (R - d))
+        let dm = d - r; // d - R
+        self.heading.turn(CurvePoint {
+            // (33)
+            point: [root * s * 2.0, dm * sin, -d + dm * cos],
+            tangent: [root * c + s * (-(d * 2.0) + r) * dd / root, dd * sin + dm * cos, dd * (cos - 1.0) - dm * sin],
+        })
+    }
+}
+
+impl SmoothPiece for Viviani<f64> {
+    #[inline(always)]
+    fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        Viviani { a: T::from(self.a), b: T::from(self.b), radius: self.radius, heading: self.heading }.at(angle)
+    }
+}
+
+/// (35)-(37): the generalized Viviani curve with parameters `(a, b)` on a sphere of radius `R` is
+/// a well-defined figure eight. (35) keeps `R/2 < d(phi) < R`; (36)-(37) make the curvature at the
+/// "west" (`phi = pi`) and "east" (`phi = 3 pi`) points face the centre.
+pub fn viviani_admissible(a: f64, b: f64, radius: f64) -> bool {
+    let (a, b) = (a / radius, b / radius);
+    // (a sphere of radius > 0: a negative radius would make the region's image negative lengths)
+    let eq35 = radius > 0.0 && 0.5 < a && a < 1.0 && b.abs() < 1.0 - a && b.abs() < a - 0.5;
+    let eq36 = 3.0 * b + 2.0 * a - 4.0 * b * b - 6.0 * a * b - 2.0 * a * a > 0.0;
+    let eq37 = 3.0 * b - 2.0 * a + 4.0 * b * b - 6.0 * a * b + 2.0 * a * a < 0.0;
+    eq35 && eq36 && eq37
+}
+
+/// The largest polar angle of a body point on the Viviani curve `(a, b)`. By (33), `cos` of the
+/// polar angle is `1 - (1 - d/R)(1 - cos phi)`; for `b >= 0` both factors are largest at
+/// `phi = pi`, where `d = a - b` (for `b < 0` at `phi = 3 pi`, `d = a + b`), so the angle is
+/// `acos(2 (a - |b|)/R - 1)`.
+pub fn viviani_max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
+    (2.0 * (a - b.abs()) / radius - 1.0).clamp(-1.0, 1.0).acos()
+}
+
+/// (35)-(37), and every body point within `max_polar_angle` of the south pole.
+pub fn viviani_admissible_within(a: f64, b: f64, radius: f64, max_polar_angle: f64) -> bool {
+    viviani_admissible(a, b, radius) && viviani_max_polar_angle(a, b, radius) <= max_polar_angle
+}
+
+/// The solve's RK4 grid, built once: its nodes' trigonometry is the same for every plan.
+fn solve_grid() -> &'static PhiGrid {
+    static GRID: OnceLock<PhiGrid> = OnceLock::new();
+    GRID.get_or_init(|| step_grid(SOLVE_STEPS))
+}
 
 /// One Viviani movement step on the unit sphere: plane displacement at `theta = 0` and `eta`.
 #[derive(Clone, Copy, Debug)]
@@ -201,7 +319,7 @@ fn approach_grid() -> &'static PhiGrid {
 /// `(h/R, eta)` residual and chord at `x` on plain `f64`: a check that needs no Jacobian.
 /// The curve's rates are evaluated on lanes of RK4 points ([`step_table`]).
 fn evaluate(x: Vector2<f64>, goal: Vector2<f64>, grid: &PhiGrid) -> (Vector2<f64>, Vector2<f64>) {
-    let curve = Piece::Viviani(Viviani { a: x[0], b: x[1], radius: 1.0, heading: Heading::new(0.0) });
+    let curve = Viviani { a: x[0], b: x[1], radius: 1.0, heading: Heading::new(0.0) };
     let levels = roll_levels_table(&curve.step_table(grid, 1.0, 3), StepTable::start(3));
     let end = romberg(levels[0].state, levels[1].state, levels[2].state);
     let step = VivianiStep { chord: [end.u_a, end.v_a], eta: end.psi };
@@ -321,6 +439,181 @@ pub fn solve_shape(length: f64, eta: f64, grid: &PhiGrid, max_polar_angle: f64) 
     Some(solution(x, lin.residual, lin.chord, iterations + more))
 }
 
+/// RK4 steps of each edge's integrations (Romberg-combined with a half and a quarter of them).
+const EDGE_STEPS: usize = 256;
+/// Nodes along the upper edge and along the lower edge.
+const UPPER_NODES: usize = 96;
+const LOWER_NODES: usize = 192;
+/// Relative and absolute width of the band around the boundary where the verdict is [`Verdict::Edge`](crate::feasibility::Verdict::Edge):
+/// well above the edges' interpolation error (~1e-8) and integration error (~1e-11).
+const BAND_REL: f64 = 1e-6;
+const BAND_ABS: f64 = 1e-9;
+/// Upper edges kept for the most recent limits.
+const CACHED_LIMITS: usize = 16;
+
+/// The edge through the unit-sphere shapes `cells` (in order of increasing `eta`).
+fn edge_through(cells: &[(f64, f64)]) -> Edge {
+    let grid = step_grid(EDGE_STEPS);
+    let (mut etas, mut hs) = (Vec::new(), Vec::new());
+    for chunk in cells.chunks(4) {
+        let pick = |k: usize| chunk[k.min(chunk.len() - 1)];
+        let alpha = std::array::from_fn(|k| pick(k).0);
+        let beta = std::array::from_fn(|k| pick(k).1);
+        let (h, eta) = batch4(alpha, beta, &grid, Scheme::Romberg);
+        etas.extend_from_slice(&eta[..chunk.len()]);
+        hs.extend_from_slice(&h[..chunk.len()]);
+    }
+    Edge::new(etas, hs)
+}
+
+/// `cos^2(P/2)`: the least `a/R - |b|/R` of a Viviani step within polar angle `P`, never below
+/// (35)'s open bound `1/2` (nudged inside it).
+fn viviani_depth(max_polar_angle: f64) -> f64 {
+    let depth = if max_polar_angle >= FRAC_PI_2 { 0.5 } else { (max_polar_angle / 2.0).cos().powi(2) };
+    depth.max(0.5 + 1e-12)
+}
+
+/// The largest `b/R >= 0` with `(depth + b, b)` admissible, by bisection (0 if none is).
+fn far_side(depth: f64) -> f64 {
+    if !viviani_admissible(depth, 0.0, 1.0) {
+        return 0.0;
+    }
+    let (mut inside, mut outside) = (0.0, (1.0 - depth) / 2.0); // (35): b < 1 - a
+    for _ in 0..60 {
+        let mid = 0.5 * (inside + outside);
+        if viviani_admissible(depth + mid, mid, 1.0) {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    inside
+}
+
+/// The lower edge: the region's far boundary from the corner at `a - b = R/2` to `(R, 0)`.
+fn lower_edge() -> &'static Edge {
+    static EDGE: OnceLock<Edge> = OnceLock::new();
+    EDGE.get_or_init(|| {
+        let cells: Vec<(f64, f64)> = (0..LOWER_NODES)
+            .rev()
+            .map(|k| {
+                let depth = viviani_depth(FRAC_PI_2).max(0.5 + 0.5 * k as f64 / LOWER_NODES as f64);
+                let b = far_side(depth);
+                (depth + b, b)
+            })
+            .filter(|&(_, b)| b > 0.0)
+            .collect();
+        edge_through(&cells).prepend_origin()
+    })
+}
+
+/// The upper edge for a limit: the line `a - b = R cos^2(P/2)`, `b` from 0 to the far boundary.
+fn upper_edge(max_polar_angle: f64) -> Arc<Edge> {
+    static EDGES: RwLock<Vec<(u64, Arc<Edge>)>> = RwLock::new(Vec::new());
+    let key = max_polar_angle.min(FRAC_PI_2).to_bits();
+    if let Some((_, edge)) = EDGES.read().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
+        return edge.clone();
+    }
+    let depth = viviani_depth(max_polar_angle);
+    let far = far_side(depth);
+    let edge = if far > 0.0 {
+        let cells: Vec<(f64, f64)> = (0..=UPPER_NODES)
+            .map(|j| {
+                let b = far * j as f64 / UPPER_NODES as f64;
+                (depth + b, b)
+            })
+            .collect();
+        Arc::new(edge_through(&cells))
+    } else {
+        Arc::new(Edge::default()) // no admissible step within the limit
+    };
+    let mut edges = EDGES.write().unwrap_or_else(|e| e.into_inner());
+    if edges.len() >= CACHED_LIMITS {
+        edges.remove(0);
+    }
+    edges.push((key, edge.clone()));
+    edge
+}
+
+/// The image of the Viviani region under a polar limit: the range of `h` lies between two
+/// tabulated edges.
+#[derive(Clone, Debug)]
+pub struct VivianiImage {
+    /// The largest `h` at each `eta`, on the line `a - b = R cos^2(P/2)` of the limit.
+    upper: Arc<Edge>,
+    /// The smallest `h` at each `eta`, on the region's far boundary (the same for every limit).
+    lower: &'static Edge,
+}
+
+impl Region for VivianiImage {
+    fn eta_max(&self) -> f64 {
+        self.upper.eta_max()
+    }
+
+    fn band(&self, x: f64) -> f64 {
+        BAND_REL * x + BAND_ABS
+    }
+
+    fn range_within(&self, eta: f64) -> Option<(f64, f64)> {
+        if self.upper.len() < 4 {
+            return None;
+        }
+        Some((self.lower.h_at(eta), self.upper.h_at(eta)))
+    }
+}
+
+/// `(h/R, eta)` for each `(alpha, beta)` of `cells`, [`LANES`] at a time; a short last batch is
+/// padded with copies of its first cell.
+struct MapCells<'a> {
+    cells: &'a [(f64, f64)],
+    out: &'a mut [(f64, f64)],
+    grid: &'a PhiGrid,
+    scheme: Scheme,
+}
+
+impl LaneWork for MapCells<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        for (cells, out) in self.cells.chunks(LANES).zip(self.out.chunks_mut(LANES)) {
+            let pick = |k: usize, f: fn(&(f64, f64)) -> f64| f(cells.get(k).unwrap_or(&cells[0]));
+            let alpha = std::array::from_fn(|k| pick(k, |c| c.0));
+            let beta = std::array::from_fn(|k| pick(k, |c| c.1));
+            let (h, eta) = lanes_step::<LANES>(alpha, beta, self.grid, self.scheme);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = (h[k], eta[k]);
+            }
+        }
+    }
+}
+
+/// Cells per parallel task: enough batches to amortize scheduling, small enough to balance.
+const TASK_CELLS: usize = 64;
+
+/// `h(a, b)` (a length) and `eta(a, b)` of a Viviani step for every cell, by RK4 of (40)-(42)
+/// with `steps` steps over `phi` in `[0, 4 pi]` (`scheme` says whether Richardson-extrapolated);
+/// refused before allocating if the grid of `steps` would not fit in memory.
+pub fn viviani_steps(a: &[f64], b: &[f64], radius: f64, steps: usize, scheme: Scheme) -> Result<(Vec<f64>, Vec<f64>), TooLarge> {
+    assert_eq!(a.len(), b.len(), "a and b must have the same length");
+    // Two half angles of 16 bytes a step.
+    budget::check("steps", 2 * steps as u128 + 1, 16)?;
+    let grid = step_grid(steps);
+    let admissible: Vec<usize> = (0..a.len()).filter(|&i| viviani_admissible(a[i], b[i], radius)).collect();
+    let cells: Vec<(f64, f64)> = admissible.iter().map(|&i| (a[i] / radius, b[i] / radius)).collect();
+    let mut values = vec![(0.0, 0.0); cells.len()];
+    cells
+        .par_chunks(TASK_CELLS)
+        .zip(values.par_chunks_mut(TASK_CELLS))
+        .for_each(|(cells, out)| on_best_lanes(MapCells { cells, out, grid: &grid, scheme }));
+    let mut h = vec![f64::NAN; a.len()];
+    let mut eta = vec![f64::NAN; a.len()];
+    for (&i, &(length, turn)) in admissible.iter().zip(&values) {
+        h[i] = length * radius;
+        eta[i] = turn;
+    }
+    Ok((h, eta))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -408,4 +701,82 @@ mod tests {
     }
 
     const SOLVE_STEPS_FOR_TESTS: usize = 256;
+    use crate::feasibility::Verdict;
+
+    /// Deterministic uniform numbers in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    const LIMITS: [f64; 4] = [FRAC_PI_2, 1.3, 0.9, 0.5];
+
+    #[test]
+    fn edges_rise_in_eta() {
+        assert!(lower_edge().is_monotone());
+        for limit in LIMITS {
+            let upper = upper_edge(limit);
+            assert!(upper.is_monotone(), "limit {limit}");
+            // The upper edge ends where the lower one passes: the corner of the region.
+            let corner = upper.last_h();
+            assert!((lower_edge().h_at(upper.eta_max()) - corner).abs() < 1e-7 * (1.0 + corner), "limit {limit}");
+        }
+    }
+
+    #[test]
+    fn interpolation_between_nodes_is_within_the_band() {
+        // Shapes half-way between the nodes of the upper edge, integrated on their own.
+        let grid = step_grid(4 * EDGE_STEPS);
+        for limit in [FRAC_PI_2, 1.0] {
+            let (depth, far) = (viviani_depth(limit), far_side(viviani_depth(limit)));
+            let upper = upper_edge(limit);
+            for j in [0, 7, 40, UPPER_NODES - 1] {
+                let b = far * (j as f64 + 0.5) / UPPER_NODES as f64;
+                let step = integrate_step(depth + b, b, &grid, Scheme::Romberg);
+                let error = (upper.h_at(step.eta) - step.length()).abs();
+                assert!(error < 0.1 * BAND_REL * step.length(), "limit {limit}, node {j}: {error:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_admissible_viviani_step_lies_in_the_image() {
+        let grid = step_grid(128);
+        let mut u = uniform(7);
+        for limit in LIMITS {
+            let image = VivianiSteps::image(limit);
+            let mut seen = 0;
+            while seen < 300 {
+                let (alpha, beta) = (0.5 + 0.5 * u(), -0.25 + 0.5 * u());
+                if !viviani_admissible_within(alpha, beta, 1.0, limit) {
+                    continue;
+                }
+                seen += 1;
+                let step = integrate_step(alpha, beta, &grid, Scheme::Romberg);
+                let verdict = image.verdict(step.length(), step.eta);
+                assert_ne!(verdict, Verdict::Outside, "({alpha}, {beta}) within {limit}");
+            }
+        }
+    }
+
+    #[test]
+    fn beyond_the_upper_edge_newton_finds_no_step() {
+        // An independent check of the edge: Newton, started anywhere in the region, fails just
+        // outside it and succeeds just inside.
+        let grid = step_grid(256);
+        for limit in [FRAC_PI_2, 1.0] {
+            let upper = upper_edge(limit);
+            for fraction in [0.2, 0.6] {
+                let eta = fraction * upper.eta_max();
+                let h = upper.h_at(eta);
+                assert!(solve_shape(h * 1.001, eta, &grid, limit).is_none(), "{limit} {fraction}");
+                assert!(solve_shape(h * 0.999, eta, &grid, limit).is_some(), "{limit} {fraction}");
+            }
+        }
+    }
 }

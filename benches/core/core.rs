@@ -2,13 +2,13 @@
 //! `cd benches/core && cargo bench` (add `-- NAME` to run some). Numbers for the README come from
 //! `benches/peers.py`, which times the peers on the same work in the same process.
 
-use ballplate::curves::{viviani_admissible, Heading, Method, Piece, Viviani};
+use ballplate::curves::{Heading, SmoothPiece};
+use ballplate::families::{Method, Piece};
 use ballplate::integration::{roll_pair_table, RollPair, Scheme};
 use ballplate::kinematics::PlaneState;
-use ballplate::maps::viviani_steps;
 use ballplate::numbers::Dual2;
 use ballplate::planner::{plan, Request, SOLVE_STEPS};
-use ballplate::viviani::{integrate_step, solve_shape, step_grid};
+use ballplate::viviani::{integrate_step, solve_shape, step_grid, viviani_admissible, viviani_steps, Viviani};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;

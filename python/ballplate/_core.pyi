@@ -66,6 +66,7 @@ __all__ = [
     "PHI_RATE",
     "SOLVE_STEPS",
     "InfeasibleTarget",
+    "admissible",
     "body_curve",
     "check_memory",
     "equilibrium_load",
@@ -93,7 +94,6 @@ __all__ = [
     "simulate",
     "simulate_between",
     "tail_rate",
-    "viviani_admissible",
 ]
 
 SOLVE_STEPS: int
@@ -195,8 +195,8 @@ def movement_steps(
     steps: int,
     extrapolate: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-def viviani_admissible(
-    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
+def admissible(
+    method_name: str, a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], radius: float
 ) -> npt.NDArray[np.bool_]: ...
 def set_num_threads(threads: int) -> None: ...
 def get_num_threads() -> int: ...

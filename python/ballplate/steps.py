@@ -121,7 +121,7 @@ def viviani_admissible(a: npt.ArrayLike, b: npt.ArrayLike, radius: float = 1.0) 
     """
     radius = _checks.positive(radius, "radius")
     a, b, shape = _pair(a, b)
-    return _scalar_or_array(_core.viviani_admissible(a, b, radius), shape)
+    return _scalar_or_array(_core.admissible("viviani", a, b, radius), shape)
 
 
 #: Bytes a step map needs per cell: ``a, b, h, eta`` and the core's work arrays.
