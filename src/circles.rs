@@ -9,12 +9,12 @@
 
 use crate::budget::TooLarge;
 use crate::curves::{Heading, Segment, SmoothPiece};
-use crate::family::{sweep, Shape, StepFamily};
+use crate::family::{sweep, Shape, StepFamily, StepJacobian};
 use crate::feasibility::Region;
 use crate::integration::Scheme;
 use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
-use crate::numbers::Real;
-use nalgebra::{Rotation2, Vector2};
+use crate::numbers::{Dual2, Real};
+use nalgebra::{Matrix2, Rotation2, Vector2};
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
 /// The family: one step is a circle of radius `a` turning left on the plane (`sigma = +1`), then
@@ -42,6 +42,19 @@ impl StepFamily for CircleSteps {
 
     fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
         circle_max_polar_angle(a, radius).max(circle_max_polar_angle(b, radius))
+    }
+
+    fn linearize(a: f64, b: f64) -> Option<StepJacobian> {
+        if !Self::admissible(a, b, 1.0) {
+            return None;
+        }
+        let (chord, eta) = unit_circle_step(Dual2::variable(a, 0), Dual2::variable(b, 1));
+        let h = (chord[0] * chord[0] + chord[1] * chord[1]).sqrt();
+        Some(StepJacobian {
+            chord: Vector2::new(chord[0].re, chord[1].re),
+            eta: eta.re,
+            jacobian: Matrix2::new(h.eps[0], h.eps[1], eta.eps[0], eta.eps[1]),
+        })
     }
 
     fn image(max_polar_angle: f64) -> CircleImage {
@@ -194,6 +207,20 @@ pub fn circle_step(a: f64, b: f64, radius: f64) -> Option<CircleStep> {
     Some(CircleStep { chord: first + second, eta: zeta_b - zeta_a })
 }
 
+/// [`circle_step`] on the unit sphere on any number type (dual numbers for its Jacobian): the
+/// chord `(x, y)` and `eta`.
+fn unit_circle_step<T: Real>(a: T, b: T) -> ([T; 2], T) {
+    let s = |r: T| (-(r * r) + 1.0).sqrt(); // cos of the angular radius
+    let (s_a, s_b) = (s(a), s(b));
+    let (zeta_a, zeta_b) = (s_a * (2.0 * PI), s_b * (2.0 * PI)); // (7)
+    let (r_a, r_b) = (a / s_a, b / s_b); // (6)
+    let ((sin_a, cos_a), (sin_b, cos_b)) = (zeta_a.sin_cos(), zeta_b.sin_cos());
+    let first = [sin_a * r_a, (-cos_a + 1.0) * r_a];
+    let turned = [sin_b * r_b, (cos_b - 1.0) * r_b];
+    let second = [cos_a * turned[0] - sin_a * turned[1], sin_a * turned[0] + cos_a * turned[1]];
+    ([first[0] + second[0], first[1] + second[1]], zeta_b - zeta_a)
+}
+
 /// (10): `h(a, b)`, the length of the step's displacement, from the two chords (8).
 pub fn step_length(a: f64, b: f64, radius: f64) -> f64 {
     let (h_a, h_b) = (circle_chord(a, radius), circle_chord(b, radius));
@@ -301,6 +328,26 @@ mod tests {
         let end = (0..5).fold(PlaneState::origin(), |s, _| roll_circle(0.6, 1.0, 1.0, s));
         assert!(end.u_a.abs() < 1e-10 && end.v_a.abs() < 1e-10, "{end:?}");
         assert!((end.psi - 2.0 * PI).abs() < 1e-10);
+    }
+
+    #[test]
+    fn the_linearized_step_is_the_closed_form_with_its_derivatives() {
+        for (a, b) in [(0.423, 0.375), (0.15, 0.6), (0.65, 0.05)] {
+            let lin = CircleSteps::linearize(a, b).unwrap();
+            let step = circle_step(a, b, 1.0).unwrap();
+            assert!((lin.chord - step.chord).amax() < 1e-14 && (lin.eta - step.eta).abs() < 1e-14);
+            let eps = 1e-6;
+            for k in 0..2 {
+                let at = |d: f64| {
+                    let s = if k == 0 { circle_step(a + d, b, 1.0) } else { circle_step(a, b + d, 1.0) }.unwrap();
+                    (s.chord.norm(), s.eta)
+                };
+                let ((h_p, e_p), (h_m, e_m)) = (at(eps), at(-eps));
+                assert!((lin.jacobian[(0, k)] - (h_p - h_m) / (2.0 * eps)).abs() < 1e-8, "dh/d{k} at ({a}, {b})");
+                assert!((lin.jacobian[(1, k)] - (e_p - e_m) / (2.0 * eps)).abs() < 1e-8, "deta/d{k} at ({a}, {b})");
+            }
+        }
+        assert!(CircleSteps::linearize(0.8, 0.1).is_none(), "beyond the hemisphere");
     }
 
     #[test]

@@ -7,7 +7,7 @@
 
 use crate::budget::TooLarge;
 use crate::curves::{Heading, Segment, SmoothPiece};
-use crate::family::{Shape, StepFamily};
+use crate::family::{Shape, StepFamily, StepJacobian};
 use crate::feasibility::Region;
 use crate::integration::Scheme;
 use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle};
@@ -59,6 +59,13 @@ macro_rules! registry {
             pub fn max_polar_angle(self, a: f64, b: f64, radius: f64) -> f64 {
                 match self {
                     $(Method::$variant => <$family as StepFamily>::max_polar_angle(a, b, radius),)+
+                }
+            }
+
+            /// [`StepFamily::linearize`].
+            pub fn linearize(self, a: f64, b: f64) -> Option<StepJacobian> {
+                match self {
+                    $(Method::$variant => <$family as StepFamily>::linearize(a, b),)+
                 }
             }
 

@@ -10,7 +10,7 @@ use crate::budget::TooLarge;
 use crate::curves::{Heading, Segment, SmoothPiece};
 use crate::feasibility::Region;
 use crate::integration::Scheme;
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
 /// RK4 steps per movement step of a solve's model where a family integrates its step (Viviani:
@@ -29,6 +29,18 @@ pub struct Shape {
     pub chord: Vector2<f64>,
     /// The step's turn `eta(a, b)` of `psi`.
     pub eta: f64,
+}
+
+/// One step on the unit sphere with the Jacobian of `(h/R, eta)` with respect to `(a/R, b/R)`:
+/// what a Newton solve of (12) and (18) needs.
+#[derive(Clone, Copy, Debug)]
+pub struct StepJacobian {
+    /// The step's plane displacement at `theta = 0`, over `R`; its length is `h(a, b)/R`.
+    pub chord: Vector2<f64>,
+    /// The step's turn `eta(a, b)` of `psi`.
+    pub eta: f64,
+    /// `d(h/R, eta) / d(a/R, b/R)`: row 0 is `h/R`, row 1 `eta`; column 0 is `a/R`, column 1 `b/R`.
+    pub jacobian: Matrix2<f64>,
 }
 
 /// One way of drawing a movement step on the body. Its methods take the shape `(a, b)` as lengths
@@ -57,6 +69,10 @@ pub trait StepFamily {
     /// The largest polar angle (from the south pole) of a body point of the step: its polar
     /// extent, which the contact-area limit `max_polar_angle` bounds.
     fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64;
+
+    /// `h/R` and `eta` of the step `(a/R, b/R)` on the unit sphere with their Jacobian, on the
+    /// model the family's solve uses; `None` outside the admissible region.
+    fn linearize(a: f64, b: f64) -> Option<StepJacobian>;
 
     /// The image of the admissible region with every body point within `max_polar_angle` of the
     /// south pole (`pi / 2`: the lower hemisphere, the family's own region).

@@ -16,7 +16,7 @@
 
 use crate::budget::{self, TooLarge};
 use crate::curves::{Heading, Segment, SmoothPiece};
-use crate::family::{Shape, StepFamily, SOLVE_STEPS};
+use crate::family::{Shape, StepFamily, StepJacobian, SOLVE_STEPS};
 use crate::feasibility::{Edge, Region};
 use crate::integration::{on_best_lanes, roll_levels_table, roll_to_end, romberg, LaneWork, PhiGrid, Scheme, StepTable, LANES};
 use crate::kinematics::{BodyCurve, CurvePoint, HalfAngle, PlaneState};
@@ -46,6 +46,14 @@ impl StepFamily for VivianiSteps {
 
     fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
         viviani_max_polar_angle(a, b, radius)
+    }
+
+    fn linearize(a: f64, b: f64) -> Option<StepJacobian> {
+        if !viviani_admissible(a, b, 1.0) {
+            return None;
+        }
+        let lin = linearize(Vector2::new(a, b), Vector2::zeros(), solve_grid());
+        Some(StepJacobian { chord: lin.chord, eta: lin.residual[1], jacobian: lin.jacobian })
     }
 
     fn image(max_polar_angle: f64) -> VivianiImage {
@@ -658,6 +666,25 @@ mod tests {
         let (e200, e400) = (error(200), error(400));
         assert!(e200 < 5e-10 && e400 < 5e-11, "{e200:e} {e400:e}");
         assert!((e200 / e400).log2() > 3.5, "order {}", (e200 / e400).log2());
+    }
+
+    #[test]
+    fn the_linearized_step_is_the_solve_model_with_its_derivatives() {
+        let grid = step_grid(SOLVE_STEPS);
+        for (a, b) in [(0.7475, 0.0358), (0.65, -0.1), (0.85, 0.05)] {
+            let lin = VivianiSteps::linearize(a, b).unwrap();
+            let at = |a: f64, b: f64| integrate_step(a, b, &grid, Scheme::Romberg);
+            let s = at(a, b);
+            assert!((lin.chord[0] - s.chord[0]).abs().max((lin.chord[1] - s.chord[1]).abs()) < 1e-14);
+            assert!((lin.eta - s.eta).abs() < 1e-14);
+            let eps = 1e-6;
+            for k in 0..2 {
+                let (p, m) = if k == 0 { (at(a + eps, b), at(a - eps, b)) } else { (at(a, b + eps), at(a, b - eps)) };
+                assert!((lin.jacobian[(0, k)] - (p.length() - m.length()) / (2.0 * eps)).abs() < 1e-7, "dh/d{k}");
+                assert!((lin.jacobian[(1, k)] - (p.eta - m.eta) / (2.0 * eps)).abs() < 1e-7, "deta/d{k}");
+            }
+        }
+        assert!(VivianiSteps::linearize(0.4, 0.0).is_none(), "outside (35)");
     }
 
     #[test]
