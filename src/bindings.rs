@@ -744,9 +744,9 @@ fn fastest_line<'py>(
     timed(py, &topp::Line { length, velocity }, &limits, grid)
 }
 
-/// `(h, eta)` of one movement step of `method` per cell, NaN outside the method's region; Viviani
-/// steps on `steps` RK4 steps, Richardson-extrapolated with `steps / 2` if `extrapolate` (circles
-/// are closed form).
+/// `(h, eta)` of one movement step of `method` per cell, NaN outside the method's region; a family
+/// that integrates its step does so on `steps` RK4 steps, Richardson-extrapolated with `steps / 2`
+/// if `extrapolate` (a closed form ignores both).
 #[pyfunction]
 #[pyo3(signature = (method_name, a, b, radius, steps, extrapolate=false))]
 #[allow(clippy::type_complexity, reason = "the tuple of arrays the Python function returns, spelled out")]

@@ -912,7 +912,7 @@ mod tests {
 
     #[test]
     fn a_target_too_far_for_n_names_a_larger_n() {
-        for method in [Method::Circles, Method::Viviani] {
+        for &method in Method::ALL {
             // h_des / R = 5.6: beyond one step of either method (at most 3.2 R and 2.1 R).
             let request = Request { n: Steps::Given(1), target: [1.0, 0.5], ..paper_example(method) };
             match plan(&request) {
@@ -939,7 +939,7 @@ mod tests {
 
     #[test]
     fn a_polar_limit_holds_for_every_step() {
-        for method in [Method::Circles, Method::Viviani] {
+        for &method in Method::ALL {
             let free = plan(&paper_example(method)).unwrap();
             let limit = 0.8 * free.max_polar_angle_reached;
             let request = Request { max_polar_angle: limit, n: Steps::Auto, ..paper_example(method) };
@@ -1063,7 +1063,7 @@ mod tests {
     fn plans_between_states_reach_the_goal_by_re_simulation() {
         let start = ContactState { u_o: 0.4, v_o: -0.3, u_a: 0.05, v_a: -0.1, psi: 0.7 };
         let goal = ContactState { u_o: -0.2, v_o: 0.5, u_a: 0.25, v_a: 0.2, psi: -1.0 };
-        for method in [Method::Circles, Method::Viviani] {
+        for &method in Method::ALL {
             let composite = plan_between(&between(method, start, goal)).unwrap();
             assert!(composite.first.is_some() && composite.parking.is_some() && composite.last.is_some());
             assert!(composite.residual < 1e-9, "{composite:?}");
