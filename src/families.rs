@@ -221,3 +221,45 @@ impl MovementStep {
         self.method.admissible(self.a, self.b, self.radius)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registered_family_is_found_by_its_name_and_index() {
+        for (k, &method) in Method::ALL.iter().enumerate() {
+            assert_eq!(method.index(), k);
+            assert_eq!(Method::parse(method.name()), Some(method));
+            assert!(Method::names().contains(&format!("'{}'", method.name())));
+        }
+        let names: std::collections::HashSet<_> = Method::ALL.iter().map(|m| m.name()).collect();
+        assert_eq!(names.len(), Method::ALL.len(), "names are unique");
+        assert_eq!(Method::parse("spiral"), None);
+    }
+
+    #[test]
+    fn a_step_of_any_family_is_pieces_that_tile_its_phi() {
+        // Each family's segments, for a shape of its own solve, run from 0 to 4 pi without a gap.
+        for &method in Method::ALL {
+            let image = method.image(std::f64::consts::FRAC_PI_2);
+            let eta = 0.3 * image.eta_max();
+            let (lo, hi) = image.range(eta).expect("a range inside eta_max");
+            let shape = method.solve(0.5 * (lo + hi), eta, std::f64::consts::FRAC_PI_2).expect("inside the image");
+            let step = MovementStep { method, a: 0.2 * shape.a, b: 0.2 * shape.b, radius: 0.2, theta: 0.4 };
+            assert!(step.admissible(), "{method:?}");
+            let segments = step.segments();
+            assert_eq!(segments[0].start, 0.0, "{method:?}");
+            for pair in segments.windows(2) {
+                assert!((pair[0].start + pair[0].length - pair[1].start).abs() < 1e-15, "{method:?}");
+            }
+            let last = segments.last().unwrap();
+            assert!((last.start + last.length - 4.0 * std::f64::consts::PI).abs() < 1e-14, "{method:?}");
+            // The shape's polar extent is the largest polar angle of its body points.
+            let farthest = (0..=4000)
+                .map(|i| (-step.point(4.0 * std::f64::consts::PI * i as f64 / 4000.0)[2] / 0.2).clamp(-1.0, 1.0).acos())
+                .fold(0.0, f64::max);
+            assert!(farthest <= step.max_polar_angle() + 1e-12 && farthest > step.max_polar_angle() - 1e-4, "{method:?}");
+        }
+    }
+}
