@@ -219,8 +219,8 @@ pub fn roll_pair<T: Real, C: BodyCurve<T>>(curve: &C, grid: &PhiGrid, radius: f6
 /// The RK4 steps of a [`RollPair`] along one curve, for a curve that is integrated more than once
 /// (the `n` steps of a maneuver trace one curve): the increments from `psi = 0` of every fine step
 /// and of every coarse step. The rates (40)-(42) at the grid's points are independent of each
-/// other, so they are evaluated `L` at a time on [`Lanes`] (see `Piece::step_table` for the
-/// lane count the processor runs best).
+/// other, so they are evaluated `L` at a time on [`Lanes`] (see `SmoothPiece::step_table` in
+/// `curves` for the lane count the processor runs best).
 ///
 /// `levels` integrations are tabled: RK4 with the grid's steps, half as many, and so on (2 for a
 /// [`RollPair`]); all of their points are points of the grid.
