@@ -20,7 +20,9 @@
 //!    (18) before any solve;
 //! 7. [`family`]: the [`family::StepFamily`] trait that a step family implements: its body curve,
 //!    admissible region, polar extent, solve for `(a, b)`, image and map;
-//! 8. the step families, one module each: [`circles`] and [`viviani`];
+//! 8. the step families, one module each: [`circles`] and [`viviani`]; the geodesic polygons
+//!    [`triangle`] and [`rectangle`] (on [`polygon`]), their closed forms and solves, not yet
+//!    registered;
 //! 9. [`families`]: the registry, the one place that names the families (`Method`, and the
 //!    `MovementStep` of any family);
 //! 10. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
@@ -66,6 +68,9 @@ pub mod feasibility;
 pub mod family;
 
 pub mod circles;
+pub mod polygon;
+pub mod rectangle;
+pub mod triangle;
 pub mod viviani;
 
 pub mod families;
