@@ -1582,8 +1582,8 @@ mod tests {
     /// The paper's circle plan (R = 0.2, target (0.2, 0.3), psi_des = pi/6, n = 4), its shape
     /// as the planner solves it.
     fn paper_circle_maneuver() -> Maneuver {
-        let step = crate::curves::MovementStep {
-            method: crate::curves::Method::Circles,
+        let step = crate::families::MovementStep {
+            method: crate::families::Method::Circles,
             a: 0.08461715867329195,
             b: 0.0750503367956833,
             radius: 0.2,
