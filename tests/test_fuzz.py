@@ -516,10 +516,16 @@ def test_explorer_widget(value):
 @given(anything, anything)
 def test_explore_serve_arguments(port, open_browser):
     """The explorer's serve refuses a bad port or flag before it listens (a valid pair would serve: not drawn)."""
-    from ballplate import explore
+    from ballplate import _checks, explore
 
-    valid_port = isinstance(port, int) and not isinstance(port, bool) and 0 <= port <= 65535
-    if valid_port and isinstance(open_browser, bool):
+    # Valid as the package's own argument checks take them (NumPy integers and bools, 0-d arrays):
+    # a narrower notion here let a valid pair through, and the test served on it until killed.
+    try:
+        _checks.count(port, "port", minimum=0, maximum=65535)
+        _checks.flag(open_browser, "open_browser")
+    except (TypeError, ValueError):
+        pass
+    else:
         return
     assert outcome(lambda: explore.serve(port, open_browser=open_browser), "port", "open_browser") is REFUSED
 
