@@ -369,20 +369,8 @@ mod tests {
         }
         assert!(solve_radii(f64::NAN, 0.05, 1.0, 0.8).is_none());
     }
+    use crate::feasibility::checks::{uniform, LIMITS};
     use crate::feasibility::Verdict;
-
-    /// Deterministic uniform numbers in [0, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
-    const LIMITS: [f64; 4] = [FRAC_PI_2, 1.3, 0.9, 0.5];
 
     #[test]
     fn every_admissible_circle_step_lies_in_the_image() {

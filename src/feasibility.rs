@@ -133,3 +133,23 @@ impl Edge {
         self
     }
 }
+
+/// What the families' tests of their images share.
+#[cfg(test)]
+pub(crate) mod checks {
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Deterministic uniform numbers in [0, 1) (xorshift).
+    pub(crate) fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Polar limits the images are tested under, the hemisphere first.
+    pub(crate) const LIMITS: [f64; 4] = [FRAC_PI_2, 1.3, 0.9, 0.5];
+}

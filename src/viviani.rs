@@ -728,20 +728,8 @@ mod tests {
     }
 
     const SOLVE_STEPS_FOR_TESTS: usize = 256;
+    use crate::feasibility::checks::{uniform, LIMITS};
     use crate::feasibility::Verdict;
-
-    /// Deterministic uniform numbers in [0, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
-    const LIMITS: [f64; 4] = [FRAC_PI_2, 1.3, 0.9, 0.5];
 
     #[test]
     fn edges_rise_in_eta() {
