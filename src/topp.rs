@@ -60,7 +60,8 @@ pub const MAX_BEND: f64 = 0.1;
 /// Equally spaced points per grid interval (and its two ends) at which the profile is verified.
 pub const VERIFY_POINTS: usize = 40;
 
-/// Samples within this fraction of a bound are searched for a peak between them.
+/// Samples within this fraction of a bound are searched for a peak between them; of a limit's
+/// rows at a cut, those within it of their bound (or beyond) are added ([`Row::near_bound`]).
 const PEAK_BAND: f64 = 1e-3;
 
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
