@@ -1458,6 +1458,11 @@ fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constrai
 pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], intervals: usize) -> Result<Profile, TimingError> {
     let all: Vec<&dyn Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
     let mut profile = fastest(path, &all, intervals)?;
+    // A duration beyond the largest double (a line of 1.8e308 m at 0.6 m/s): nothing to average
+    // over a window in time (the window search ran on NaN and did not end).
+    if !profile.duration().is_finite() {
+        return Err(TimingError::Unrepresentable);
+    }
     if all.iter().any(|c| c.order() >= 3) {
         profile = jerk_limited(path, &profile, &all);
     }
