@@ -40,6 +40,12 @@ const SECOND: [f64; 9] = [-1.0 / 560.0, 8.0 / 315.0, -0.2, 1.6, -205.0 / 72.0, 1
 const MAX_ITERATIONS: usize = 40;
 const CONVERGED: f64 = 1e-12;
 
+/// On a fine step the `c / step^2` blocks amplify rounding, and the corrections stall at a floor
+/// above `CONVERGED`: Newton stops once `STALL` iterations have not improved on the smallest
+/// correction, and keeps the iterate if that floor is below `ROUNDING_FLOOR R`.
+const STALL: usize = 3;
+const ROUNDING_FLOOR: f64 = 1e-6;
+
 /// Bytes a grid node needs (the band of its two rows and the node's vectors).
 const NODE_BYTES: u128 = 2 * (2 * 9 + 9 + 1) * 8 + 256;
 
@@ -272,14 +278,14 @@ fn loads_of(positions: &[[f64; 2]], ends: [[f64; 2]; 2], step: f64) -> Vec<Load>
         .collect()
 }
 
-/// Newton's method on the grid of `motions`; the last iterate, its iterations and its last
-/// correction (in `R`).
-fn solve(body: &Hemisphere, motions: &[Motion], step: f64) -> (Vec<[f64; 2]>, usize, f64) {
+/// Newton's method on the grid of `motions`; the last iterate, its iterations, its last
+/// correction (in `R`) and whether it converged (to `CONVERGED`, or to the rounding floor).
+fn solve(body: &Hemisphere, motions: &[Motion], step: f64) -> (Vec<[f64; 2]>, usize, f64, bool) {
     let n = motions.len();
     let ends = [equilibrium(body, &motions[0]), equilibrium(body, &motions[n - 1])];
     let mut positions: Vec<[f64; 2]> = motions.iter().map(|m| equilibrium(body, m)).collect();
     let bandwidth = 2 * HALF_WIDTH + 1;
-    let mut correction = f64::INFINITY;
+    let (mut correction, mut smallest, mut smallest_at) = (f64::INFINITY, f64::INFINITY, 0);
     for iteration in 1..=MAX_ITERATIONS {
         let loads = loads_of(&positions, ends, step);
         let mut band = Band::new(2 * n, bandwidth, bandwidth);
@@ -300,21 +306,27 @@ fn solve(body: &Hemisphere, motions: &[Motion], step: f64) -> (Vec<[f64; 2]>, us
             }
         }
         if !band.solve(&mut rhs) {
-            return (positions, iteration, f64::INFINITY);
+            return (positions, iteration, f64::INFINITY, false);
         }
         correction = rhs.iter().fold(0.0f64, |m, x| m.max(x.abs())) / body.radius();
         if !correction.is_finite() {
-            return (positions, iteration, f64::INFINITY);
+            return (positions, iteration, f64::INFINITY, false);
         }
         for (p, d) in positions.iter_mut().zip(rhs.chunks_exact(2)) {
             p[0] -= d[0];
             p[1] -= d[1];
         }
+        if correction < smallest {
+            (smallest, smallest_at) = (correction, iteration);
+        }
         if correction <= CONVERGED {
-            return (positions, iteration, correction);
+            return (positions, iteration, correction, true);
+        }
+        if iteration - smallest_at >= STALL {
+            return (positions, iteration, correction, smallest <= ROUNDING_FLOOR);
         }
     }
-    (positions, MAX_ITERATIONS, correction)
+    (positions, MAX_ITERATIONS, correction, false)
 }
 
 /// The feedforward of `motions`, the body's motion at `t_i = i step` from `t = 0` (at rest) to the
@@ -339,19 +351,22 @@ pub fn feedforward(body: &Hemisphere, step: f64, motions: &[Motion]) -> Result<F
         let reason = "the load's equation has no decaying tails at the rests".into();
         return Err(FeedforwardError::InvalidArgument { argument: "motions", reason });
     }
-    // The tails start within 2 face radii of the equilibrium and decay like exp(-rate |t|).
-    let scale = 2.0 * body.face_radius() / body.radius();
-    let mut pad = ((scale / (0.1 * TAIL)).ln() / (rate * step)).ceil().max(HALF_WIDTH as f64);
+    // The tails start within 2 face radii of the equilibrium and decay like exp(-rate |t|): the
+    // pad that bound needs, or 16 motions' length, is the most. The first solve bounds the start
+    // by a face no wider than the body, and the pad doubles while the tails are not cut.
+    let pad_for = |scale: f64| ((scale / (0.1 * TAIL)).ln() / (rate * step)).ceil().max(HALF_WIDTH as f64);
+    let most = pad_for(2.0 * body.face_radius() / body.radius()).max(16.0 * motions.len() as f64);
+    let mut pad = pad_for(2.0 * body.face_radius().min(body.radius()) / body.radius());
     loop {
         let k = pad as usize;
         let nodes = motions.len() as u128 + 2 * k as u128;
         budget::check("duration", nodes, NODE_BYTES).map_err(FeedforwardError::TooLarge)?;
         let grid: Vec<Motion> =
             std::iter::repeat_n(start, k).chain(motions.iter().copied()).chain(std::iter::repeat_n(end, k)).collect();
-        let (positions, iterations, correction) = solve(body, &grid, step);
+        let (positions, iterations, correction, converged) = solve(body, &grid, step);
         let t0 = -(k as f64) * step;
         let off_face = positions.iter().position(|p| !body.on_face(*p));
-        if correction > CONVERGED {
+        if !converged {
             return Err(match off_face {
                 Some(i) => FeedforwardError::Limit { limit: Limit::Face, time: t0 + i as f64 * step },
                 None => FeedforwardError::NoConvergence { correction },
@@ -360,7 +375,7 @@ pub fn feedforward(body: &Hemisphere, step: f64, motions: &[Motion]) -> Result<F
         let ends = [equilibrium(body, &start), equilibrium(body, &end)];
         let away = |p: [f64; 2], e: [f64; 2]| (p[0] - e[0]).hypot(p[1] - e[1]) / body.radius();
         let tail = away(positions[0], ends[0]).max(away(positions[positions.len() - 1], ends[1]));
-        if tail > TAIL && pad < 16.0 * motions.len() as f64 {
+        if tail > TAIL && pad < most {
             pad *= 2.0;
             continue;
         }
@@ -462,6 +477,38 @@ mod tests {
         // Still at the start until the body should move.
         let early = &sim.states[((-0.3 - ff.t0) / (2.0 * step)).round() as usize];
         assert!(early.u_a.abs() < 1e-7 * r, "{early:?}");
+    }
+
+    #[test]
+    fn on_a_fine_step_newton_stops_at_its_rounding_floor_and_the_result_executes() {
+        // At 0.2 ms the c / step^2 blocks put the corrections' rounding floor above CONVERGED:
+        // Newton used to iterate on noise to its limit and refuse the motion.
+        let body = paper_body();
+        let r = body.radius();
+        let (distance, duration, step): (f64, f64, f64) = (0.2, 3.0, 2e-4);
+        let nodes = (duration / step).round() as usize;
+        let motions: Vec<Motion> = (0..=nodes).map(|i| roll_along_x(distance, duration, i as f64 * step, r)).collect();
+        let ff = feedforward(&body, step, &motions).unwrap();
+        assert!(ff.iterations < MAX_ITERATIONS, "{}", ff.iterations);
+        let start =
+            Start { state: ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.0, v_a: 0.0, psi: 0.0 }, angular_velocity: [0.0; 2] };
+        let sim = roll_dynamics(&body, &start, ff.t0, 2.0 * step, &ff.loads);
+        let end = sim.states.last().unwrap();
+        let miss = [(end.u_a - distance) / r, end.v_a / r, end.u_o + distance / r, end.v_o, end.psi];
+        assert!(miss.iter().all(|x| x.abs() < 1e-6), "{miss:?}");
+    }
+
+    #[test]
+    fn a_face_far_wider_than_the_body_does_not_widen_the_tails_a_motion_needs() {
+        // The tails' bound grows with the face's radius; the load of this roll keeps near the
+        // centre, so the span and the loads are those of the body's own face.
+        let body = paper_body();
+        let wide = Hemisphere::new(&Parameters { face_radius: Some(1e200), ..Parameters::solid(0.2, 1.0, 1.0) }).unwrap();
+        let step = 1e-3;
+        let motions: Vec<Motion> = (0..=3000).map(|i| roll_along_x(0.2, 3.0, i as f64 * step, body.radius())).collect();
+        let (own, wider) = (feedforward(&body, step, &motions).unwrap(), feedforward(&wide, step, &motions).unwrap());
+        assert_eq!((own.t0, own.loads.len()), (wider.t0, wider.loads.len()));
+        assert_eq!(own.loads, wider.loads);
     }
 
     #[test]
