@@ -868,24 +868,16 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
     let continuous = constraints.iter().any(|c| c.order() >= 3);
     let grid = Grid::new(path, intervals, continuous)?;
     let n = grid.intervals();
-    let mut rows: Vec<Rows> = (0..n)
-        .map(|i| {
-            let mut r = Rows { rows: vec![], owner: vec![] };
-            for (k, c) in constraints.iter().enumerate() {
-                c.rows(grid.jets[i].first().expect("an interval's start"), &mut r.rows);
-                let mut end = vec![];
-                c.rows(grid.jets[i].last().expect("an interval's end"), &mut end);
-                r.rows.extend(end.into_iter().map(|row| row.shifted(grid.delta(i))));
-                r.owner.resize(r.rows.len(), k);
-            }
-            r
-        })
-        .collect();
+    let mut rows = grid_rows(&grid, constraints);
     let mut rounds = 0;
     // Per interval, the arcs last verified and what the verification found.
     let mut verified: Vec<Option<(Vec<Arc>, Verified)>> = vec![None; n];
+    // The last solve, and the intervals that got rows since.
+    let mut solution: Option<Solution> = None;
+    let mut changed = vec![true; n];
     loop {
-        let (x, arcs, active) = solve(&grid, &rows)?;
+        let now = solve(&grid, &rows, &changed, solution.as_ref())?;
+        let arcs = &now.arcs;
         // Verification of every interval whose motion changed (or that got rows last round), in
         // parallel; the others' results stand.
         let tighten = rounds < MAX_ROUNDS;
@@ -896,20 +888,23 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
                 again.then(|| verify(&grid, i, &arcs[i], constraints, tighten))
             })
             .collect();
-        let mut added = false;
+        changed.fill(false);
         for (i, result) in results.into_iter().enumerate() {
             if let Some(v) = result {
                 for &(c, row) in &v.rows {
                     rows[i].rows.push(row);
                     rows[i].owner.push(c);
                 }
-                added |= !v.rows.is_empty();
+                changed[i] = !v.rows.is_empty();
                 verified[i] = Some((arcs[i].clone(), v));
             }
         }
+        let added = changed.contains(&true);
         let utilization =
             (0..constraints.len()).map(|c| verified.iter().flatten().map(|(_, v)| v.used[c]).fold(0.0f64, f64::max)).collect();
         if !added {
+            let active = now.active();
+            let Solution { x, arcs, .. } = now;
             let (knots, values, coefficients) = time_law(&arcs);
             let piece_starts = (0..n).filter(|&i| i == 0 || grid.piece[i] != grid.piece[i - 1]).collect();
             let free = (f64::NEG_INFINITY, f64::INFINITY);
@@ -939,6 +934,7 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
             profile.unlimited_duration = profile.duration();
             return Ok(profile);
         }
+        solution = Some(now);
         rounds += 1;
     }
 }
@@ -1055,13 +1051,60 @@ fn motion_at(arcs: &[Arc], s: f64) -> Motion {
     Motion { speed: x.sqrt(), acceleration: arc.u, jerk: 0.0 }
 }
 
-#[allow(clippy::type_complexity, reason = "the profile's three parts")]
-fn solve(grid: &Grid, rows: &[Rows]) -> Result<(Vec<f64>, Vec<Vec<Arc>>, Vec<Option<usize>>), TimingError> {
+/// Every interval's rows at its two ends.
+fn grid_rows(grid: &Grid, constraints: &[&dyn Constraint]) -> Vec<Rows> {
+    (0..grid.intervals())
+        .map(|i| {
+            let mut r = Rows { rows: vec![], owner: vec![] };
+            for (k, c) in constraints.iter().enumerate() {
+                c.rows(grid.jets[i].first().expect("an interval's start"), &mut r.rows);
+                let mut end = vec![];
+                c.rows(grid.jets[i].last().expect("an interval's end"), &mut end);
+                r.rows.extend(end.into_iter().map(|row| row.shifted(grid.delta(i))));
+                r.owner.resize(r.rows.len(), k);
+            }
+            r
+        })
+        .collect()
+}
+
+/// A solve's result: the controllable sets' upper ends, `x` at the grid points, each interval's
+/// arcs and the limits its solve found active at its start and at its end. The next round's
+/// solve recomputes only what its new rows change.
+#[derive(Clone, Debug, Default)]
+struct Solution {
+    top: Vec<f64>,
+    x: Vec<f64>,
+    arcs: Vec<Vec<Arc>>,
+    ends: Vec<(Option<usize>, Option<usize>)>,
+}
+
+impl Solution {
+    /// The limit active at each grid point (`None`: none), by its index among the constraints.
+    fn active(&self) -> Vec<Option<usize>> {
+        let n = self.ends.len();
+        (0..=n).map(|i| (i > 0).then(|| self.ends[i - 1].1).flatten().or(self.ends.get(i).and_then(|e| e.0))).collect()
+    }
+}
+
+/// How close, relative to the scale of `u`, a row's bound on `u` comes to the reach's for both to
+/// set it.
+const TIE: f64 = 1e-12;
+
+/// The TOPP-RA passes over `rows`. With the solution `before` of the same grid, an interval whose
+/// rows are not `changed` and whose inputs are `before`'s keeps its result, which computing it
+/// again would give.
+fn solve(grid: &Grid, rows: &[Rows], changed: &[bool], before: Option<&Solution>) -> Result<Solution, TimingError> {
     let n = grid.intervals();
+    let kept = |i: usize| before.filter(|_| !changed[i]);
     // Backward pass: the controllable sets' upper ends (their lower ends are 0: at rest every
     // kinematic limit is kept with u = 0).
     let mut top = vec![0.0; n + 1];
     for i in (0..n).rev() {
+        if let Some(b) = kept(i).filter(|b| b.top[i + 1] == top[i + 1]) {
+            top[i] = b.top[i];
+            continue;
+        }
         let reach = (0.0, top[i + 1]);
         if u_range(&rows[i], 0.0, grid.delta(i), reach).is_none() {
             return Err(TimingError::Stalled { s: grid.s[i] });
@@ -1072,38 +1115,51 @@ fn solve(grid: &Grid, rows: &[Rows]) -> Result<(Vec<f64>, Vec<Vec<Arc>>, Vec<Opt
         }
     }
     // Forward pass: the greatest u that keeps the rows and stays controllable.
-    let mut x = vec![0.0; n + 1];
-    let mut active = vec![None; n + 1];
-    let mut arcs = Vec::with_capacity(n);
+    let mut out = Solution { top: vec![], x: vec![0.0; n + 1], arcs: Vec::with_capacity(n), ends: Vec::with_capacity(n) };
+    let x = &mut out.x;
     for i in 0..n {
+        let same = |b: &&Solution| b.x[i] == x[i] && b.top[i] == top[i] && b.top[i + 1] == top[i + 1];
+        if let Some(b) = kept(i).filter(same) {
+            out.arcs.push(b.arcs[i].clone());
+            out.ends.push(b.ends[i]);
+            x[i + 1] = b.x[i + 1];
+            continue;
+        }
         let delta = grid.delta(i);
         let reach = (0.0, top[i + 1]);
         let range = u_range(&rows[i], x[i], delta, reach);
-        let (u, by) = match range {
+        let (u, mut by) = match range {
             Some((_, hi, _, hi_by)) => (hi, hi_by),
             // x_i a rounding above the controllable set's end: brake as hard as the set allows.
             None => ((top[i + 1] - x[i]) / (2.0 * delta), None),
         };
+        if by.is_none() {
+            // The reach and a row that set u alike (to roundings of u's scale): the row is active.
+            let scale = u.abs() + x[i] / (2.0 * delta);
+            let free = (f64::NEG_INFINITY, f64::INFINITY);
+            by = u_range(&rows[i], x[i], delta, free).filter(|r| r.1 - u <= TIE * scale).and_then(|r| r.3);
+        }
         let next = (x[i] + 2.0 * delta * u).clamp(0.0, top[i + 1]);
         let (v0, v1) = (x[i].sqrt(), next.sqrt());
         if v0 + v1 == 0.0 {
             return Err(TimingError::Stalled { s: grid.s[i] });
         }
         let mut interval = vec![Arc { s0: grid.s[i], v0, u: (next - x[i]) / (2.0 * delta), dt: run_time(delta, v0, v1) }];
+        let mut ends = (by, None);
         // A switch from accelerating to braking: the reach sets u while x_i is inside the
         // controllable set (on a braking curve, x_i = top_i, the single arc is the braking one).
         let inside = x[i] < top[i] * (1.0 - SWITCH_MARGIN);
-        if by.is_some() {
-            active[i] = active[i].or(by);
-        } else if let Some(split) = inside.then(|| switch_inside(&rows[i], x[i], next, delta, grid.s[i])).flatten() {
-            interval = split.0;
-            active[i] = active[i].or(split.1);
-            active[i + 1] = split.2;
+        if by.is_none() {
+            if let Some(split) = inside.then(|| switch_inside(&rows[i], x[i], next, delta, grid.s[i])).flatten() {
+                (interval, ends) = (split.0, (split.1, split.2));
+            }
         }
-        arcs.push(interval);
+        out.arcs.push(interval);
+        out.ends.push(ends);
         x[i + 1] = next;
     }
-    Ok((x, arcs, active))
+    out.top = top;
+    Ok(out)
 }
 
 /// Inside an interval whose greedy `u` is set by the reach: accelerate with the largest `u` the
@@ -1596,6 +1652,33 @@ mod tests {
             theta: -1.640965303278847,
         };
         Maneuver::new(&step, 4).unwrap()
+    }
+
+    #[test]
+    fn a_solve_that_keeps_the_unchanged_intervals_is_the_full_solve() {
+        let maneuver = paper_circle_maneuver();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
+        let limits = Limits::new(Some(0.05), Some(0.2), None, Norm::Box).unwrap();
+        let boxed = limits.constraints();
+        let constraints: Vec<&dyn Constraint> = boxed.iter().map(|c| c.as_ref()).collect();
+        let grid = Grid::new(&path, 1000, false).unwrap();
+        let n = grid.intervals();
+        let mut rows = grid_rows(&grid, &constraints);
+        let first = solve(&grid, &rows, &vec![true; n], None).unwrap();
+        // A slower speed limit at the start of one interval: a change that runs back along the
+        // braking curve before it and forward until the profile joins the old one again.
+        let mut changed = vec![false; n];
+        for i in [400, 401, 700] {
+            let mut slower = vec![];
+            Speed { bound: 0.03, norm: Norm::Box }.rows(&grid.jets[i][0], &mut slower);
+            rows[i].owner.extend(std::iter::repeat_n(0, slower.len()));
+            rows[i].rows.extend(slower);
+            changed[i] = true;
+        }
+        let kept = solve(&grid, &rows, &changed, Some(&first)).unwrap();
+        let full = solve(&grid, &rows, &vec![true; n], None).unwrap();
+        assert!(kept.x != first.x, "the change matters");
+        assert_eq!((&kept.top, &kept.x, &kept.arcs, &kept.ends), (&full.top, &full.x, &full.arcs, &full.ends));
     }
 
     #[test]
