@@ -4,10 +4,11 @@
 //! between them.
 
 use crate::budget::{self, TooLarge};
-use crate::families::{Method, MovementStep};
+use crate::curves::Segment;
+use crate::families::{Method, MovementStep, Piece};
 use crate::geodesic::{self, ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
-use crate::kinematics::PlaneState;
+use crate::kinematics::{BodyCurve, HalfAngle, PlaneState};
 use crate::{execution, families, maps, planner, topp, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -585,6 +586,26 @@ fn polar_angles<'py>(
     Ok(u_o.iter().zip(v_o).map(|(&u, &v)| geodesic::polar_angle(u, v)).collect::<Vec<f64>>().into_pyarray(py))
 }
 
+/// The smooth pieces of one movement step: each piece's span of `phi` and the body speed
+/// `|c_phi|` at its middle (constant along the piece for a family with several pieces).
+#[pyfunction]
+fn pieces<'py>(
+    py: Python<'py>,
+    method_name: &str,
+    a: f64,
+    b: f64,
+    radius: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let segments = movement_step(method_name, a, b, 0.0, radius)?.segments();
+    let speed = |s: &Segment<Piece>| {
+        let t = s.piece.at(&HalfAngle::new(0.5 * s.length)).tangent;
+        (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt()
+    };
+    let lengths: Vec<f64> = segments.iter().map(|s| s.length).collect();
+    let speeds: Vec<f64> = segments.iter().map(speed).collect();
+    Ok((lengths.into_pyarray(py), speeds.into_pyarray(py)))
+}
+
 /// Body-frame points of one movement step at the step's `phi` (in `[0, 4 pi]`).
 #[pyfunction]
 fn body_curve<'py>(
@@ -797,6 +818,13 @@ fn admissible<'py>(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasibleTarget", m.py().get_type::<InfeasibleTarget>())?;
     m.add("SOLVE_STEPS", planner::SOLVE_STEPS)?;
+    m.add("METHODS", Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
+    let boxes = PyDict::new(m.py());
+    for &method in Method::ALL {
+        boxes.set_item(method.name(), method.map_box())?;
+    }
+    m.add("MAP_BOXES", boxes)?;
+    m.add("CORNERED", Method::ALL.iter().filter(|m| m.corners()).map(|m| m.name()).collect::<Vec<_>>())?;
     m.add("MAX_RESIDUAL", planner::MAX_RESIDUAL)?;
     m.add("MAX_SEARCHED_N", planner::MAX_SEARCHED_N)?;
     m.add("MAX_N", planner::MAX_N)?;
@@ -813,6 +841,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_between, m)?)?;
     m.add_function(wrap_pyfunction!(geodesic_states, m)?)?;
     m.add_function(wrap_pyfunction!(body_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(pieces, m)?)?;
     m.add_function(wrap_pyfunction!(polar_angles, m)?)?;
     m.add_function(wrap_pyfunction!(path_points, m)?)?;
     m.add_function(wrap_pyfunction!(fastest_plan, m)?)?;

@@ -25,6 +25,10 @@ pub struct CircleSteps;
 
 impl StepFamily for CircleSteps {
     const NAME: &'static str = "circles";
+    // The circles meet at the pole tangent to the heading.
+    const CORNERS: bool = false;
+    // The hemisphere limit of both radii.
+    const MAP_BOX: [[f64; 2]; 2] = [[0.0, FRAC_1_SQRT_2], [0.0, FRAC_1_SQRT_2]];
     type Piece = Circle<f64>;
     type Image = CircleImage;
 

@@ -39,6 +39,20 @@ macro_rules! registry {
                 }
             }
 
+            /// [`StepFamily::MAP_BOX`].
+            pub fn map_box(self) -> [[f64; 2]; 2] {
+                match self {
+                    $(Method::$variant => <$family as StepFamily>::MAP_BOX,)+
+                }
+            }
+
+            /// [`StepFamily::CORNERS`].
+            pub fn corners(self) -> bool {
+                match self {
+                    $(Method::$variant => <$family as StepFamily>::CORNERS,)+
+                }
+            }
+
             /// The smooth pieces of the step `(a, b)` turned by `heading`, in order of `phi`.
             pub fn segments(self, a: f64, b: f64, radius: f64, heading: Heading) -> Vec<Segment<Piece>> {
                 match self {
@@ -130,6 +144,12 @@ macro_rules! registry {
                     $(Image::$variant(i) => i.range_within(eta),)+
                 }
             }
+
+            fn h_max(&self) -> f64 {
+                match self {
+                    $(Image::$variant(i) => i.h_max(),)+
+                }
+            }
         }
     };
 }
@@ -139,6 +159,10 @@ registry! {
     Circles => crate::circles::CircleSteps,
     /// The generalized Viviani curve (33)-(34).
     Viviani => crate::viviani::VivianiSteps,
+    /// The isosceles geodesic triangle with its apex at the south pole (ref. 17 of the paper).
+    Triangle => crate::triangle::TriangleSteps,
+    /// The geodesic rectangle with one vertex at the south pole (refs. 18 and 19 of the paper).
+    Rectangle => crate::rectangle::RectangleSteps,
 }
 
 impl Method {
@@ -255,9 +279,12 @@ mod tests {
             }
             let last = segments.last().unwrap();
             assert!((last.start + last.length - 4.0 * std::f64::consts::PI).abs() < 1e-14, "{method:?}");
-            // The shape's polar extent is the largest polar angle of its body points.
+            // The shape's polar extent is the largest polar angle of its body points, sampled
+            // densely and at the junctions of its pieces (a polygon's farthest points are vertices).
             let farthest = (0..=4000)
-                .map(|i| (-step.point(4.0 * std::f64::consts::PI * i as f64 / 4000.0)[2] / 0.2).clamp(-1.0, 1.0).acos())
+                .map(|i| 4.0 * std::f64::consts::PI * i as f64 / 4000.0)
+                .chain(segments.iter().map(|s| s.start))
+                .map(|phi| (-step.point(phi)[2] / 0.2).clamp(-1.0, 1.0).acos())
                 .fold(0.0, f64::max);
             assert!(farthest <= step.max_polar_angle() + 1e-12 && farthest > step.max_polar_angle() - 1e-4, "{method:?}");
         }

@@ -52,6 +52,13 @@ pub trait StepFamily {
     /// The family's name, as Python spells it (`method="..."`).
     const NAME: &'static str;
 
+    /// Whether the body curve has a corner at every junction of two pieces, and of two steps: the
+    /// motion must stop there, and only time laws at rest at every junction apply.
+    const CORNERS: bool;
+
+    /// The box `[[a_lo, a_hi], [b_lo, b_hi]]` of `(a/R, b/R)` that a step map of the family covers.
+    const MAP_BOX: [[f64; 2]; 2];
+
     /// A smooth piece of the family's body curve.
     type Piece: SmoothPiece;
 

@@ -25,6 +25,13 @@ impl<T: Real> HalfAngle<T> {
         Self { sin, cos }
     }
 
+    /// `phi` itself, for `phi` in `(-2 pi, 2 pi)`: `4 atan(sin(phi / 2) / (1 + cos(phi / 2)))`, the
+    /// tangent half-angle formula applied to `phi / 2`.
+    #[inline(always)]
+    pub fn phi(&self) -> T {
+        (self.sin / (self.cos + 1.0)).atan() * 4.0
+    }
+
     /// `sin(phi)`.
     #[inline(always)]
     pub fn sin_full(&self) -> T {

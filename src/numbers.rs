@@ -30,6 +30,8 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// The sine and the cosine.
     fn sin_cos(self) -> (Self, Self);
+    /// The arc tangent, in `(-pi / 2, pi / 2)`.
+    fn atan(self) -> Self;
     /// The largest magnitude of the real part(s): a bound that picks a code path for all lanes.
     fn max_abs(self) -> f64;
 }
@@ -42,6 +44,10 @@ impl<T: DualNum<Primitive = f64> + Copy> Real for T {
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         DualNum::sin_cos(&self)
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        DualNum::atan(&self)
     }
     #[inline(always)]
     fn max_abs(self) -> f64 {
@@ -149,6 +155,10 @@ impl<const L: usize> Real for Lanes<L> {
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         (self.map(f64::sin), self.map(f64::cos))
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        self.map(f64::atan)
     }
     #[inline(always)]
     fn max_abs(self) -> f64 {
@@ -284,6 +294,10 @@ impl Real for Dual2 {
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.re.sin_cos();
         (self.chain(s, c), self.chain(c, -s))
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        self.chain(self.re.atan(), 1.0 / (1.0 + self.re * self.re))
     }
     #[inline(always)]
     fn max_abs(self) -> f64 {

@@ -426,7 +426,7 @@ pub fn verified_end(step: &MovementStep, n: usize, start: PlaneState<f64>) -> Op
         let grids = match cached {
             Some(grids) => grids,
             None => {
-                built = segment_grids(&segments, steps);
+                built = segment_grids(&segments, steps, VERIFY_MULTIPLE);
                 &built
             }
         };
@@ -509,23 +509,28 @@ type Layout = Vec<(f64, f64)>;
 fn first_verify_grids<P>(method: Method, segments: &[Segment<P>]) -> Option<&'static [PhiGrid]> {
     static CELLS: [OnceLock<(Layout, Vec<PhiGrid>)>; Method::ALL.len()] = [const { OnceLock::new() }; Method::ALL.len()];
     let layout = segments.iter().map(|s| (s.start, s.length));
-    let (cached, grids) =
-        CELLS[method.index()].get_or_init(|| (layout.clone().collect(), segment_grids(segments, 2 * SOLVE_STEPS)));
+    let (cached, grids) = CELLS[method.index()]
+        .get_or_init(|| (layout.clone().collect(), segment_grids(segments, 2 * SOLVE_STEPS, VERIFY_MULTIPLE)));
     cached.iter().copied().eq(layout).then_some(grids.as_slice())
 }
 
-/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length.
-pub(crate) fn segment_grids<P>(segments: &[Segment<P>], steps_per_step: usize) -> Vec<PhiGrid> {
-    let steps = segment_steps(segments, steps_per_step);
+/// The multiple of RK4 steps each segment's grid of a verification level has: its three levels
+/// (RK4 with the grid's steps, half and a quarter as many) take whole steps.
+const VERIFY_MULTIPLE: usize = 4;
+
+/// One RK4 grid per segment, `steps_per_step` shared among the segments by `phi` length, each a
+/// `multiple` of steps.
+pub(crate) fn segment_grids<P>(segments: &[Segment<P>], steps_per_step: usize, multiple: usize) -> Vec<PhiGrid> {
+    let steps = segment_steps(segments, steps_per_step, multiple);
     segments.iter().zip(steps).map(|(s, steps)| PhiGrid::new(0.0, s.length, steps)).collect()
 }
 
 /// The RK4 steps of each segment's grid in [`segment_grids`]: `steps_per_step` in all (rounded
-/// where the segments end, so that odd counts are not rounded up twice), at least one a segment.
-fn segment_steps<P>(segments: &[Segment<P>], steps_per_step: usize) -> Vec<usize> {
-    let end = |s: &Segment<P>| (steps_per_step as f64 * (s.start + s.length) / (4.0 * PI)).round() as usize;
-    let start = |s: &Segment<P>| (steps_per_step as f64 * s.start / (4.0 * PI)).round() as usize;
-    segments.iter().map(|s| (end(s) - start(s)).max(1)).collect()
+/// where the segments end to a `multiple`, so that odd counts are not rounded up twice), at least
+/// one `multiple` a segment.
+fn segment_steps<P>(segments: &[Segment<P>], steps_per_step: usize, multiple: usize) -> Vec<usize> {
+    let at = |phi: f64| multiple * (steps_per_step as f64 * phi / (4.0 * PI * multiple as f64)).round() as usize;
+    segments.iter().map(|s| (at(s.start + s.length) - at(s.start)).max(multiple)).collect()
 }
 
 /// A maneuver sampled at every RK4 node. `stage` numbers the stages of a composite plan (0 for
@@ -586,7 +591,7 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
         .map(|motion| match motion {
             Motion::Steps(_, 0) => 0,
             Motion::Steps(step, n) => {
-                segment_steps(&step.segments(), samples_per_step).iter().map(|&s| s as u128).sum::<u128>() * *n as u128
+                segment_steps(&step.segments(), samples_per_step, 1).iter().map(|&s| s as u128).sum::<u128>() * *n as u128
             }
             Motion::Geodesic(_) => samples_per_step as u128,
         })
@@ -610,7 +615,7 @@ pub fn simulate_motions(start: &ContactState, motions: &[Motion], samples_per_st
             Motion::Steps(_, 0) => {}
             Motion::Steps(step, n) => {
                 let segments = step.segments();
-                let grids = segment_grids(&segments, samples_per_step);
+                let grids = segment_grids(&segments, samples_per_step, 1);
                 for k in 0..*n {
                     for (j, (seg, grid)) in segments.iter().zip(&grids).enumerate() {
                         let offset = 4.0 * PI * k as f64 + seg.start;
@@ -913,17 +918,21 @@ mod tests {
     #[test]
     fn a_target_too_far_for_n_names_a_larger_n() {
         for &method in Method::ALL {
-            // h_des / R = 5.6: beyond one step of either method (at most 3.2 R and 2.1 R).
-            let request = Request { n: Steps::Given(1), target: [1.0, 0.5], ..paper_example(method) };
-            match plan(&request) {
-                Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => {
-                    assert!(m > 1);
-                    assert_eq!(plan(&Request { n: Steps::Auto, ..request }).unwrap().n, m);
-                    assert!(plan(&Request { n: Steps::Given(m), ..request }).is_ok());
-                    assert!(plan(&Request { n: Steps::Given(m - 1), ..request }).is_err());
+            // h_des / R = 5.6: beyond one step of the paper's methods (at most 3.2 R and 2.1 R);
+            // a polygon's n steps never reach it, but 0.15 m is beyond one triangle step (h < |eta| R)
+            // and 0.09 m beyond one rectangle step (h < 0.8 R |eta|).
+            let far = [[1.0, 0.5], [0.12, 0.09], [0.072, 0.054]].into_iter().find_map(|target| {
+                let request = Request { n: Steps::Given(1), target, ..paper_example(method) };
+                match plan(&request) {
+                    Err(PlanError::Infeasible { smallest_n: Some(m), .. }) => Some((request, m)),
+                    _ => None,
                 }
-                other => panic!("{other:?}"),
-            }
+            });
+            let (request, m) = far.unwrap_or_else(|| panic!("{method:?}: no target beyond one step names a larger n"));
+            assert!(m > 1);
+            assert_eq!(plan(&Request { n: Steps::Auto, ..request }).unwrap().n, m);
+            assert!(plan(&Request { n: Steps::Given(m), ..request }).is_ok());
+            assert!(plan(&Request { n: Steps::Given(m - 1), ..request }).is_err());
         }
     }
 
@@ -939,15 +948,26 @@ mod tests {
 
     #[test]
     fn a_polar_limit_holds_for_every_step() {
-        for &method in Method::ALL {
-            let free = plan(&paper_example(method)).unwrap();
-            let limit = 0.8 * free.max_polar_angle_reached;
-            let request = Request { max_polar_angle: limit, n: Steps::Auto, ..paper_example(method) };
+        // A polygon's n equal steps under a tighter limit reach only targets of a smaller h_des /
+        // |psi_des| (its h / |eta| falls with the polar extent): nearer targets, milder limits.
+        let cases = [
+            (Method::Circles, [0.2, 0.3], 0.8),
+            (Method::Viviani, [0.2, 0.3], 0.8),
+            (Method::Triangle, [0.01, 0.015], 0.8),
+            (Method::Rectangle, [0.04, 0.06], 0.95),
+        ];
+        for (method, target, tighter) in cases {
+            let example = Request { target, ..paper_example(method) };
+            let free = plan(&example).unwrap();
+            let limit = tighter * free.max_polar_angle_reached;
+            let request = Request { max_polar_angle: limit, n: Steps::Auto, ..example };
             let p = plan(&request).unwrap();
-            assert!(p.max_polar_angle_reached <= limit && p.n > 4, "{p:?}");
+            assert!(p.max_polar_angle_reached <= limit && p.n > 4, "{method:?}: {p:?}");
             // The curve's largest polar angle, from the body points.
             let farthest = (0..=4000)
-                .map(|i| (-p.step.point(4.0 * PI * i as f64 / 4000.0)[2] / p.step.radius).clamp(-1.0, 1.0).acos())
+                .map(|i| 4.0 * PI * i as f64 / 4000.0)
+                .chain(p.step.segments().iter().map(|s| s.start)) // a polygon's vertices
+                .map(|phi| (-p.step.point(phi)[2] / p.step.radius).clamp(-1.0, 1.0).acos())
                 .fold(0.0, f64::max);
             assert!(farthest <= p.max_polar_angle_reached + 1e-12 && farthest > p.max_polar_angle_reached - 1e-6);
             assert!(plan(&Request { n: Steps::Given(p.n - 1), ..request }).is_err());
@@ -1062,8 +1082,11 @@ mod tests {
     #[test]
     fn plans_between_states_reach_the_goal_by_re_simulation() {
         let start = ContactState { u_o: 0.4, v_o: -0.3, u_a: 0.05, v_a: -0.1, psi: 0.7 };
-        let goal = ContactState { u_o: -0.2, v_o: 0.5, u_a: 0.25, v_a: 0.2, psi: -1.0 };
+        let far = ContactState { u_o: -0.2, v_o: 0.5, u_a: 0.25, v_a: 0.2, psi: -1.0 };
         for &method in Method::ALL {
+            // A goal nearer the start where n equal polygon steps do not reach the far one.
+            let near = ContactState { u_a: 0.08, v_a: -0.02, ..far };
+            let goal = if plan_between(&between(method, start, far)).is_ok() { far } else { near };
             let composite = plan_between(&between(method, start, goal)).unwrap();
             assert!(composite.first.is_some() && composite.parking.is_some() && composite.last.is_some());
             assert!(composite.residual < 1e-9, "{composite:?}");

@@ -56,10 +56,15 @@
 //! polar extent is the largest polar angle of its vertices; [`Arc::max_polar_angle`] computes the
 //! general case, interior maximum included.
 
+use crate::budget::TooLarge;
+use crate::curves::{Heading, Segment, SmoothPiece};
+use crate::family::{sweep, Shape, StepFamily, StepJacobian};
+use crate::feasibility::Region;
 use crate::geodesic::{twist, ContactState};
+use crate::integration::Scheme;
 use crate::kinematics::{chart_coordinates, BodyCurve, CurvePoint, HalfAngle};
 use crate::numbers::{Dual2, Real};
-use nalgebra::Matrix2;
+use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt;
 
@@ -712,6 +717,173 @@ pub(crate) fn solve_on<S: Fn(f64) -> (f64, f64)>(
         return Err(NoSolution::NotFinite);
     }
     curve()?.solve(length, eta)
+}
+
+/// The registry's view of a polygon family ([`crate::family::StepFamily`], implemented once for
+/// every [`PolygonFamily`]): its closed forms on the unit sphere, where the shape `(a, b)` is the
+/// pair of angles of the family's module doc. On the trait, as for every family, the shape is a pair
+/// of lengths on the body: `R` times those angles.
+///
+/// # The step's `phi`
+///
+/// The step's `phi` in `[0, 4 pi]` runs along the arcs in proportion to their length: arc `i` of
+/// angle `g_i` spans `4 pi g_i / L` of it (`L` the perimeter), so the body point moves at the same
+/// speed `R L / (4 pi)` per unit of `phi` on every arc ([`PolygonPiece`]). Each arc is one smooth
+/// piece: at a vertex the body curve has a corner, and the motion stops there (the time laws and
+/// the fastest execution stop at every junction of two pieces).
+pub trait PolygonFamily {
+    /// The family's name, as Python spells it.
+    const NAME: &'static str;
+    /// The box of the angles `(a, b)` that a step map covers.
+    const MAP_BOX: [[f64; 2]; 2];
+    /// The relative half-width of the band around the image's boundary where only a solve can
+    /// tell ([`crate::feasibility::Region::band`]).
+    const BAND: f64;
+    /// The polygon of the shape `(a, b)` at heading `theta`; `None` outside the admissible region.
+    fn polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon>;
+    /// Whether the shape lies inside the lower hemisphere.
+    fn admissible(a: f64, b: f64) -> bool;
+    /// The polar extent of the shape.
+    fn max_polar_angle(a: f64, b: f64) -> f64;
+    /// The step's closed form; `None` outside the admissible region.
+    fn step(a: f64, b: f64) -> Option<PolygonStep<f64>>;
+    /// The step with its Jacobian in `(a, b)`; `None` outside the admissible region.
+    fn linearization(a: f64, b: f64) -> Option<Linearization>;
+    /// The range of `h/R` at the turn `eta` within the polar limit.
+    fn length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution>;
+    /// The supremum of `|eta|` within the polar limit.
+    fn max_turn(max_polar_angle: f64) -> f64;
+    /// Solves (12) and (18) for the shape.
+    fn solve(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution>;
+}
+
+/// One arc of a polygon step as a smooth piece of the step's `phi` (see [`PolygonFamily`], "The
+/// step's `phi`"): at the piece's own `phi` the body point is the arc's at the arc angle
+/// `scale phi`, `scale = L / (4 pi)`, turned by the step's heading.
+#[derive(Clone, Copy, Debug)]
+pub struct PolygonPiece {
+    curve: ArcCurve,
+    scale: f64,
+    heading: Heading,
+}
+
+impl SmoothPiece for PolygonPiece {
+    #[inline(always)]
+    fn evaluate<T: Real>(&self, angle: &HalfAngle<T>) -> CurvePoint<T> {
+        // A piece spans less than 2 pi of phi (an arc is shorter than half the perimeter).
+        let on = self.curve.at(&HalfAngle::new(angle.phi() * self.scale));
+        let tangent = on.tangent.map(|t| t * self.scale);
+        self.heading.turn(CurvePoint { point: on.point, tangent })
+    }
+}
+
+/// The smooth pieces of a polygon step on a body of radius `radius`, turned by `heading`, tiling
+/// `[0, 4 pi]` in proportion to the arcs' lengths; for a polygon that is not defined, one piece of
+/// NaN (its step is NaN, as outside any family's region).
+pub fn polygon_segments(polygon: Option<GeodesicPolygon>, radius: f64, heading: Heading) -> Vec<Segment<PolygonPiece>> {
+    let Some(arcs) = polygon.and_then(|p| p.arcs()) else {
+        let nan = Arc { from: [f64::NAN; 3], direction: [f64::NAN; 3], angle: f64::NAN };
+        return vec![Segment {
+            start: 0.0,
+            length: 4.0 * PI,
+            piece: PolygonPiece { curve: nan.curve(radius), scale: f64::NAN, heading },
+        }];
+    };
+    let perimeter: f64 = arcs.iter().map(|arc| arc.angle).sum();
+    let scale = perimeter / (4.0 * PI);
+    let mut start = 0.0;
+    arcs.iter()
+        .map(|arc| {
+            let length = 4.0 * PI * (arc.angle / perimeter);
+            let segment = Segment { start, length, piece: PolygonPiece { curve: arc.curve(radius), scale, heading } };
+            start += length;
+            segment
+        })
+        .collect()
+}
+
+/// The image of a polygon family's admissible region under a polar limit, from its closed-form
+/// [`LengthRange`]s.
+#[derive(Clone, Copy, Debug)]
+pub struct PolygonImage {
+    limit: f64,
+    eta_max: f64,
+    h_max: f64,
+    band: f64,
+    range: fn(f64, f64) -> Result<LengthRange, NoSolution>,
+}
+
+/// The `eta` at which [`PolygonImage::new`] samples the ranges for the largest `h/R`.
+const H_MAX_SAMPLES: usize = 2048;
+
+impl PolygonImage {
+    /// The image of `F`'s region within `max_polar_angle`. Its largest `h/R` is the largest upper
+    /// end of the ranges on a fine grid of `eta`, with a margin of 1 % for what lies between the
+    /// nodes: a polygon's `h/R` need not be largest at small `eta` (a triangle's is below `|eta|`).
+    pub fn new<F: PolygonFamily>(max_polar_angle: f64) -> PolygonImage {
+        let eta_max = F::max_turn(max_polar_angle);
+        let sampled = (1..H_MAX_SAMPLES)
+            .filter_map(|i| F::length_range(eta_max * i as f64 / H_MAX_SAMPLES as f64, max_polar_angle).ok())
+            .map(|range| range.hi)
+            .fold(0.0, f64::max);
+        PolygonImage { limit: max_polar_angle, eta_max, h_max: 1.01 * sampled, band: F::BAND, range: F::length_range }
+    }
+}
+
+impl Region for PolygonImage {
+    fn eta_max(&self) -> f64 {
+        self.eta_max
+    }
+
+    fn band(&self, x: f64) -> f64 {
+        self.band * (1.0 + x)
+    }
+
+    fn range_within(&self, eta: f64) -> Option<(f64, f64)> {
+        (self.range)(eta, self.limit).ok().map(|range| (range.lo, range.hi))
+    }
+
+    fn h_max(&self) -> f64 {
+        self.h_max
+    }
+}
+
+impl<F: PolygonFamily> StepFamily for F {
+    const NAME: &'static str = F::NAME;
+    const CORNERS: bool = true;
+    const MAP_BOX: [[f64; 2]; 2] = F::MAP_BOX;
+    type Piece = PolygonPiece;
+    type Image = PolygonImage;
+
+    fn segments(a: f64, b: f64, radius: f64, heading: Heading) -> impl Iterator<Item = Segment<PolygonPiece>> {
+        polygon_segments(F::polygon(a / radius, b / radius, 0.0), radius, heading).into_iter()
+    }
+
+    fn admissible(a: f64, b: f64, radius: f64) -> bool {
+        F::admissible(a / radius, b / radius)
+    }
+
+    fn max_polar_angle(a: f64, b: f64, radius: f64) -> f64 {
+        F::max_polar_angle(a / radius, b / radius)
+    }
+
+    fn linearize(a: f64, b: f64) -> Option<StepJacobian> {
+        let lin = F::linearization(a, b)?;
+        Some(StepJacobian { chord: Vector2::from(lin.step.chord), eta: lin.step.eta, jacobian: lin.jacobian })
+    }
+
+    fn image(max_polar_angle: f64) -> PolygonImage {
+        PolygonImage::new::<F>(max_polar_angle)
+    }
+
+    fn solve(h: f64, eta: f64, max_polar_angle: f64) -> Option<Shape> {
+        let sol = F::solve(h, eta, max_polar_angle).ok()?;
+        Some(Shape { a: sol.a, b: sol.b, chord: Vector2::from(sol.step.chord), eta: sol.step.eta })
+    }
+
+    fn map(a: &[f64], b: &[f64], radius: f64, _steps: usize, _scheme: Scheme) -> Result<(Vec<f64>, Vec<f64>), TooLarge> {
+        Ok(sweep(a, b, |a, b| F::step(a / radius, b / radius).map(|s| (radius * s.length(), s.eta))))
+    }
 }
 
 /// The checks both families' tests run, on a [`checks::Family`]'s functions: each family's tests

@@ -78,7 +78,7 @@ impl Maneuver {
         budget::check("n", n as u128 * kept, NODE_BYTES)?;
         let resolution = verified_end(step, n, PlaneState::origin()).map_or(MAX_VERIFY_STEPS, |v| v.steps);
         let stride = resolution.div_ceil(STORED_NODES);
-        let grids = segment_grids(&segments, resolution);
+        let grids = segment_grids(&segments, resolution, 1);
         let mut nodes = Vec::with_capacity(n * segments.len());
         let mut state = PlaneState::origin();
         for _ in 0..n {

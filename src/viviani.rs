@@ -33,6 +33,10 @@ pub struct VivianiSteps;
 
 impl StepFamily for VivianiSteps {
     const NAME: &'static str = "viviani";
+    // One smooth closed curve, tangent to itself at the pole.
+    const CORNERS: bool = false;
+    // Fig. 9's window.
+    const MAP_BOX: [[f64; 2]; 2] = [[0.5, 1.0], [-0.25, 0.25]];
     type Piece = Viviani<f64>;
     type Image = VivianiImage;
 
