@@ -44,11 +44,47 @@ def viviani(a: float, b: float, radius: float, theta: float):
     return curve
 
 
+def _pole_point(polar: float, heading: float) -> np.ndarray:
+    """The unit body point at ``polar`` from the south pole and ``heading`` (the body's x-y angle)."""
+    return np.array([np.sin(polar) * np.cos(heading), np.sin(polar) * np.sin(heading), -np.cos(polar)])
+
+
+def polygon_vertices(method: str, a: float, b: float, radius: float, theta: float) -> list[np.ndarray]:
+    """The unit vertices of a polygon step from its geometry (issue 17, CONVENTIONS.md), the pole
+    first; ``a / R`` and ``b / R`` are the angles.
+
+    Triangle: the legs of polar angle ``a / R`` at the headings ``theta`` and ``theta + b / R``.
+    Rectangle: the first side at ``theta``, the last arriving from the point at ``|b| / R`` and
+    heading ``theta + sign(b) A``, ``cos A = -tan(a / 2R) tan(|b| / 2R)``; the vertex opposite the
+    pole is the pole reflected in the centre, the midpoint of the other diagonal (a spherical
+    rectangle is symmetric under the half turn about its centre)."""
+    alpha, beta = a / radius, b / radius
+    pole = np.array([0.0, 0.0, -1.0])
+    if method == "triangle":
+        return [pole, _pole_point(alpha, theta), _pole_point(alpha, theta + beta)]
+    angle = np.arccos(-np.tan(alpha / 2) * np.tan(abs(beta) / 2))
+    first, last = _pole_point(alpha, theta), _pole_point(abs(beta), theta + np.sign(beta) * angle)
+    centre = (first + last) / np.linalg.norm(first + last)
+    return [pole, first, 2 * (pole @ centre) * centre - pole, last]
+
+
+def arc(start: np.ndarray, end: np.ndarray, radius: float):
+    """The great-circle arc from the unit ``start`` to ``end`` as ``(curve, angle)``, ``phi`` the arc
+    angle."""
+    along = end - (start @ end) * start
+    along = along / np.linalg.norm(along)
+    angle = np.arccos(np.clip(start @ end, -1.0, 1.0))
+    return (lambda phi: radius * (np.cos(phi) * start + np.sin(phi) * along)), angle
+
+
 def pieces(method: str, a: float, b: float, radius: float, theta: float):
     """The smooth pieces of one movement step as (curve, phi_length)."""
     if method == "circles":
         return [(circle(a, 1.0, radius, theta), 2 * np.pi), (circle(b, -1.0, radius, theta), 2 * np.pi)]
-    return [(viviani(a, b, radius, theta), 4 * np.pi)]
+    if method == "viviani":
+        return [(viviani(a, b, radius, theta), 4 * np.pi)]
+    vertices = polygon_vertices(method, a, b, radius, theta)
+    return [arc(p, q, radius) for p, q in zip(vertices, vertices[1:] + vertices[:1], strict=True)]
 
 
 def _tangent(curve, phi: float) -> np.ndarray:

@@ -10,7 +10,11 @@ import numpy as np
 
 from . import _core
 
-METHODS = ("circles", "viviani")
+#: The step families, in the core's order of registration.
+METHODS: tuple[str, ...] = tuple(_core.METHODS)
+
+#: The families whose body curve has a corner at every junction of its pieces: the motion stops there.
+CORNERED: tuple[str, ...] = tuple(_core.CORNERED)
 
 #: The largest count any argument takes: the core counts in 64-bit integers.
 MAX_COUNT = 2**63 - 1

@@ -57,12 +57,15 @@ class _Simulation(_States):
     stage: npt.NDArray[np.int64]
 
 __all__ = [
+    "CORNERED",
     "FEEDFORWARD_TAIL",
     "MAX_N",
     "MAX_RATE",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
+    "MAP_BOXES",
     "MAX_SPEED_GAIN",
+    "METHODS",
     "PHI_RATE",
     "SOLVE_STEPS",
     "InfeasibleTarget",
@@ -82,6 +85,7 @@ __all__ = [
     "monte_carlo",
     "movement_steps",
     "path_points",
+    "pieces",
     "plan",
     "plan_between",
     "plan_many",
@@ -97,6 +101,9 @@ __all__ = [
 ]
 
 SOLVE_STEPS: int
+METHODS: list[str]
+CORNERED: list[str]
+MAP_BOXES: dict[str, list[list[float]]]
 MAX_RESIDUAL: float
 MAX_N: int
 MAX_SEARCHED_N: int
@@ -153,6 +160,9 @@ def simulate(
 def body_curve(
     method_name: str, a: float, b: float, theta: float, radius: float, phi: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def pieces(
+    method_name: str, a: float, b: float, radius: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def polar_angles(u_o: npt.NDArray[np.float64], v_o: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def path_points(
     method_name: str,

@@ -108,7 +108,7 @@ class CompositePlan:
 
     Attributes
     ----------
-    method : {"circles", "viviani"}
+    method : {"circles", "viviani", "triangle", "rectangle"}
     radius : float
     start, goal : ContactState
     stages : tuple of Geodesic or Plan
@@ -294,7 +294,7 @@ def plan_between(
     start, goal : ContactState or array_like, shape (5,)
         ``(u_o, v_o, u_a, v_a, psi)``, the contact point in the chart (2) of the lower
         hemisphere (``|u_o|, |v_o| < pi/2``, polar angle ``arccos(cos u_o cos v_o) < pi/2``).
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
         The parking stage's movement steps.
     radius : float
         Radius of the hemisphere.

@@ -15,6 +15,7 @@ from typing import NoReturn
 import numpy as np
 
 from . import plot
+from ._checks import METHODS
 from .animate import animate
 from .between import plan_between
 from .dynamics import Hemisphere, dynamic_error, roll_dynamics
@@ -25,7 +26,7 @@ from .figures import write_paper_figures
 from .paper import EXAMPLE, example_plans, table
 from .planning import Plan, plan, plan_many
 from .steps import step_map
-from .trajectory import TIMINGS
+from .trajectory import LAWS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,7 +45,7 @@ def _steps(text: str) -> int | str:
 
 
 def _shared_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    parser.add_argument("--method", choices=METHODS, default="viviani")
     parser.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     parser.add_argument(
         "--max-polar-angle",
@@ -418,7 +419,7 @@ def parser() -> argparse.ArgumentParser:
     p = commands.add_parser("execute", help="execute plans under disturbances, open and closed loop (figures, JSON)")
     p.add_argument("--start", nargs=5, type=float, metavar=state, required=True, help="start state")
     p.add_argument("--goal", nargs=5, type=float, metavar=state, required=True, help="goal state")
-    p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    p.add_argument("--method", choices=METHODS, default="viviani")
     p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     for flag, text in (("--gain", "speed gain"), ("--heading", "heading error [rad]"), ("--slip", "slip fraction"),
                        ("--noise", "random walk of the body velocity [R/s per tick]"),
@@ -443,7 +444,7 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_cmd_dynamics)
 
     p = commands.add_parser("map", help="h(a, b) and eta(a, b) of one step over a grid (Fig. 9), as .npz or .zarr")
-    p.add_argument("--method", choices=("viviani", "circles"), default="viviani")
+    p.add_argument("--method", choices=METHODS, default="viviani")
     p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
     p.add_argument("--grid", type=int, default=256, help="cells along each axis")
     p.add_argument(
@@ -461,7 +462,7 @@ def parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")
     _plan_arguments(p)
-    p.add_argument("--timing", choices=TIMINGS["circles"], default="quintic", help="time law (rest: circles only)")
+    p.add_argument("--timing", choices=LAWS, default="quintic", help="time law (see ballplate.trajectory.TIMINGS per method)")
     p.add_argument("--duration", type=float, required=True, help="duration of the maneuver [s]")
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
     p.add_argument("--out", required=True, help="CSV file to write")

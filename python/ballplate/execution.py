@@ -315,7 +315,7 @@ def execute(
     ----------
     start, goal : ContactState or array_like, shape (5,)
         As for :func:`plan_between`.
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
     radius : float
     disturbance : Disturbance, optional
         None: no disturbance.

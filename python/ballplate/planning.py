@@ -94,7 +94,7 @@ class Plan:
 
     Attributes
     ----------
-    method : {"circles", "viviani"}
+    method : {"circles", "viviani", "triangle", "rectangle"}
         How a movement step is drawn on the body.
     radius : float
         Radius ``R`` of the hemisphere.
@@ -162,6 +162,19 @@ class Plan:
         for name, default in _PLAN_DEFAULTS.items():
             object.__setattr__(plan, name, values[name] if default is MISSING else values.get(name, default))
         return plan
+
+    @property
+    def segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """The smooth pieces of the movement step: where each starts in the step's ``phi`` and
+        its span of ``phi`` (a circle plan: the two circles; a polygon plan: its sides, in
+        proportion to their length; a Viviani plan: one piece of ``4 pi``)."""
+        spans, _ = _core.pieces(self.method, self.a, self.b, self.radius)
+        return np.concatenate([[0.0], np.cumsum(spans)[:-1]]), spans
+
+    @property
+    def pieces(self) -> int:
+        """The number of smooth pieces of the movement step (:attr:`segments`)."""
+        return len(self.segments[1])
 
     def to_dict(self) -> dict[str, Any]:
         """The plan as a JSON-ready dictionary.
@@ -348,7 +361,7 @@ def plan(
     n : int or "auto"
         Number of movement steps, from 1 to ``MAX_N``; "auto" takes the smallest ``n`` in 1..256
         for which an admissible step reaches the target.
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
         Draw each step as a generalized Viviani curve (33)-(34) or as two circles (6)-(11).
     radius : float
         Radius of the hemisphere.

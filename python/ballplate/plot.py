@@ -470,7 +470,7 @@ def reachable(
 
     Parameters
     ----------
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
     radius : float
         Radius of the hemisphere (the sets in ``h_des / R`` do not depend on it).
     ns : sequence of int

@@ -53,7 +53,7 @@ def reachable(method: str, radius: float, n: int, max_polar_angle: float | None 
 
     Parameters
     ----------
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
     radius : float
         Radius of the hemisphere (``h_des / R`` does not depend on it).
     n : int

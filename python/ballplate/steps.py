@@ -136,7 +136,7 @@ class StepMap:
 
     Attributes
     ----------
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
     radius : float
         Radius ``R`` of the hemisphere.
     a, b : ndarray, shape (grid, grid)
@@ -159,7 +159,8 @@ def lattice(
     """The checked ``method`` and ``radius`` of a step map and its axes: the ``grid`` cell centres
     of ``a`` (axis 0) and of ``b`` (axis 1).
 
-    For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
+    The lattice covers the box ``_core.MAP_BOXES[method]`` of ``(a/R, b/R)``: for viviani Fig. 9's
+    ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``; for the polygons, their angles' ranges;
     for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. Before the axes are made,
     a ``MemoryError`` refuses a grid whose axes, and ``cell_bytes`` a cell of the whole map (0
     for a map computed chunk by chunk), would not fit in memory.
@@ -170,22 +171,19 @@ def lattice(
     _rk4_steps(steps, extrapolate)
     _checks.fits("grid", grid * (grid * cell_bytes + _AXIS_BYTES), 1)
     centres = (np.arange(grid) + 0.5) / grid
-    if method == "viviani":
-        a_axis, b_axis = 0.5 + 0.5 * centres, -0.25 + 0.5 * centres
-    else:
-        a_axis = b_axis = centres / np.sqrt(2.0)
+    (a_lo, a_hi), (b_lo, b_hi) = _core.MAP_BOXES[method]
+    a_axis, b_axis = a_lo + (a_hi - a_lo) * centres, b_lo + (b_hi - b_lo) * centres
     return method, radius, a_axis * radius, b_axis * radius
 
 
 def map_cells(
     method: str, a: np.ndarray, b: np.ndarray, radius: float, steps: int, extrapolate: bool
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(h, eta)`` of the step map's cells ``a, b``: one core call on all of them."""
-    if method == "viviani":
-        h, eta = viviani_step(a, b, radius, steps=steps, extrapolate=extrapolate)
-    else:
-        h, eta = circle_step(a, b, radius)
-    return np.asarray(h), np.asarray(eta)  # arrays: the cells are
+    """``(h, eta)`` of the step map's cells ``a, b``: one core call on all of them (``steps`` and
+    ``extrapolate`` act only on a family that integrates its step)."""
+    cells, other, shape = _pair(a, b)
+    h, eta = _core.movement_steps(method, cells, other, radius, steps, extrapolate)
+    return h.reshape(shape), eta.reshape(shape)
 
 
 def step_map(
@@ -193,14 +191,15 @@ def step_map(
 ) -> StepMap:
     """The step map of ``method`` over a ``grid x grid`` lattice of cell centres.
 
-    For viviani the lattice covers Fig. 9's ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``;
+    The lattice covers the box ``_core.MAP_BOXES[method]`` of ``(a/R, b/R)``: for viviani Fig. 9's
+    ``a/R`` in ``(1/2, 1)``, ``b/R`` in ``(-1/4, 1/4)``; for the polygons, their angles' ranges;
     for circles, the hemisphere limit ``a, b`` in ``(0, R / sqrt(2))``. Computed in chunks, in
     parallel without the GIL; Ctrl-C interrupts it between chunks. ``ballplate.dask.step_map``
     computes the same map chunk by chunk on a Dask cluster, also maps larger than memory.
 
     Parameters
     ----------
-    method : {"viviani", "circles"}
+    method : {"viviani", "circles", "triangle", "rectangle"}
     radius : float
         Radius ``R`` of the hemisphere.
     grid : int

@@ -32,11 +32,27 @@ if TYPE_CHECKING:
 #: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
 _Jet = Sequence[np.ndarray] | np.ndarray
 
+#: Every time law a plan may ask for.
+LAWS = ("cubic", "quintic", "rest", "smooth")
+
+#: The laws that stop at every junction without running past it: the only ones for a family
+#: whose body curve has a corner at every junction (``_checks.CORNERED``).
+_AT_REST = ("rest", "smooth")
+
+
+def _timings(method: str) -> tuple[str, ...]:
+    """The time laws of a family: at rest at every vertex for a polygon (its body curve has a
+    corner there), every law for a step of several pieces that meet tangentially (circles), and
+    the laws of the whole maneuver's ``phi`` for a step of one smooth piece (viviani)."""
+    if method in _checks.CORNERED:
+        return _AT_REST
+    if len(_core.pieces(method, 0.1, 0.1, 1.0)[0]) > 1:
+        return LAWS
+    return tuple(law for law in LAWS if law != "rest")
+
+
 #: The timings of each method.
-TIMINGS: dict[str, tuple[str, ...]] = {
-    "circles": ("cubic", "quintic", "rest", "smooth"),
-    "viviani": ("cubic", "quintic", "smooth"),
-}
+TIMINGS: dict[str, tuple[str, ...]] = {method: _timings(method) for method in _checks.METHODS}
 
 #: The derivative orders a trajectory evaluates: position, velocity, acceleration, jerk, snap.
 ORDERS = 5
@@ -365,19 +381,20 @@ class Trajectory:
         if not isinstance(self.plan, Plan):
             raise TypeError(f"plan: must be a Plan, not {type(self.plan).__name__}")
         duration = _checks.positive(self.duration, "duration")
-        timing = _checks.choice(self.timing, "timing", TIMINGS["circles"])
+        timing = _checks.choice(self.timing, "timing", LAWS)
         if timing not in TIMINGS[self.plan.method]:
             raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
         p = self.plan
-        if p.method == "circles":
-            body_radius = np.tile([p.a, p.b], p.n)
-            lengths = 2 * np.pi * body_radius
-            offset, gain = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]), 1 / body_radius
+        if p.pieces > 1:  # a law on the arc length, piece by piece (the body speed is constant on each)
+            phi_lengths, speeds = _core.pieces(p.method, p.a, p.b, p.radius)
+            speed = np.tile(speeds, p.n)
+            lengths = np.tile(phi_lengths, p.n) * speed
+            offset, gain = np.concatenate([[0.0], np.cumsum(lengths)[:-1]]), 1 / speed
         else:
             lengths = np.array([4 * np.pi * p.n])
             offset, gain = 4 * np.pi * np.arange(p.n), np.ones(p.n)
         law = _time_law(timing, lengths, duration)
-        if p.method == "circles":
+        if p.pieces > 1:
             junctions = law.knots[1:-1].copy()
         else:
             junctions = law.times_of(4 * np.pi * np.arange(1, p.n))
@@ -418,7 +435,7 @@ class Trajectory:
         if self.timing == "fastest":  # the law runs s over every piece: the piece that holds it
             piece: np.ndarray = np.clip(np.searchsorted(self._offset, x, side="right") - 1, 0, len(self._offset) - 1)
             return piece
-        if self.plan.method == "circles":
+        if self.plan.pieces > 1:
             return law_piece
         return np.clip(np.floor(x / (4 * np.pi)), 0, self.plan.n - 1).astype(np.int64)
 
@@ -439,19 +456,22 @@ class Trajectory:
         position = np.column_stack([out["u_a"], out["v_a"]])
         in_time = _chain(out["derivatives"].transpose(1, 0, 2), (x[1:] * gain)[:, :, None])
         out["derivatives"] = np.stack([position, *in_time], axis=1)
-        # The half-step: an arc of a circle plan; for viviani, from the maneuver's phi.
-        if p.method == "circles":
-            half, local = core_piece, phi
+        # The span of the step's phi that holds the time: the piece of a plan of several pieces (an
+        # arc of a circle plan, a side of a polygon); for one piece a step, the half-step of the
+        # maneuver's phi.
+        if p.pieces > 1:
+            starts, spans = p.segments
+            piece = core_piece % p.pieces
+            start, span, local = starts[piece], spans[piece], phi
         else:
             maneuver_phi = 4 * np.pi * core_piece + phi if self.timing == "fastest" else x[0]
             half = np.clip(np.floor(maneuver_phi / (2 * np.pi)), 0, 2 * p.n - 1)
-            local = maneuver_phi - 2 * np.pi * half
-        # phi stays in the time's half-step: within rounding of it, clipped to it; a circle run past
-        # its ends (the quintic's overshoot), mod 2 pi; the half-step's end, just short of it.
-        near = (local > -_ROUNDING) & (local < 2 * np.pi + _ROUNDING)
-        local = np.where(near, np.clip(local, 0, 2 * np.pi), np.mod(local, 2 * np.pi))
-        start = 2 * np.pi * (half % 2)
-        out["phase"] = np.minimum(start + local, np.nextafter(start + 2 * np.pi, 0))
+            start, span, local = 2 * np.pi * (half % 2), 2 * np.pi, maneuver_phi - 2 * np.pi * half
+        # phi stays in the time's span: within rounding of it, clipped to it; a circle run past its
+        # ends (the quintic's overshoot), mod its span; the span's end, just short of it.
+        near = (local > -_ROUNDING) & (local < span + _ROUNDING)
+        local = np.where(near, np.clip(local, 0, span), np.mod(local, span))
+        out["phase"] = np.minimum(start + local, np.nextafter(start + span, 0))
         return out
 
     def _defined(self, t: npt.ArrayLike, *keys: str) -> list[np.ndarray]:
@@ -601,7 +621,7 @@ class Trajectory:
             law, pieces = self._law.piece(t), np.arange(1, len(t) + 1)
             left = self._at(t, np.where(self._law.knots[law] == t, law - 1, law), pieces - 1)
             right = self._at(t, law, pieces)
-        elif self.plan.method == "circles":
+        elif self.plan.pieces > 1:
             law = np.arange(len(t))
             left = self._at(t, law, law)
             right = self._at(t, law + 1, law + 1)
@@ -708,7 +728,7 @@ class CompositeTrajectory:
         if not self.plan.stages:
             raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
         duration = _checks.positive(self.duration, "duration")
-        timing = _checks.choice(self.timing, "timing", TIMINGS["circles"])
+        timing = _checks.choice(self.timing, "timing", LAWS)
         if timing not in TIMINGS[self.plan.method]:
             raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
         lengths = self.plan.lengths
