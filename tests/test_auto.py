@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 import ballplate
 import independent
+from ballplate._checks import METHODS
 from test_planning import rolled_targets
 
 SMALLEST = re.compile(r"smallest n that reaches it is (\d+)")
@@ -20,7 +21,7 @@ def _polar_angles(sim, radius):
     return np.arccos(np.clip(-sim.body[:, 2] / radius, -1.0, 1.0))
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_auto_returns_the_smallest_feasible_n(method, data):
@@ -35,7 +36,7 @@ def test_auto_returns_the_smallest_feasible_n(method, data):
             ballplate.plan(n=p.n - 1, **request)
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     radius=st.sampled_from([0.2, 1.0, 3.0]),
@@ -108,7 +109,7 @@ def test_an_infeasible_request_names_the_smallest_n(method, target, psi, n):
             ballplate.plan(target, psi, smallest - 1, method=method, radius=0.2)
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 def test_beyond_every_n_the_error_says_how_far_one_step_goes(method):
     with pytest.raises(ballplate.InfeasibleTarget, match="no n up to 256") as info:
         ballplate.plan((200.0, 0.0), 0.3, "auto", method=method, radius=0.2)
@@ -117,7 +118,7 @@ def test_beyond_every_n_the_error_says_how_far_one_step_goes(method):
         ballplate.plan((1.0, 0.0), 0.0, "auto", method=method, radius=0.2, max_polar_angle=0.2)
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("n", ["auto", 1, 5])
 def test_no_motion_is_the_empty_plan(method, n):
     for psi in (0.0, 2 * math.pi, -4 * math.pi):
@@ -138,12 +139,14 @@ def test_no_motion_is_the_empty_plan(method, n):
         (dict(max_polar_angle="wide"), TypeError),
     ],
 )
-def test_bad_limits_raise_naming_the_argument(kwargs, error):
+@pytest.mark.parametrize("method", METHODS)
+def test_bad_limits_raise_naming_the_argument(kwargs, error, method):
     with pytest.raises(error, match=r"^max_polar_angle:"):
-        ballplate.plan((0.2, 0.3), 0.5, 4, radius=0.2, **kwargs)
+        ballplate.plan((0.2, 0.3), 0.5, 4, radius=0.2, method=method, **kwargs)
 
 
 @pytest.mark.parametrize("n", ["many", "Auto", None])
-def test_bad_n_raises_naming_the_argument(n):
+@pytest.mark.parametrize("method", METHODS)
+def test_bad_n_raises_naming_the_argument(n, method):
     with pytest.raises((ValueError, TypeError), match=r"^n:"):
-        ballplate.plan((0.2, 0.3), 0.5, n, radius=0.2)
+        ballplate.plan((0.2, 0.3), 0.5, n, radius=0.2, method=method)

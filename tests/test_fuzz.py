@@ -22,6 +22,7 @@ from hypothesis.extra import numpy as hnp
 
 import ballplate
 from ballplate import cli, plot
+from ballplate._checks import CORNERED, METHODS
 from ballplate.fastest import fastest_plan
 from ballplate.paper import EXAMPLE
 
@@ -159,7 +160,7 @@ def test_every_array_numpy_converts_is_accepted():
 
 # -- plans, simulations, steps -----------------------------------------------------------------
 
-methods = st.sampled_from(["viviani", "circles"])
+methods = st.sampled_from(METHODS)
 targets = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
 
 
@@ -181,7 +182,10 @@ def test_plan(target, psi, n, method, radius):
         assert p.n == 0 or all(math.isfinite(x) for x in (p.a, p.b, p.theta, p.h_step, p.eta_step))
 
 
-PLANS = {m: ballplate.plan(method=m, **EXAMPLE) for m in ("circles", "viviani")}
+#: A plan of every method: the paper's example, or (for a polygon, which n equal steps cannot take
+#: that far) its target brought to (0.04, 0.06).
+PLANS = {m: ballplate.plan(method=m, **{**EXAMPLE, "target": (0.04, 0.06) if m in CORNERED else EXAMPLE["target"]})
+         for m in METHODS}  # fmt: skip
 plans = st.sampled_from(list(PLANS.values()))
 
 

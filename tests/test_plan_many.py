@@ -8,6 +8,7 @@ import pytest
 
 import ballplate
 from ballplate import cli
+from ballplate._checks import METHODS
 
 
 def _plan_row(target, psi, n, **kwargs):
@@ -51,7 +52,7 @@ def test_ten_thousand_rows_are_the_plans_of_plan():
     _compare(batch, targets, psis, 4, method="viviani", radius=0.2)
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 def test_auto_and_per_row_n_and_a_limit(method):
     rng = np.random.default_rng(2)
     targets = rng.uniform(-0.6, 0.6, (60, 2))

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 import ballplate
 import independent
+from ballplate._checks import METHODS
 
 EXAMPLE = dict(target=(0.2, 0.3), psi=math.pi / 6, n=4, radius=0.2)
 
@@ -54,12 +55,30 @@ def test_plan_reports_its_step(method):
     assert p.h_step == pytest.approx(h_des * math.sin(p.psi / (2 * p.n)) / math.sin(p.psi / 2), abs=1e-12)
 
 
+def _rectangle_admissible(alpha, beta):
+    """The rectangle of the angles ``(alpha, beta)`` lies inside the lower hemisphere with a margin:
+    its vertex opposite the pole, the farthest from it, is 0.05 R below the equator."""
+    vertices = independent.polygon_vertices("rectangle", alpha, beta, 1.0, 0.0)
+    return vertices[2][2] < -0.05
+
+
 def _shape(draw, method, radius):
     if method == "circles":
         limit = radius / math.sqrt(2)
         a = draw(st.floats(0.08 * limit, 0.95 * limit))
         b = draw(st.floats(0.08 * limit, 0.95 * limit))
         return a, b
+    sense = draw(st.sampled_from([1.0, -1.0]))
+    if method == "triangle":  # legs of polar angle a, apex angle |b|, away from the degenerate corner
+        return draw(st.floats(0.1, 1.4)) * radius, sense * draw(st.floats(0.2, 2.8)) * radius
+    if method == "rectangle":
+        # a > |b| (the mirror image has the same step), away from the square: the lower end of the
+        # range, where h is flat in a - |b|.
+        while True:
+            side = draw(st.floats(0.1, 1.0))
+            alpha, beta = side + draw(st.floats(0.05, 1.0)), sense * side
+            if _rectangle_admissible(alpha, beta):
+                return alpha * radius, beta * radius
     while True:
         alpha = draw(st.floats(0.53, 0.97))
         beta = draw(st.floats(-0.24, 0.24))
@@ -67,24 +86,41 @@ def _shape(draw, method, radius):
             return alpha * radius, beta * radius
 
 
+def _polar_extent(method, a, b, radius):
+    """The largest polar angle of the step's body points, sampled on the independent curves
+    (their ends included: a polygon's farthest points are vertices)."""
+    z = [curve(phi)[2] for curve, length in independent.pieces(method, a, b, radius, 0.0)
+         for phi in np.linspace(0.0, length, 2001)]  # fmt: skip
+    return float(np.arccos(np.clip(-np.array(z) / radius, -1.0, 1.0)).max())
+
+
 @st.composite
-def rolled_targets(draw, method):
+def rolled_targets(draw, method, limited=False):
+    """A target where ``n`` random steps roll to, by the independent integrator; ``limited``: with
+    a polar limit above the drawn step's extent, which that step keeps."""
     radius = draw(st.sampled_from([0.2, 1.0, 3.0]))
     n = draw(st.integers(1, 8))
     a, b = _shape(draw, method, radius)
     theta = draw(st.floats(-math.pi, math.pi))
     u_a, v_a, psi = independent.roll(method, a, b, radius, theta, n)
-    return dict(target=(u_a, v_a), psi=psi, n=n, radius=radius, method=method)
+    request = dict(target=(u_a, v_a), psi=psi, n=n, radius=radius, method=method)
+    if limited:
+        extent = _polar_extent(method, a, b, radius) + 1e-3
+        request["max_polar_angle"] = min(extent + draw(st.floats(0.0, 0.3)), math.pi / 2)
+    return request
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("limited", [False, True])
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
-def test_random_plans_rolled_forward_are_replanned(method, data):
-    request = data.draw(rolled_targets(method))
+def test_random_plans_rolled_forward_are_replanned(method, limited, data):
+    request = data.draw(rolled_targets(method, limited))
     p = ballplate.plan(**request)
     assert p.residual < 1e-8
     assert independent.closure(p) < 1e-8
+    if limited:
+        assert p.max_polar_angle_reached <= request["max_polar_angle"]
 
 
 def test_far_targets_are_infeasible_and_name_a_larger_n():

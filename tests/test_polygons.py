@@ -32,7 +32,9 @@ def near_plan(method: str) -> ballplate.Plan:
 def vertex_distance(plan: ballplate.Plan, state) -> np.ndarray:
     """The distance [m] of each contact point of ``state`` to the nearest vertex of the plan's
     polygon on the body."""
-    vertices = plan.radius * np.array(independent.polygon_vertices(plan.method, plan.a, plan.b, plan.radius, plan.theta))
+    vertices = plan.radius * np.array(
+        independent.polygon_vertices(plan.method, plan.a, plan.b, plan.radius, plan.theta)
+    )
     points = np.array([independent.chart_point(u, v, plan.radius) for u, v in zip(state.u_o, state.v_o, strict=True)])
     return np.linalg.norm(points[:, None, :] - vertices[None, :, :], axis=2).min(axis=1)
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import ballplate
+from ballplate._checks import METHODS
 
 RADIUS = 0.2
 
@@ -24,7 +25,7 @@ def _feasible(target, psi, n, method, limit):
     return True
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("n, limit", [(1, None), (3, None), (8, None), (4, 0.9)])
 def test_boundary_points_are_feasible_inside_and_infeasible_outside(method, n, limit):
     rng = np.random.default_rng(n + (0 if limit is None else 100))
@@ -55,7 +56,7 @@ def test_boundary_points_are_feasible_inside_and_infeasible_outside(method, n, l
     assert checked >= 4
 
 
-@pytest.mark.parametrize("method", ["circles", "viviani"])
+@pytest.mark.parametrize("method", METHODS)
 def test_the_mask_agrees_with_plan(method):
     rng = np.random.default_rng(3)
     h = rng.uniform(0.0, 3.0, 40)

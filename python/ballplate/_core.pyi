@@ -59,11 +59,11 @@ class _Simulation(_States):
 __all__ = [
     "CORNERED",
     "FEEDFORWARD_TAIL",
+    "MAP_BOXES",
     "MAX_N",
     "MAX_RATE",
     "MAX_RESIDUAL",
     "MAX_SEARCHED_N",
-    "MAP_BOXES",
     "MAX_SPEED_GAIN",
     "METHODS",
     "PHI_RATE",
