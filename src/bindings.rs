@@ -589,6 +589,7 @@ fn polar_angles<'py>(
 /// The smooth pieces of one movement step: each piece's span of `phi` and the body speed
 /// `|c_phi|` at its middle (constant along the piece for a family with several pieces).
 #[pyfunction]
+#[allow(clippy::type_complexity, reason = "the tuple of arrays the Python function returns, spelled out")]
 fn pieces<'py>(
     py: Python<'py>,
     method_name: &str,
