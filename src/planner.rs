@@ -527,10 +527,19 @@ pub(crate) fn segment_grids<P>(segments: &[Segment<P>], steps_per_step: usize, m
 
 /// The RK4 steps of each segment's grid in [`segment_grids`]: `steps_per_step` in all (rounded
 /// where the segments end to a `multiple`, so that odd counts are not rounded up twice), at least
-/// one `multiple` a segment.
+/// one `multiple` a segment (taken from the longest while it has more, so that the sum holds).
 fn segment_steps<P>(segments: &[Segment<P>], steps_per_step: usize, multiple: usize) -> Vec<usize> {
     let at = |phi: f64| multiple * (steps_per_step as f64 * phi / (4.0 * PI * multiple as f64)).round() as usize;
-    segments.iter().map(|s| (at(s.start + s.length) - at(s.start)).max(multiple)).collect()
+    let mut steps: Vec<usize> = segments.iter().map(|s| at(s.start + s.length) - at(s.start)).collect();
+    // A segment too short for a step of its own takes one from the longest, while that has more.
+    while let Some(empty) = steps.iter().position(|&s| s == 0) {
+        let longest = (0..steps.len()).max_by_key(|&k| steps[k]).expect("a segment");
+        if steps[longest] > multiple {
+            steps[longest] -= multiple;
+        }
+        steps[empty] = multiple;
+    }
+    steps
 }
 
 /// A maneuver sampled at every RK4 node. `stage` numbers the stages of a composite plan (0 for

@@ -757,6 +757,56 @@ pub trait PolygonFamily {
     fn solve(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution>;
 }
 
+/// Declares a polygon family: the unit struct with its doc comment, and its [`PolygonFamily`]
+/// delegating to the family module's closed forms, named in the order of the trait's functions.
+macro_rules! polygon_family {
+    ($(#[$doc:meta])* $family:ident = $name:literal, band $band:expr, map_box $map_box:expr,
+     [$polygon:ident, $admissible:ident, $extent:ident, $step:ident, $linearization:ident, $range:ident, $turn:ident, $solve:ident]) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $family;
+
+        impl $crate::polygon::PolygonFamily for $family {
+            const NAME: &'static str = $name;
+            const MAP_BOX: [[f64; 2]; 2] = $map_box;
+            const BAND: f64 = $band;
+
+            fn polygon(a: f64, b: f64, theta: f64) -> Option<$crate::polygon::GeodesicPolygon> {
+                $polygon(a, b, theta)
+            }
+
+            fn admissible(a: f64, b: f64) -> bool {
+                $admissible(a, b)
+            }
+
+            fn max_polar_angle(a: f64, b: f64) -> f64 {
+                $extent(a, b)
+            }
+
+            fn step(a: f64, b: f64) -> Option<$crate::polygon::PolygonStep<f64>> {
+                $step(a, b)
+            }
+
+            fn linearization(a: f64, b: f64) -> Option<$crate::polygon::Linearization> {
+                $linearization(a, b)
+            }
+
+            fn length_range(eta: f64, max_polar_angle: f64) -> Result<$crate::polygon::LengthRange, $crate::polygon::NoSolution> {
+                $range(eta, max_polar_angle)
+            }
+
+            fn max_turn(max_polar_angle: f64) -> f64 {
+                $turn(max_polar_angle)
+            }
+
+            fn solve(length: f64, eta: f64, max_polar_angle: f64) -> Result<$crate::polygon::PolygonSolution, $crate::polygon::NoSolution> {
+                $solve(length, eta, max_polar_angle)
+            }
+        }
+    };
+}
+pub(crate) use polygon_family;
+
 /// One arc of a polygon step as a smooth piece of the step's `phi` (see [`PolygonFamily`], "The
 /// step's `phi`"): at the piece's own `phi` the body point is the arc's at the arc angle
 /// `scale phi`, `scale = L / (4 pi)`, turned by the step's heading.

@@ -50,55 +50,20 @@
 //! determined only to about the square root of rounding.
 
 use crate::polygon::{
-    linearize, polar_limit, pole_point, required_turn, sense, solve_on, turn_left, walk, Development, GeodesicPolygon,
-    LengthRange, Linearization, NoSolution, PolygonFamily, PolygonSolution, PolygonStep, SolveCurve, Trig,
+    linearize, polar_limit, pole_point, polygon_family, required_turn, sense, solve_on, turn_left, walk, Development,
+    GeodesicPolygon, LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// The family (`method="rectangle"`): on the body of radius `R`, the plan's `a` and `b` are the
-/// sides' arc lengths, `R` times the angles `a` and `b` of the module doc (`b` signed by the
-/// sense). The step's `phi` runs along the four sides in proportion to their length
-/// ([`PolygonFamily`]).
-#[derive(Clone, Copy, Debug)]
-pub struct RectangleSteps;
-
-impl PolygonFamily for RectangleSteps {
-    const NAME: &'static str = "rectangle";
-    const MAP_BOX: [[f64; 2]; 2] = [[0.0, FRAC_PI_2], [-FRAC_PI_2, FRAC_PI_2]];
-    // The ranges are closed forms, evaluated to rounding.
-    const BAND: f64 = 1e-10;
-
-    fn polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon> {
-        rectangle_polygon(a, b, theta)
-    }
-
-    fn admissible(a: f64, b: f64) -> bool {
-        rectangle_admissible(a, b)
-    }
-
-    fn max_polar_angle(a: f64, b: f64) -> f64 {
-        rectangle_max_polar_angle(a, b)
-    }
-
-    fn step(a: f64, b: f64) -> Option<PolygonStep<f64>> {
-        rectangle_step(a, b)
-    }
-
-    fn linearization(a: f64, b: f64) -> Option<Linearization> {
-        rectangle_linearization(a, b)
-    }
-
-    fn length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
-        rectangle_length_range(eta, max_polar_angle)
-    }
-
-    fn max_turn(max_polar_angle: f64) -> f64 {
-        rectangle_max_turn(max_polar_angle)
-    }
-
-    fn solve(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution> {
-        solve_rectangle(length, eta, max_polar_angle)
-    }
+polygon_family! {
+    /// The family (`method="rectangle"`): on the body of radius `R`, the plan's `a` and `b` are the
+    /// sides' arc lengths, `R` times the angles `a` and `b` of the module doc (`b` signed by the
+    /// sense). The step's `phi` runs along the four sides in proportion to their length
+    /// ([`PolygonFamily`](crate::polygon::PolygonFamily)). The ranges are closed forms, evaluated
+    /// to rounding: a narrow band.
+    RectangleSteps = "rectangle", band 1e-10, map_box [[0.0, FRAC_PI_2], [-FRAC_PI_2, FRAC_PI_2]],
+    [rectangle_polygon, rectangle_admissible, rectangle_max_polar_angle, rectangle_step, rectangle_linearization,
+     rectangle_length_range, rectangle_max_turn, solve_rectangle]
 }
 
 /// `tan(a / 2)`, `tan(|b| / 2)` of a shape, `None` unless `0 < a, |b| < pi / 2`.

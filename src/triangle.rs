@@ -60,56 +60,21 @@
 //! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
 
 use crate::polygon::{
-    linearize, polar_limit, pole_point, required_turn, sense, solve_on, tan_minus_angle, Development, GeodesicPolygon,
-    LengthRange, Linearization, NoSolution, PolygonFamily, PolygonSolution, PolygonStep, SolveCurve, Trig,
+    linearize, polar_limit, pole_point, polygon_family, required_turn, sense, solve_on, tan_minus_angle, Development,
+    GeodesicPolygon, LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// The family (`method="triangle"`): on the body of radius `R`, the plan's `a` is `R` times the
-/// legs' polar angle and its `b` is `R` times the heading of `V2` from `V1` (so `a / R` and `b / R`
-/// are the angles of the module doc). The step's `phi` runs along the legs and the base in
-/// proportion to their length ([`PolygonFamily`]).
-#[derive(Clone, Copy, Debug)]
-pub struct TriangleSteps;
-
-impl PolygonFamily for TriangleSteps {
-    const NAME: &'static str = "triangle";
-    const MAP_BOX: [[f64; 2]; 2] = [[0.0, FRAC_PI_2], [-PI, PI]];
-    // The solve leaves a sliver of the range's lower end unresolved (module doc, "The solve"):
-    // within ~1e-4 of its span (1e-3 at |eta| = 3), which is below 0.3.
-    const BAND: f64 = 1e-3;
-
-    fn polygon(a: f64, b: f64, theta: f64) -> Option<GeodesicPolygon> {
-        triangle_polygon(a, b, theta)
-    }
-
-    fn admissible(a: f64, b: f64) -> bool {
-        triangle_admissible(a, b)
-    }
-
-    fn max_polar_angle(a: f64, b: f64) -> f64 {
-        triangle_max_polar_angle(a, b)
-    }
-
-    fn step(a: f64, b: f64) -> Option<PolygonStep<f64>> {
-        triangle_step(a, b)
-    }
-
-    fn linearization(a: f64, b: f64) -> Option<Linearization> {
-        triangle_linearization(a, b)
-    }
-
-    fn length_range(eta: f64, max_polar_angle: f64) -> Result<LengthRange, NoSolution> {
-        triangle_length_range(eta, max_polar_angle)
-    }
-
-    fn max_turn(max_polar_angle: f64) -> f64 {
-        triangle_max_turn(max_polar_angle)
-    }
-
-    fn solve(length: f64, eta: f64, max_polar_angle: f64) -> Result<PolygonSolution, NoSolution> {
-        solve_triangle(length, eta, max_polar_angle)
-    }
+polygon_family! {
+    /// The family (`method="triangle"`): on the body of radius `R`, the plan's `a` is `R` times the
+    /// legs' polar angle and its `b` is `R` times the heading of `V2` from `V1` (so `a / R` and
+    /// `b / R` are the angles of the module doc). The step's `phi` runs along the legs and the base
+    /// in proportion to their length ([`PolygonFamily`](crate::polygon::PolygonFamily)). The
+    /// image's band is wide: the solve leaves a sliver of the range's lower end unresolved (module doc, "The solve"), within ~1e-4
+    /// of its span (1e-3 at `|eta| = 3`).
+    TriangleSteps = "triangle", band 1e-3, map_box [[0.0, FRAC_PI_2], [-PI, PI]],
+    [triangle_polygon, triangle_admissible, triangle_max_polar_angle, triangle_step, triangle_linearization,
+     triangle_length_range, triangle_max_turn, solve_triangle]
 }
 
 /// `0 < a < pi / 2` and `0 < |b| < pi`: a triangle inside the lower hemisphere (false for NaN).

@@ -110,6 +110,12 @@ def test_simulate_plan_between_and_the_body_curve_take_a_polygon(method):
     plan = near_plan(method)
     sim = ballplate.simulate(plan, samples_per_step=256)
     assert (sim.u_a[-1], sim.v_a[-1]) == pytest.approx(NEAR["target"], abs=1e-8)
+    # Every side gets an RK4 step of its own, however short (a rectangle's short side is a 70th
+    # of its perimeter here), and the samples add up; fewer steps than sides are refused.
+    sides = len(plan.segments[1])
+    assert ballplate.simulate(plan, samples_per_step=sides).phi.shape == (plan.n * sides + 1,)
+    with pytest.raises(ValueError, match=r"^samples_per_step:"):
+        ballplate.simulate(plan, samples_per_step=sides - 1)
     # The body curve through phi in [0, 4 pi] is the polygon's sides: at the pieces' starts, its
     # vertices.
     starts, _ = plan.segments

@@ -240,8 +240,10 @@ def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulat
         A composite plan is integrated through every stage in order, each from where the one
         before ended.
     samples_per_step : int
-        RK4 steps per movement step (shared between the two circles of a circle step) and per
-        geodesic stage; every node is returned, ``n * samples_per_step + 1`` samples for a plan.
+        RK4 steps per movement step (shared between its smooth pieces, the two circles of a circle
+        step or the sides of a polygon, in proportion to their span of ``phi``; at least one a
+        piece) and per geodesic stage; every node is returned, ``n * samples_per_step + 1``
+        samples for a plan.
 
     Returns
     -------
@@ -255,6 +257,12 @@ def simulate(plan: Plan | CompositePlan, samples_per_step: int = 512) -> Simulat
     samples = _checks.count(samples_per_step, "samples_per_step", minimum=2)
     if not isinstance(plan, (Plan, CompositePlan)):
         raise TypeError(f"plan: must be a Plan or a CompositePlan, not {type(plan).__name__}")
+    steps = [plan] if isinstance(plan, Plan) else [stage for stage in plan.stages if isinstance(stage, Plan)]
+    pieces = max((step.pieces for step in steps), default=1)
+    if samples < pieces:
+        raise ValueError(
+            f"samples_per_step: must be at least {pieces}, one RK4 step a piece of the step, not {samples}"
+        )
     return plan._simulate(samples)
 
 

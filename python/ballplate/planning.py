@@ -216,7 +216,8 @@ class Plan:
         duration : float
             The maneuver's duration, ``> 0``.
         timing : {"quintic", "cubic", "rest", "smooth"}
-            The time law; "rest" is for circle plans only. See
+            The time law: one of ``TIMINGS[plan.method]`` ("rest" is not Viviani's; a polygon plan
+            has only "rest" and "smooth", which stop at its vertices). See
             :class:`~ballplate.trajectory.Trajectory` for each law and for how the duration is
             shared between arcs.
 

@@ -344,6 +344,14 @@ class Trajectory:
             TOPP-RA profile under its ``limits`` (any method), a law on the path parameter ``s``
             of its ``profile`` over every piece.
 
+        For polygon plans (triangle, rectangle) the law acts on the arc length side by side, as
+        for circles, but only ``"rest"`` and ``"smooth"`` apply (a ``ValueError`` names the
+        timing otherwise): the body curve has a corner at every vertex, so the contact point must
+        come to rest there, and only these two stop at every junction without running past it.
+        ``"cubic"`` passes the junctions moving, and ``"quintic"`` overshoots a junction where its
+        acceleration is not zero, off the polygon. :meth:`continuity` reports the rest: its
+        ``speed`` is 0 at every junction, each a vertex.
+
         For Viviani plans the law acts on the maneuver's ``phi`` in ``[0, 4 pi n]``, rest to rest
         over the whole duration: ``"cubic"`` ``3 tau^2 - 2 tau^3``, ``"quintic"``
         ``10 tau^3 - 15 tau^4 + 6 tau^5`` and ``"smooth"`` :func:`smooth_step`, with ``tau = t /
@@ -360,8 +368,8 @@ class Trajectory:
     Attributes
     ----------
     junctions : ndarray
-        The times where two arcs meet (circles, ``2 n - 1`` of them) or two steps meet (viviani,
-        ``n - 1``).
+        The times where two arcs meet (circles, ``2 n - 1`` of them; a polygon, ``k n - 1`` for
+        ``k`` sides, each a vertex) or two steps meet (viviani, ``n - 1``).
     """
 
     plan: Plan
