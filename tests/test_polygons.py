@@ -7,6 +7,7 @@ under test.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -15,6 +16,7 @@ import pytest
 import ballplate
 import independent
 from ballplate._checks import CORNERED, METHODS
+from test_cli import run as cli_run
 
 POLYGONS = ("triangle", "rectangle")
 
@@ -144,3 +146,32 @@ def test_bad_input_to_a_polygon_plan_names_the_argument(method, kwargs, name):
     request = {**NEAR, **kwargs}
     with pytest.raises((ValueError, TypeError), match=rf"^{name}:"):
         ballplate.plan(method=method, **request)
+
+
+@pytest.mark.parametrize("method", POLYGONS)
+def test_execute_the_actuation_the_animation_dask_and_the_cli_take_a_polygon(method, tmp_path):
+    start = ballplate.ContactState(0.1, -0.05, 0.0, 0.0, 0.2)
+    goal = ballplate.ContactState(-0.1, 0.05, 0.05, 0.03, -0.3)
+    assert ballplate.execute(start, goal, method=method, radius=0.2).position_error < 1e-9
+    # The quasi-static and the dynamic load paths of a plan the load can hold (within the body's
+    # own polar limit: the load stays on the face).
+    body = ballplate.Hemisphere(0.2, 1.0, 1.0)
+    plan = ballplate.plan(
+        (0.01, 0.015), math.pi / 6, "auto", method=method, radius=0.2, max_polar_angle=body.max_polar_angle
+    )
+    trajectory = plan.trajectory(40.0, "rest")
+    for dynamic in (False, True):
+        actuation = trajectory.actuation(body, dynamic=dynamic)
+        assert np.isfinite(actuation.evaluate(np.linspace(actuation.start, actuation.end, 101))).all()
+    from ballplate.animate import animate
+
+    pytest.importorskip("matplotlib")
+    assert animate(near_plan(method), tmp_path / "roll.gif", frames_per_step=3).stat().st_size > 0
+    out = cli_run("plan", "--method", method, "--target", "0.04", "0.06", "--psi", str(math.pi / 6), "--n", "4",
+                  "--radius", "0.2", "--json")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["method"] == method
+    dask = pytest.importorskip("ballplate.dask")
+    lazy = dask.step_map(method, 0.2, grid=16, chunks=8).compute()
+    eager = ballplate.step_map(method, 0.2, grid=16)
+    assert np.array_equal(lazy.h, eager.h, equal_nan=True) and np.array_equal(lazy.eta, eager.eta, equal_nan=True)
