@@ -167,6 +167,12 @@ def test_execute_the_actuation_the_animation_dask_and_the_cli_take_a_polygon(met
 
     pytest.importorskip("matplotlib")
     assert animate(near_plan(method), tmp_path / "roll.gif", frames_per_step=3).stat().st_size > 0
+    from ballplate import plot
+
+    plot.plane_path(near_plan(method))
+    plot.body_path(near_plan(method))
+    plot.velocity(near_plan(method).trajectory(20.0, "smooth"))
+    plot.reachable(method, 0.2, ns=(1, 2))
     out = cli_run("plan", "--method", method, "--target", "0.04", "0.06", "--psi", str(math.pi / 6), "--n", "4",
                   "--radius", "0.2", "--json")  # fmt: skip
     assert out.returncode == 0, out.stderr
