@@ -50,10 +50,21 @@
 //! determined only to about the square root of rounding.
 
 use crate::polygon::{
-    linearize, polar_limit, pole_point, required_turn, sense, solve_on, turn_left, walk, Development, GeodesicPolygon,
-    LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
+    linearize, polar_limit, pole_point, polygon_family, required_turn, sense, solve_on, turn_left, walk, Development,
+    GeodesicPolygon, LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
+
+polygon_family! {
+    /// The family (`method="rectangle"`): on the body of radius `R`, the plan's `a` and `b` are the
+    /// sides' arc lengths, `R` times the angles `a` and `b` of the module doc (`b` signed by the
+    /// sense). The step's `phi` runs along the four sides in proportion to their length
+    /// ([`PolygonFamily`](crate::polygon::PolygonFamily)). The ranges are closed forms, evaluated
+    /// to rounding: a narrow band.
+    RectangleSteps = "rectangle", band 1e-10, map_box [[0.0, FRAC_PI_2], [-FRAC_PI_2, FRAC_PI_2]],
+    [rectangle_polygon, rectangle_admissible, rectangle_max_polar_angle, rectangle_step, rectangle_linearization,
+     rectangle_length_range, rectangle_max_turn, solve_rectangle]
+}
 
 /// `tan(a / 2)`, `tan(|b| / 2)` of a shape, `None` unless `0 < a, |b| < pi / 2`.
 fn half_tangents(a: f64, b: f64) -> Option<(f64, f64)> {

@@ -60,10 +60,22 @@
 //! `Omega = 2 asin(tan^2(P / 2))` (`pi` for the hemisphere).
 
 use crate::polygon::{
-    linearize, polar_limit, pole_point, required_turn, sense, solve_on, tan_minus_angle, Development, GeodesicPolygon,
-    LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
+    linearize, polar_limit, pole_point, polygon_family, required_turn, sense, solve_on, tan_minus_angle, Development,
+    GeodesicPolygon, LengthRange, Linearization, NoSolution, PolygonSolution, PolygonStep, SolveCurve, Trig,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
+
+polygon_family! {
+    /// The family (`method="triangle"`): on the body of radius `R`, the plan's `a` is `R` times the
+    /// legs' polar angle and its `b` is `R` times the heading of `V2` from `V1` (so `a / R` and
+    /// `b / R` are the angles of the module doc). The step's `phi` runs along the legs and the base
+    /// in proportion to their length ([`PolygonFamily`](crate::polygon::PolygonFamily)). The
+    /// image's band is wide: the solve leaves a sliver of the range's lower end unresolved (module doc, "The solve"), within ~1e-4
+    /// of its span (1e-3 at `|eta| = 3`).
+    TriangleSteps = "triangle", band 1e-3, map_box [[0.0, FRAC_PI_2], [-PI, PI]],
+    [triangle_polygon, triangle_admissible, triangle_max_polar_angle, triangle_step, triangle_linearization,
+     triangle_length_range, triangle_max_turn, solve_triangle]
+}
 
 /// `0 < a < pi / 2` and `0 < |b| < pi`: a triangle inside the lower hemisphere (false for NaN).
 pub fn triangle_admissible(a: f64, b: f64) -> bool {
