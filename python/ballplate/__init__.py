@@ -8,6 +8,7 @@ the contact point is steered on the body along two circles or a generalized Vivi
 from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between, simulate
+from .compare import Comparison, ComparisonRow, compare
 from .dynamics import (
     Actuation,
     ActuationLimit,
@@ -38,6 +39,8 @@ __all__ = [
     "Actuation",
     "ActuationLimit",
     "ActuationSamples",
+    "Comparison",
+    "ComparisonRow",
     "CompositePlan",
     "CompositeTrajectory",
     "ContactState",
@@ -60,6 +63,7 @@ __all__ = [
     "Trajectory",
     "animate",
     "circle_step",
+    "compare",
     "dynamic_error",
     "equilibrium_load",
     "execute",

@@ -16,7 +16,9 @@ import numpy as np
 
 from . import plot
 from .animate import animate
+from ._checks import METHODS
 from .between import plan_between
+from .compare import compare
 from .dynamics import Hemisphere, dynamic_error, roll_dynamics
 from .execution import Disturbance, execute, monte_carlo
 from .explore import serve
@@ -195,9 +197,22 @@ def _cmd_trajectory(args: argparse.Namespace) -> None:
     print("  " + "  ".join(f"{k}: {jump:.1e}" for k, jump in enumerate(continuity.relative)))
 
 
+def _limit_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--speed", type=float, default=None, help="contact speed limit [m/s]")
+    p.add_argument("--acceleration", type=float, default=None, help="contact acceleration limit [m/s^2]")
+    p.add_argument("--jerk", type=float, default=None, help="contact jerk limit [m/s^3]")
+    p.add_argument("--norm", choices=("euclidean", "box"), default="euclidean", help="how a plane vector is bounded")
+    p.add_argument("--load-speed", type=float, default=None, help="the load's speed limit on the face [m/s]")
+    p.add_argument("--load-acceleration", type=float, default=None, help="the load's acceleration limit [m/s^2]")
+
+
+def _limits_from(args: argparse.Namespace) -> Limits:
+    return Limits(contact_speed=args.speed, contact_acceleration=args.acceleration, contact_jerk=args.jerk,
+                  load_speed=args.load_speed, load_acceleration=args.load_acceleration, norm=args.norm)  # fmt: skip
+
+
 def _cmd_fastest(args: argparse.Namespace) -> None:
-    limits = Limits(contact_speed=args.speed, contact_acceleration=args.acceleration, contact_jerk=args.jerk,
-                    load_speed=args.load_speed, load_acceleration=args.load_acceleration, norm=args.norm)  # fmt: skip
+    limits = _limits_from(args)
     if args.load_out is not None and not args.body:
         raise ValueError("--load-out: the load path needs --body")
     body = _body_from(args) if args.body else None
@@ -224,6 +239,26 @@ def _cmd_fastest(args: argparse.Namespace) -> None:
         figure.savefig(args.figure, dpi=120, bbox_inches="tight")
         pyplot.close(figure)
         print(f"  the speed profile to {args.figure}")
+
+
+def _cmd_compare(args: argparse.Namespace) -> None:
+    names = ("speed", "acceleration", "jerk", "load_speed", "load_acceleration")
+    given = any(getattr(args, name) is not None for name in names)
+    limits = _limits_from(args) if given else None
+    comparison = compare(args.target, args.psi, radius=args.radius, methods=args.methods, n=args.n,
+                         max_polar_angle=args.max_polar_angle, limits=limits,
+                         body=_body_from(args) if args.body else None, repeats=args.repeats)  # fmt: skip
+    print(json.dumps(comparison.to_dict(), indent=2) if args.json else comparison)
+    if args.out is not None:
+        os.makedirs(args.out, exist_ok=True)
+        axes = plot.compare(comparison)
+        figure = os.path.join(args.out, "compare.png")
+        axes[0].figure.savefig(figure, dpi=120, bbox_inches="tight")
+        plot._pyplot().close(axes[0].figure)
+        with open(os.path.join(args.out, "comparison.json"), "w") as f:
+            json.dump(comparison.to_dict(), f, indent=2)
+        if not args.json:
+            print(f"wrote {figure} and {os.path.join(args.out, 'comparison.json')}")
 
 
 def _cmd_paper(args: argparse.Namespace) -> None:
@@ -469,12 +504,7 @@ def parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("fastest", help="the fastest trajectory of a plan under limits (TOPP-RA), to CSV")
     _plan_arguments(p)
-    p.add_argument("--speed", type=float, default=None, help="contact speed limit [m/s]")
-    p.add_argument("--acceleration", type=float, default=None, help="contact acceleration limit [m/s^2]")
-    p.add_argument("--jerk", type=float, default=None, help="contact jerk limit [m/s^3]")
-    p.add_argument("--norm", choices=("euclidean", "box"), default="euclidean", help="how a plane vector is bounded")
-    p.add_argument("--load-speed", type=float, default=None, help="the load's speed limit on the face [m/s]")
-    p.add_argument("--load-acceleration", type=float, default=None, help="the load's acceleration limit [m/s^2]")
+    _limit_arguments(p)
     p.add_argument("--grid", type=int, default=1000, help="grid intervals along the path")
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
     p.add_argument("--out", required=True, help="CSV file of the trajectory")
@@ -483,6 +513,26 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--load-out", default=None, help="CSV file of the load path (the feedforward; needs --body)")
     p.add_argument("--figure", default=None, help="image file of the speed profile (needs the plot extra)")
     p.set_defaults(run=_cmd_fastest)
+
+    p = commands.add_parser("compare", help="every method planned to one target, side by side (table, figure)")
+    p.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=EXAMPLE["target"])
+    p.add_argument("--psi", type=float, default=EXAMPLE["psi"], help="desired relative angle [rad]")
+    p.add_argument("--radius", type=float, default=EXAMPLE["radius"], help="hemisphere radius")
+    p.add_argument("--methods", nargs="+", default=list(METHODS), help=f"methods to compare (default: {METHODS})")
+    p.add_argument("--n", type=_steps, default="auto", help="movement steps of every plan, or auto (default)")
+    p.add_argument(
+        "--max-polar-angle",
+        type=float,
+        default=None,
+        help="keep every body point within this angle of the south pole [rad]",
+    )
+    _limit_arguments(p)
+    p.add_argument("--body", action="store_true", help="keep the body's limits (face, lift-off, slip; needs --jerk)")
+    _body_arguments(p)
+    p.add_argument("--repeats", type=int, default=5, help="plans per method for the median planning time")
+    p.add_argument("--json", action="store_true", help="print Comparison.to_dict() as JSON instead of the table")
+    p.add_argument("--out", default=None, help="directory for compare.png and comparison.json (needs the plot extra)")
+    p.set_defaults(run=_cmd_compare)
 
     p = commands.add_parser("paper", help="reproduce the paper's example")
     p.add_argument("--out", default=None, help="directory for the figures")

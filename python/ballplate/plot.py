@@ -16,6 +16,7 @@ import numpy as np
 
 from . import _checks, _core
 from .between import CompositePlan, simulate
+from .compare import Comparison
 from .dynamics import Actuation, DynamicError, Hemisphere
 from .execution import Execution, MonteCarlo
 from .fastest import Limits
@@ -698,3 +699,60 @@ def dynamic_error(result: DynamicError, ax: Axes | None = None) -> Axes:
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize="small")
     return ax
+
+
+def compare(comparison: Comparison, ax: Sequence[Axes] | None = None, samples: int = 2000) -> list[Axes]:
+    """The methods of a comparison side by side: the plane path of each, and the speed profiles
+    of their fastest executions on one axis.
+
+    Parameters
+    ----------
+    comparison : Comparison
+        From :func:`ballplate.compare`.
+    ax : sequence of matplotlib.axes.Axes, optional
+        One axes per row of the comparison for its plane path, and one more for the speed
+        profiles; default the axes of a new figure, in one row.
+    samples : int
+        Times sampled along each fastest execution, besides its junctions.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+        The plane paths (:func:`plane_path`; a method that does not reach the target says so),
+        then the speed ``|d u_ca / dt|`` of every fastest execution against time, one line per
+        method (empty where the comparison has no limits).
+    """
+    if not isinstance(comparison, Comparison):
+        raise TypeError(f"comparison: must be a Comparison, not {type(comparison).__name__}")
+    samples = _checks.count(samples, "samples", minimum=2)
+    _checks.fits("samples", samples * len(comparison.rows), _VELOCITY_SAMPLE_BYTES)
+    panels = len(comparison.rows) + 1
+    if ax is None:
+        figure = _pyplot().figure(figsize=(3.6 * panels, 3.6), layout="constrained")
+        axes = [figure.add_subplot(1, panels, k + 1) for k in range(panels)]
+    else:
+        ax = list(ax.ravel()) if isinstance(ax, np.ndarray) else ax  # as pyplot.subplots gives them
+        if isinstance(ax, str) or not isinstance(ax, Sequence) or len(ax) != panels:
+            raise TypeError(f"ax: must be a sequence of {panels} axes (one per method and one for the speeds)")
+        axes = [_axes(a) for a in ax]
+    *paths, speeds = axes
+    for row, panel in zip(comparison.rows, paths, strict=True):
+        if row.plan is None or row.plan.n == 0:
+            panel.text(0.5, 0.5, "no plan" if row.plan is None else "no motion", ha="center", va="center",
+                       transform=panel.transAxes)  # fmt: skip
+            panel.set(title=row.method, xticks=[], yticks=[])
+            continue
+        plane_path(row.plan, ax=panel)
+        timed = "" if row.duration is None else f", {row.duration:.3g} s"
+        panel.set_title(f"{row.method}: n = {row.n}, {row.stops} stops{timed}", fontsize="medium")
+    for row in comparison.rows:
+        if row.fastest is not None:
+            trajectory = row.fastest
+            t = np.union1d(np.linspace(0.0, trajectory.duration, samples), trajectory.junctions)
+            speed = np.linalg.norm(trajectory.evaluate(t, 1), axis=1)
+            speeds.plot(t, speed, linewidth=1.0, label=f"{row.method} ({trajectory.duration:.3g} s)")
+    speeds.set(xlabel="t [s]", ylabel="contact speed [m/s]", title="fastest executions")
+    speeds.grid(True, linewidth=0.3)
+    if speeds.lines:
+        speeds.legend(fontsize="small")
+    return axes

@@ -262,6 +262,8 @@ class Continuity:
         The largest jump of each order over ``scale`` (a property).
     order : int
         The order of continuity that the jumps imply (a property).
+    stops : ndarray
+        The junctions where the contact point is at rest (a property).
     """
 
     junctions: np.ndarray
@@ -282,6 +284,13 @@ class Continuity:
         junction (-1 if the position jumps). 4, the highest order measured, means at least 4."""
         continuous = self.relative <= self.tolerance
         return ORDERS - 1 if continuous.all() else int(np.argmin(continuous)) - 1
+
+    @property
+    def stops(self) -> np.ndarray:
+        """The junction times where the contact point is at rest: its speed there at most
+        ``tolerance`` times the largest speed, ``scale[1]``."""
+        stops: np.ndarray = self.junctions[self.speed <= self.tolerance * self.scale[1]]
+        return stops
 
 
 @dataclass(frozen=True)
