@@ -8,6 +8,8 @@ import sys
 import numpy as np
 import pytest
 
+import ballplate
+
 
 def run(*args):
     return subprocess.run([sys.executable, "-m", "ballplate.cli", *args], capture_output=True, text=True)
@@ -60,6 +62,12 @@ def test_plan_json_is_the_plan():
         (["dynamics", "--mass", "-1", "--out", "unwritten"], "mass:"),
         (["dynamics", "--durations", "0", "--out", "unwritten"], "durations:"),
         (["dynamics", "--duration", "0.5", "--durations", "64", "--out", "unwritten"], "leave the face"),
+        (["compare", "--methods", "viviani", "squares"], "methods:"),
+        (["compare", "--radius", "nan"], "radius:"),
+        (["compare", "--target", "1", "inf"], "target:"),
+        (["compare", "--n", "0"], "n:"),
+        (["compare", "--speed", "-1"], "contact_speed:"),
+        (["compare", "--load-speed", "1"], "limits:"),
     ],
 )
 def test_errors_are_one_line_and_non_zero(args, text):
@@ -115,3 +123,21 @@ def test_fastest_refuses_a_load_path_without_a_body(tmp_path):
     out = run("fastest", "--speed", "0.5", "--rate", "100", "--out", str(tmp_path / "t.csv"), "--load-out", "x.csv")
     assert out.returncode != 0 and out.stderr.count("\n") == 1
     assert out.stderr.startswith("ballplate: error: --load-out:")
+
+
+def test_compare_prints_the_table_and_writes_the_figure(tmp_path):
+    out = run("compare", "--target", "0.2", "0.3", "--psi", str(math.pi / 6), "--radius", "0.2",
+              "--methods", "circles", "viviani", "--speed", "0.05", "--acceleration", "0.2", "--repeats", "1",
+              "--out", str(tmp_path))  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    header = next(k for k, line in enumerate(lines) if line.startswith("method"))
+    assert [line.split()[0] for line in lines[header + 1 : header + 3]] == ["circles", "viviani"]
+    # n = "auto": the smallest n of each method, as plan gives it
+    for line, method in zip(lines[header + 1 : header + 3], ("circles", "viviani"), strict=True):
+        smallest = ballplate.plan((0.2, 0.3), math.pi / 6, "auto", method=method, radius=0.2).n
+        assert line.split()[1] == str(smallest)
+    assert (tmp_path / "compare.png").stat().st_size > 10_000
+    saved = json.loads((tmp_path / "comparison.json").read_text())
+    assert [row["method"] for row in saved["rows"]] == ["circles", "viviani"]
+    assert all(row["duration"] >= row["plane_length"] / 0.05 for row in saved["rows"])

@@ -35,7 +35,7 @@ SCALE = float(os.environ.get("BALLPLATE_FUZZ_SCALE", "1"))
 #: cores: the issue's 2,000 per entry point takes far longer (plans that search for the smallest n,
 #: figures, animations); raise BALLPLATE_FUZZ_SCALE for a longer search by hand.
 EXAMPLES = {"cheap": 1000, "threads": 150, "plan": 300, "trajectory": 300, "plot": 10, "cli": 300, "animate": 6,
-            "execute": 100, "fastest": 60}  # fmt: skip
+            "execute": 100, "fastest": 60, "compare": 25}  # fmt: skip
 
 
 def budget(kind: str):
@@ -365,6 +365,33 @@ def test_fastest(plan, speed, acceleration, jerk, load_speed, norm, grid, body):
     trajectory = outcome(lambda: fastest_plan(plan, limits, grid, body=body), "plan", "limits", "timing_grid",
                          "body", "load_speed")  # fmt: skip
     assert trajectory is REFUSED or trajectory.duration > 0
+
+
+COMPARE_ARGUMENTS = ("target", "psi_des", "radius", "methods", "n", "max_polar_angle", "limits", "body", "repeats")
+
+
+@budget("compare")
+@given(maybe(targets, 5), maybe(st.floats(-7, 7), 5), maybe(st.floats(0.2, 2), 5),
+       maybe(st.lists(methods, min_size=1, max_size=2, unique=True).map(tuple), 5),
+       maybe(st.just("auto") | st.integers(1, 6), 5), maybe(st.none() | st.floats(0.5, 1.5), 5),
+       maybe(st.none() | st.builds(ballplate.Limits, contact_speed=st.floats(0.01, 1),
+                                   contact_acceleration=st.floats(0.05, 5)), 5),
+       maybe(st.just(1), 8))  # fmt: skip
+def test_compare(target, psi, radius, methods, n, max_polar_angle, limits, repeats):
+    def call():
+        try:
+            return ballplate.compare(target, psi, radius=radius, methods=methods, n=n,
+                                     max_polar_angle=max_polar_angle, limits=limits, repeats=repeats)  # fmt: skip
+        except ballplate.InfeasibleTarget as error:  # a method that does not reach the target is a row
+            raise AssertionError(f"compare raised {error}") from None
+
+    comparison = outcome(call, *COMPARE_ARGUMENTS, needs=5.0)
+    if comparison is REFUSED:
+        return
+    for row in comparison.rows:
+        assert (row.ok and row.residual <= 1e-8 and not row.reason) or (not row.ok and row.reason)
+    json.dumps(comparison.to_dict())
+    assert str(comparison)
 
 
 @budget("plot")
