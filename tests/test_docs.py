@@ -12,6 +12,7 @@ import re
 import pytest
 
 import ballplate
+import ballplate.comparison
 import ballplate.explore
 import ballplate.fastest
 import ballplate.plot
@@ -62,7 +63,15 @@ def public_names(module) -> set[str]:
 
 MODULES = {
     module.__name__: module
-    for module in (ballplate, ballplate.plot, ballplate.trajectory, ballplate.fastest, ballplate.explore, widgets)
+    for module in (
+        ballplate,
+        ballplate.plot,
+        ballplate.trajectory,
+        ballplate.fastest,
+        ballplate.comparison,
+        ballplate.explore,
+        widgets,
+    )
     if module is not None
 }
 

@@ -8,7 +8,7 @@ the contact point is steered on the body along two circles or a generalized Vivi
 from ._core import InfeasibleTarget
 from .animate import animate
 from .between import CompositePlan, Geodesic, plan_between, simulate
-from .compare import Comparison, ComparisonRow, compare
+from .comparison import Comparison, ComparisonRow, compare
 from .dynamics import (
     Actuation,
     ActuationLimit,

@@ -15,10 +15,10 @@ from typing import NoReturn
 import numpy as np
 
 from . import plot
-from .animate import animate
 from ._checks import METHODS
+from .animate import animate
 from .between import plan_between
-from .compare import compare
+from .comparison import compare
 from .dynamics import Hemisphere, dynamic_error, roll_dynamics
 from .execution import Disturbance, execute, monte_carlo
 from .explore import serve
@@ -251,10 +251,11 @@ def _cmd_compare(args: argparse.Namespace) -> None:
     print(json.dumps(comparison.to_dict(), indent=2) if args.json else comparison)
     if args.out is not None:
         os.makedirs(args.out, exist_ok=True)
-        axes = plot.compare(comparison)
+        drawn = plot.compare(comparison)[0].get_figure(root=True)
+        assert drawn is not None  # the axes of a new figure
         figure = os.path.join(args.out, "compare.png")
-        axes[0].figure.savefig(figure, dpi=120, bbox_inches="tight")
-        plot._pyplot().close(axes[0].figure)
+        drawn.savefig(figure, dpi=120, bbox_inches="tight")
+        plot._pyplot().close(drawn)
         with open(os.path.join(args.out, "comparison.json"), "w") as f:
             json.dump(comparison.to_dict(), f, indent=2)
         if not args.json:

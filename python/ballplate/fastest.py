@@ -244,6 +244,36 @@ def _broken_limit(trajectory: Trajectory | CompositeTrajectory, body: Hemisphere
     return None
 
 
+def check_body(limits: Limits, body: object) -> Hemisphere | None:
+    """``body`` checked against ``limits``: a :class:`~ballplate.Hemisphere` needs a jerk limit, the
+    load's limits need a body.
+
+    Parameters
+    ----------
+    limits : Limits
+    body : Hemisphere or None
+
+    Returns
+    -------
+    Hemisphere or None
+
+    Raises
+    ------
+    ValueError, TypeError
+        The message names the argument.
+    """
+    if body is None:
+        for name in LOAD_LIMITS:
+            if getattr(limits, name) is not None:
+                raise ValueError(f"{name}: needs a body (the load's motion is the body's feedforward)")
+        return None
+    body = _body(body)
+    if limits.contact_jerk is None:
+        raise ValueError("limits: a body needs a contact_jerk limit (the feedforward needs a continuous "
+                         "acceleration of the contact point)")  # fmt: skip
+    return body
+
+
 def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str], _Timed]) -> _Timed:
     """The least uniform slow-down of ``trajectory`` (by ``slowed``) whose dynamic feedforward on
     ``body`` keeps the load on the face, the normal force positive, the friction ratio within
@@ -252,15 +282,9 @@ def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str]
     feedforward towards the quasi-static load, so that one must stay on the face (checked first)."""
     limits = trajectory.limits
     assert limits is not None  # a fastest trajectory has its limits
+    body = check_body(limits, body)
     if body is None:
-        for name in LOAD_LIMITS:
-            if getattr(limits, name) is not None:
-                raise ValueError(f"{name}: needs a body (the load's motion is the body's feedforward)")
         return trajectory
-    body = _body(body)
-    if limits.contact_jerk is None:
-        raise ValueError("limits: a body needs a contact_jerk limit (the feedforward needs a continuous "
-                         "acceleration of the contact point)")  # fmt: skip
     trajectory.actuation(body)  # raises ActuationLimit("face") where the quasi-static load leaves the face
     reason = _broken_limit(trajectory, body)
     if reason is None:
@@ -369,4 +393,5 @@ def fastest_composite(
     return _within_body(optimum, body, slowed)
 
 
-__all__ = ["LIMIT_NAMES", "LOAD_LIMITS", "NORMS", "FastestProfile", "Limits", "fastest_composite", "fastest_plan"]
+__all__ = ["LIMIT_NAMES", "LOAD_LIMITS", "NORMS", "FastestProfile", "Limits", "check_body", "fastest_composite",
+           "fastest_plan"]  # fmt: skip

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _checks, _core
 from .between import CompositePlan, simulate
-from .compare import Comparison
+from .comparison import Comparison
 from .dynamics import Actuation, DynamicError, Hemisphere
 from .execution import Execution, MonteCarlo
 from .fastest import Limits

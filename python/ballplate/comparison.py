@@ -23,8 +23,8 @@ import numpy.typing as npt
 
 from . import _checks, _core
 from .between import simulate
-from .dynamics import ActuationLimit, Hemisphere
-from .fastest import MIN_INTERVALS, Limits
+from .dynamics import Hemisphere
+from .fastest import MIN_INTERVALS, Limits, check_body
 from .planning import Plan, _polar_limit, _steps, plan
 from .trajectory import TIMINGS
 
@@ -78,14 +78,15 @@ class ComparisonRow:
     duration : float or None
         The minimum duration [s] under the comparison's limits (and body): the fastest execution
         (:meth:`Plan.fastest <ballplate.Plan.fastest>`). None without limits, or where the
-        body cannot execute the plan (the reason says why).
+        fastest execution fails (the reason says why).
     planning_time : float
         The median wall time [s] of the repeated calls of :func:`~ballplate.plan` (to the refusal
         where the method does not reach the target).
     reason : str
         Where the method does not reach the target, the :class:`~ballplate.InfeasibleTarget`
-        message; where the body cannot execute the plan, the
-        :class:`~ballplate.ActuationLimit` message; else "".
+        message; where the fastest execution fails (the body cannot execute the plan,
+        :class:`~ballplate.ActuationLimit`, or the limits leave no motion somewhere along the
+        path), "fastest: " and its message; else "".
     plan : Plan or None
         The plan (not in :meth:`to_dict`).
     fastest : Trajectory or None
@@ -221,8 +222,9 @@ class Comparison:
         limits = "no limits" if self.limits is None else "limits " + ", ".join(
             f"{name} {value:g}" for name, value in asdict(self.limits).items() if isinstance(value, float)
         ) + f" ({self.limits.norm})"  # fmt: skip
+        contact = "lower hemisphere" if self.max_polar_angle is None else f"max_polar_angle {self.max_polar_angle:g}"
         head = (f"R = {self.radius:g}, target ({self.target[0]:g}, {self.target[1]:g}), psi = {self.psi:.6g}, "
-                f"n = {self.n}, max polar angle {self.max_polar_angle}, {limits}")  # fmt: skip
+                f"n = {self.n}, {contact}, {limits}")  # fmt: skip
         notes = [f"{row.method}: {row.reason}" for row in self.rows if row.reason]
         return "\n".join([head, *lines, *notes])
 
@@ -288,8 +290,8 @@ def _row(method: str, arguments: dict[str, Any], limits: Limits | None, body: He
         order, timing, pieces = _smoothest(planned)
         try:
             fastest, stops = _timed(planned, pieces, limits, body)
-        except ActuationLimit as error:
-            reason = str(error)
+        except ValueError as error:  # the arguments are checked: the limits or the body cannot time this plan
+            reason = f"fastest: {error}"
         if limits is None:
             fastest = None
         elif fastest is not None:
@@ -359,11 +361,9 @@ def compare(
     limit = _polar_limit(max_polar_angle)
     if limits is not None and not isinstance(limits, Limits):
         raise TypeError(f"limits: must be a Limits or None, not {type(limits).__name__}")
-    if body is not None:
-        if not isinstance(body, Hemisphere):
-            raise TypeError(f"body: must be a Hemisphere or None, not {type(body).__name__}")
-        if limits is None:
-            raise ValueError("body: needs limits (the body's limits hold along the fastest execution)")
+    if limits is None and body is not None:
+        raise ValueError("body: needs limits (the body's limits hold along the fastest execution)")
+    body = None if limits is None else check_body(limits, body)
     repeats = _checks.count(repeats, "repeats", maximum=1000)
     rows = tuple(_row(name, arguments, limits, body, repeats) for name in names)
     return Comparison(target=arguments["target"], psi=arguments["psi"], radius=arguments["radius"],
