@@ -449,3 +449,12 @@ def test_cli_rejects_an_unknown_timing_in_one_line(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["trajectory", "--timing", "septic", "--duration", "8", "--rate", "10", "--out", str(tmp_path / "x.csv")])
     assert exit_.value.code != 0 and capsys.readouterr().err.count("\n") == 1
+
+
+def test_stops_are_the_junctions_where_a_law_rests():
+    """A circle plan's "rest" law stops at every junction (s' = 0 there); the cubic spline passes
+    them moving (24)-(25)."""
+    plan = ballplate.plan(method="circles", **EXAMPLE)
+    rest, cubic = plan.trajectory(8.0, "rest"), plan.trajectory(8.0, "cubic")
+    assert np.array_equal(rest.continuity().stops, rest.junctions) and len(rest.junctions) == 2 * plan.n - 1
+    assert len(cubic.continuity().stops) == 0
