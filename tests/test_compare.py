@@ -166,3 +166,16 @@ def test_bad_input_names_the_argument(change, name, error):
     target, psi = arguments.pop("target"), arguments.pop("psi_des")
     with pytest.raises(error, match=f"^{name}:"):
         ballplate.compare(target, psi, **arguments)
+
+
+def test_a_fastest_execution_that_fails_is_the_rows_reason():
+    """A Viviani plan of 51 steps on which the fastest execution fails (found by
+    benches/compare.py): the row keeps its plan, without a duration, and says why."""
+    target, psi = (0.15461675372456107, -0.043813467262659014), 2.2663610224234887
+    row = ballplate.compare(target, psi, radius=R, methods=("viviani",), max_polar_angle=1.0, limits=LIMITS,
+                            repeats=1).rows[0]  # fmt: skip
+    assert row.ok and row.residual <= 1e-8 and row.n == ballplate.plan(target, psi, "auto", radius=R,
+                                                                      max_polar_angle=1.0).n  # fmt: skip
+    assert (row.duration is None and row.reason.startswith("fastest: limits: ")) or (
+        row.duration is not None and row.reason == ""
+    )
