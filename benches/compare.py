@@ -10,8 +10,8 @@ target is compared (ballplate.compare, n = "auto") under Euclidean limits on the
   - the median contact area used: the spherical cap of the largest polar angle the plan reaches,
     as a fraction of the lower hemisphere (1 - cos of the angle);
   - the fraction of targets reached with n <= 8.
-Also writes a figure: the median minimum duration against the target's distance, in bins, one line
-per family. Run from the repository root:
+Also writes a figure: the minimum duration against the target's distance, every target a dot and
+the median in bins of the distance a line, one colour per family (log scale). Run from the repository root:
 
     python benches/compare.py [--targets 1000] [--figure docs/figures/compare/durations.png]
 """
@@ -96,7 +96,8 @@ def main() -> int:
 
 
 def write_figure(path: str, distance: np.ndarray, data: dict[str, dict[str, np.ndarray]]) -> None:
-    """The median minimum duration in bins of the target's distance, one line per family."""
+    """The minimum duration of every target against its distance (dots) and its median in bins of
+    the distance (lines), one colour per family."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -107,10 +108,11 @@ def write_figure(path: str, distance: np.ndarray, data: dict[str, dict[str, np.n
     middles = 0.5 * (edges[1:] + edges[:-1])
     figure, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     for method, d in data.items():
+        (dots,) = ax.plot(distance, d["duration"], ".", markersize=2, alpha=0.25)
         medians = np.array([np.median(d["duration"][which == k]) if (which == k).any() else np.nan
                             for k in range(DISTANCE_BINS)])  # fmt: skip
-        ax.plot(middles, medians, "o-", markersize=3, label=method)
-    ax.set(xlabel="target distance [m]", ylabel="minimum duration [s] (median in the bin)",
+        ax.plot(middles, medians, "o-", markersize=3, color=dots.get_color(), label=f"{method} (median in the bin)")
+    ax.set(xlabel="target distance [m]", ylabel="minimum duration [s]", yscale="log",
            title=f"fastest, {SPEED:g} m/s, {ACCELERATION:g} m/s$^2$, polar angle <= {MAX_POLAR_ANGLE:g}")  # fmt: skip
     ax.grid(True, linewidth=0.3)
     ax.legend()

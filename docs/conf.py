@@ -42,7 +42,7 @@ numpydoc_attributes_as_param_list = True
 numpydoc_validation_checks = {"GL08", "PR01", "PR02", "RT01"}
 # Results, made by the library and not by users: their fields are documented as Attributes.
 numpydoc_validation_exclude = {
-    r"^ballplate\.(Plan|Simulation|StepMap|ContactState|Samples|Continuity|CompositePlan|Geodesic|PlanBatch|ReachableSet|Execution|MonteCarlo|Actuation|ActuationSamples|ActuationLimit|DynamicSimulation|DynamicError|fastest\.FastestProfile)$"
+    r"^ballplate\.(Plan|Simulation|StepMap|ContactState|Samples|Continuity|CompositePlan|Geodesic|PlanBatch|ReachableSet|Execution|MonteCarlo|Actuation|ActuationSamples|ActuationLimit|DynamicSimulation|DynamicError|Comparison|ComparisonRow|fastest\.FastestProfile)$"
 }
 source_suffix = {".rst": "restructuredtext"}
 
