@@ -25,6 +25,7 @@ LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"trajectory"}),  # plans in time
     frozenset({"dynamics"}),  # the body's dynamics and the load that actuates a trajectory
     frozenset({"fastest"}),  # the fastest execution under limits, a body's among them
+    frozenset({"comparison"}),  # the methods planned to one target, side by side
     frozenset({"execution", "dask", "plot", "animate", "figures"}),  # execution, batches, plots
     frozenset({"explore", "widgets"}),  # the explorer: its page (a subpackage) and its Jupyter widget
     frozenset({"cli"}),
