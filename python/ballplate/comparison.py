@@ -317,12 +317,9 @@ def compare(
 
     Parameters
     ----------
-    target : array_like, shape (2,)
-        Desired contact point on the plane.
-    psi_des : float
-        Desired relative angle, taken mod 2 pi.
-    radius : float
-        Radius of the hemisphere.
+    target, psi_des, radius
+        As ``target``, ``psi`` and ``radius`` of :func:`~ballplate.plan`: the contact point
+        ``(x, y)`` to reach, the relative angle (mod 2 pi) and the hemisphere's radius.
     methods : sequence of str
         The methods to compare, each once; every registered method by default.
     n : int or "auto"
