@@ -179,3 +179,15 @@ def test_a_fastest_execution_that_fails_is_the_rows_reason():
     assert (row.duration is None and row.reason.startswith("fastest: limits: ")) or (
         row.duration is not None and row.reason == ""
     )
+
+
+def test_a_body_only_slows_the_fastest_execution_down():
+    """The body's limits (here slip, friction 0.05) come on top of the kinematic ones: never a
+    shorter duration than without the body."""
+    body = ballplate.Hemisphere(R, 1.0, 1.0, friction=0.05)
+    quick = ballplate.Limits(contact_speed=0.5, contact_acceleration=5.0, contact_jerk=20.0)
+    alike = {"radius": R, "methods": ("viviani",), "n": 4, "limits": quick, "repeats": 1}
+    held = ballplate.compare(TARGET, PSI, body=body, **alike).rows[0]
+    free = ballplate.compare(TARGET, PSI, **alike).rows[0]
+    assert held.reason == "" and held.duration >= free.duration
+    assert held.fastest.profile.slow_down >= 1.0 and held.duration == held.fastest.duration
