@@ -453,49 +453,45 @@ mod tests {
         assert!((nalgebra::DVector::from_vec(x) - expected).amax() < 1e-10);
     }
 
-    #[test]
-    fn the_feedforward_executed_follows_the_motion() {
-        // A roll of R along x in 3 s. The feedforward's nodes are the half-steps of an RK4 of
-        // twice the grid's step, which executes it.
+    /// The feedforward of a roll of `R` along x in 3 s on the paper's body at `step`, executed:
+    /// its nodes are the half-steps of an RK4 of twice the grid's step. Asserts that the execution
+    /// ends at the roll's end within 1e-6 (`R` and radians).
+    fn executed_roll(step: f64) -> (Feedforward, crate::dynamics::DynamicSimulation) {
         let body = paper_body();
         let r = body.radius();
-        let (distance, duration, step): (f64, f64, f64) = (0.2, 3.0, 1e-3);
+        let (distance, duration) = (0.2, 3.0);
         let nodes = (duration / step).round() as usize;
         let motions: Vec<Motion> = (0..=nodes).map(|i| roll_along_x(distance, duration, i as f64 * step, r)).collect();
         let ff = feedforward(&body, step, &motions).unwrap();
-        assert!(ff.t0 < -1.0 && ff.tail <= TAIL && ff.residual < 1e-9, "{} {} {}", ff.t0, ff.tail, ff.residual);
-        // The load leads: before the body moves it is ahead (+x), where its weight's moment will
-        // start the roll, held there by its own acceleration.
-        let before = ff.loads[((-0.3 - ff.t0) / step).round() as usize];
-        assert!(before.position[0] > 1e-4 && before.acceleration[0] > 0.0, "{before:?}");
         let start =
             Start { state: ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.0, v_a: 0.0, psi: 0.0 }, angular_velocity: [0.0; 2] };
         let sim = roll_dynamics(&body, &start, ff.t0, 2.0 * step, &ff.loads);
         let end = sim.states.last().unwrap();
         let miss = [(end.u_a - distance) / r, end.v_a / r, end.u_o + distance / r, end.v_o, end.psi];
         assert!(miss.iter().all(|x| x.abs() < 1e-6), "{miss:?}");
+        (ff, sim)
+    }
+
+    #[test]
+    fn the_feedforward_executed_follows_the_motion() {
+        let step = 1e-3;
+        let (ff, sim) = executed_roll(step);
+        assert!(ff.t0 < -1.0 && ff.tail <= TAIL && ff.residual < 1e-9, "{} {} {}", ff.t0, ff.tail, ff.residual);
+        // The load leads: before the body moves it is ahead (+x), where its weight's moment will
+        // start the roll, held there by its own acceleration.
+        let before = ff.loads[((-0.3 - ff.t0) / step).round() as usize];
+        assert!(before.position[0] > 1e-4 && before.acceleration[0] > 0.0, "{before:?}");
         // Still at the start until the body should move.
         let early = &sim.states[((-0.3 - ff.t0) / (2.0 * step)).round() as usize];
-        assert!(early.u_a.abs() < 1e-7 * r, "{early:?}");
+        assert!(early.u_a.abs() < 1e-7 * 0.2, "{early:?}");
     }
 
     #[test]
     fn on_a_fine_step_newton_stops_at_its_rounding_floor_and_the_result_executes() {
         // At 0.2 ms the c / step^2 blocks put the corrections' rounding floor above CONVERGED:
         // Newton used to iterate on noise to its limit and refuse the motion.
-        let body = paper_body();
-        let r = body.radius();
-        let (distance, duration, step): (f64, f64, f64) = (0.2, 3.0, 2e-4);
-        let nodes = (duration / step).round() as usize;
-        let motions: Vec<Motion> = (0..=nodes).map(|i| roll_along_x(distance, duration, i as f64 * step, r)).collect();
-        let ff = feedforward(&body, step, &motions).unwrap();
+        let (ff, _) = executed_roll(2e-4);
         assert!(ff.iterations < MAX_ITERATIONS, "{}", ff.iterations);
-        let start =
-            Start { state: ContactState { u_o: 0.0, v_o: 0.0, u_a: 0.0, v_a: 0.0, psi: 0.0 }, angular_velocity: [0.0; 2] };
-        let sim = roll_dynamics(&body, &start, ff.t0, 2.0 * step, &ff.loads);
-        let end = sim.states.last().unwrap();
-        let miss = [(end.u_a - distance) / r, end.v_a / r, end.u_o + distance / r, end.v_o, end.psi];
-        assert!(miss.iter().all(|x| x.abs() < 1e-6), "{miss:?}");
     }
 
     #[test]
