@@ -423,6 +423,13 @@ pub enum TimingError {
         /// Where.
         s: f64,
     },
+    /// The grid is too coarse for the limits along the path: a constant `s''` on an interval
+    /// cannot follow them, so that the profile comes to rest between two stops (at `s`), or
+    /// breaks a limit by more than [`MAX_EXCESS`] after every round of tightening (`None`).
+    Coarse {
+        /// Where the profile came to rest.
+        s: Option<f64>,
+    },
     /// A limit that is not a finite number `> 0`.
     Limit {
         /// The limit's name, as the Python side spells it.
@@ -445,6 +452,10 @@ impl fmt::Display for TimingError {
             }
             TimingError::Unbounded => write!(f, "limits: bound no speed along this path (give a speed or an acceleration limit)"),
             TimingError::Stalled { s } => write!(f, "limits: leave no motion at s = {s} along the path"),
+            TimingError::Coarse { s } => {
+                let at = s.map_or(String::new(), |s| format!(" (the profile comes to rest at s = {s})"));
+                write!(f, "timing_grid: a constant s'' on each interval cannot follow these limits along this path{at}; try a finer grid")
+            }
             TimingError::Limit { name, value } => write!(f, "{name}: must be a finite number > 0, not {value}"),
             TimingError::TooLarge(e) => e.fmt(f),
             TimingError::Unrepresentable => {
@@ -1142,7 +1153,7 @@ fn solve(grid: &Grid, rows: &[Rows], changed: &[bool], before: Option<&Solution>
         let next = (x[i] + 2.0 * delta * u).clamp(0.0, top[i + 1]);
         let (v0, v1) = (x[i].sqrt(), next.sqrt());
         if v0 + v1 == 0.0 {
-            return Err(TimingError::Stalled { s: grid.s[i] });
+            return Err(TimingError::Coarse { s: Some(grid.s[i]) });
         }
         let mut interval = vec![Arc { s0: grid.s[i], v0, u: (next - x[i]) / (2.0 * delta), dt: run_time(delta, v0, v1) }];
         let mut ends = (by, None);
@@ -1523,10 +1534,12 @@ pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], inter
         profile = jerk_limited(path, &profile, &all);
     }
     let numbers = profile.knots.iter().chain(profile.coefficients.iter().flatten()).chain(&profile.t).chain(&profile.utilization);
-    if numbers.copied().all(f64::is_finite) && profile.utilization.iter().all(|&u| u <= 1.0 + MAX_EXCESS) {
-        Ok(profile)
-    } else {
+    if !numbers.copied().all(f64::is_finite) {
         Err(TimingError::Unrepresentable)
+    } else if profile.utilization.iter().any(|&u| u > 1.0 + MAX_EXCESS) {
+        Err(TimingError::Coarse { s: None })
+    } else {
+        Ok(profile)
     }
 }
 

@@ -176,7 +176,7 @@ def test_a_fastest_execution_that_fails_is_the_rows_reason():
                             repeats=1).rows[0]  # fmt: skip
     assert row.ok and row.residual <= 1e-8 and row.n == ballplate.plan(target, psi, "auto", radius=R,
                                                                       max_polar_angle=1.0).n  # fmt: skip
-    assert (row.duration is None and row.reason.startswith("fastest: limits: ")) or (
+    assert (row.duration is None and row.reason.startswith("fastest: timing_grid: ")) or (
         row.duration is not None and row.reason == ""
     )
 

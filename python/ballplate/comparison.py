@@ -85,7 +85,7 @@ class ComparisonRow:
     reason : str
         Where the method does not reach the target, the :class:`~ballplate.InfeasibleTarget`
         message; where the fastest execution fails (the body cannot execute the plan,
-        :class:`~ballplate.ActuationLimit`, or the limits leave no motion somewhere along the
+        :class:`~ballplate.ActuationLimit`, or a grid too coarse for the limits along the
         path), "fastest: " and its message; else "".
     plan : Plan or None
         The plan (not in :meth:`to_dict`).

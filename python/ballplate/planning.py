@@ -268,8 +268,9 @@ class Plan:
         Raises
         ------
         ValueError
-            ``timing_grid`` too small, an empty plan, or limits that leave no motion; the message
-            names the argument.
+            ``timing_grid`` too small, or too coarse for the limits along the path (a constant
+            ``s''`` on an interval cannot follow them), an empty plan, or limits that leave no
+            motion; the message names the argument.
         ActuationLimit
             The quasi-static load leaves the body's face: no slow-down keeps it there.
         TypeError
