@@ -1525,12 +1525,16 @@ fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constrai
 pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], intervals: usize) -> Result<Profile, TimingError> {
     let all: Vec<&dyn Constraint> = constraints.iter().map(|c| c.as_ref()).collect();
     let mut profile = fastest(path, &all, intervals)?;
-    // A duration beyond the largest double (a line of 1.8e308 m at 0.6 m/s): nothing to average
-    // over a window in time (the window search ran on NaN and did not end).
-    if !profile.duration().is_finite() {
+    // A duration beyond the largest double (a line of 1.8e308 m at 0.6 m/s), or one whose jerk
+    // windows would be (they reach twice the duration, once per section between stops; 9.2e307 s
+    // on a line of 1.8e308 m): nothing to average over (the window search ran on infinities and
+    // did not end).
+    let jerk = all.iter().any(|c| c.order() >= 3);
+    let sections = profile.x.iter().filter(|&&x| x == 0.0).count() as f64;
+    if !(profile.duration() * if jerk { 1.0 + 2.0 * sections } else { 1.0 }).is_finite() {
         return Err(TimingError::Unrepresentable);
     }
-    if all.iter().any(|c| c.order() >= 3) {
+    if jerk {
         profile = jerk_limited(path, &profile, &all);
     }
     let numbers = profile.knots.iter().chain(profile.coefficients.iter().flatten()).chain(&profile.t).chain(&profile.utilization);
@@ -1759,6 +1763,15 @@ mod tests {
         assert!(worst[0] < 2e-10 && worst[1] < 2e-9, "{worst:?}");
         let coarse = Grid::new(&path, 16, false).unwrap();
         assert!(coarse.jets.iter().any(|j| j.len() == VERIFY_SAMPLES + 1));
+    }
+
+    #[test]
+    fn a_duration_whose_jerk_windows_overflow_is_refused() {
+        // The Rust fuzz on seed 2314935124794016675: 9.2e307 s of TOPP-RA, whose windows of up
+        // to twice the duration overflow; the window search did not end.
+        let limits = Limits::new(None, Some(f64::MIN_POSITIVE), Some(1e-320), Norm::Box).unwrap();
+        let line = Line { length: f64::MAX, velocity: [2.411861256338053e-71, 0.26188759556003616] };
+        assert_eq!(fastest_under(&line, &limits.constraints(), 3).unwrap_err(), TimingError::Unrepresentable);
     }
 
     #[test]
