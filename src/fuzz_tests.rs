@@ -69,6 +69,13 @@ fn timed<T>(what: &str, call: impl FnOnce() -> T) -> Result<T, TestCaseError> {
     Ok(out)
 }
 
+/// RK4 steps a movement step for [`rk4_end`] to check a plan to 1e-7: 8192, and more as the
+/// plan nears the rim, where (3)-(5) grow like `1 / cos` of the polar angle (a triangle plan 1.2e-3
+/// rad from the rim: 2.3e-7 at 8192 steps, 1.4e-9 at 32768, 7e-12 at 131072, its own 1.5e-12).
+fn independent_steps(p: &crate::planner::Plan) -> usize {
+    8192 * (0.005 / p.max_polar_angle_reached.cos()).ceil().clamp(1.0, 16.0) as usize
+}
+
 /// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's
 /// verification but the kinematics.
 fn rk4_end(step: &MovementStep, n: usize, steps: usize) -> PlaneState<f64> {
@@ -96,7 +103,7 @@ proptest! {
             prop_assert!(p.residual <= MAX_RESIDUAL, "{p:?}");
             // Plain RK4's own error at 8192 steps a step is far below 1e-9 for the plans it
             // returns with n <= 8; a plan near the chart's pole may need more, hence the margin.
-            let end = rk4_end(&p.step, n, 8192);
+            let end = rk4_end(&p.step, n, independent_steps(&p));
             prop_assert!(closure_residual(&end, &request) <= 1e-7, "{p:?}: {end:?}");
         }
     }
@@ -107,7 +114,7 @@ proptest! {
         let request = Request::new(method, 0.2, n, [x, y], psi);
         if let Ok(p) = timed("plan", || plan(&request))? {
             prop_assert!(p.residual <= MAX_RESIDUAL);
-            prop_assert!(closure_residual(&rk4_end(&p.step, n, 8192), &request) <= 1e-7, "{p:?}");
+            prop_assert!(closure_residual(&rk4_end(&p.step, n, independent_steps(&p)), &request) <= 1e-7, "{p:?}");
         }
     }
 }
