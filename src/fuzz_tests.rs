@@ -12,6 +12,7 @@ use crate::kinematics::PlaneState;
 use crate::planner::{closure_residual, composition, plan, simulate, wrap_angle, Request, Steps, MAX_RESIDUAL};
 use crate::trajectory::Maneuver;
 use crate::viviani::{solve_shape, step_grid, viviani_steps};
+use nalgebra::Vector2;
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestCaseError};
 use std::f64::consts::PI;
@@ -69,11 +70,24 @@ fn timed<T>(what: &str, call: impl FnOnce() -> T) -> Result<T, TestCaseError> {
     Ok(out)
 }
 
-/// RK4 steps a movement step for [`rk4_end`] to check a plan to 1e-7: 8192, and more as the
-/// plan nears the rim, where (3)-(5) grow like `1 / cos` of the polar angle (a triangle plan 1.2e-3
-/// rad from the rim: 2.3e-7 at 8192 steps, 1.4e-9 at 32768, 7e-12 at 131072, its own 1.5e-12).
-fn independent_steps(p: &crate::planner::Plan) -> usize {
-    8192 * (0.005 / p.max_polar_angle_reached.cos()).ceil().clamp(1.0, 16.0) as usize
+/// The maneuver's end by plain RK4, at 8192 steps a movement step and doubling until two
+/// resolutions agree to 1e-9 (RK4's error then is about a fifteenth of that): near the rim
+/// (3)-(5) grow like `1 / cos` of the polar angle, and how many steps a plan needs there depends
+/// on its whole path (a triangle plan 1.2e-3 rad from the rim: 2.3e-7 at 8192 steps; another
+/// 1.2e-2 rad from it: 1.7e-7 at 8192, 6.7e-10 at 32768).
+fn independent_end(p: &crate::planner::Plan) -> PlaneState<f64> {
+    let mut steps = 8192;
+    let mut end = rk4_end(&p.step, p.n, steps);
+    loop {
+        steps *= 2;
+        let finer = rk4_end(&p.step, p.n, steps);
+        let moved = (Vector2::new(finer.u_a - end.u_a, finer.v_a - end.v_a).norm() / p.step.radius)
+            .max(wrap_angle(finer.psi - end.psi).abs());
+        if moved <= 1e-9 || steps >= 8192 << 6 {
+            return finer;
+        }
+        end = finer;
+    }
 }
 
 /// The maneuver's end by plain RK4 at `steps` per movement step: shares nothing with the planner's
@@ -99,11 +113,8 @@ proptest! {
         let steps = if auto { Steps::Auto } else { Steps::Given(n) };
         let request = Request { method, radius, n: steps, target: [x, y], psi, max_polar_angle: limit };
         if let Ok(p) = timed("plan", || plan(&request))? {
-            let n = p.n;
             prop_assert!(p.residual <= MAX_RESIDUAL, "{p:?}");
-            // Plain RK4's own error at 8192 steps a step is far below 1e-9 for the plans it
-            // returns with n <= 8; a plan near the chart's pole may need more, hence the margin.
-            let end = rk4_end(&p.step, n, independent_steps(&p));
+            let end = independent_end(&p);
             prop_assert!(closure_residual(&end, &request) <= 1e-7, "{p:?}: {end:?}");
         }
     }
@@ -114,7 +125,7 @@ proptest! {
         let request = Request::new(method, 0.2, n, [x, y], psi);
         if let Ok(p) = timed("plan", || plan(&request))? {
             prop_assert!(p.residual <= MAX_RESIDUAL);
-            prop_assert!(closure_residual(&rk4_end(&p.step, n, independent_steps(&p)), &request) <= 1e-7, "{p:?}");
+            prop_assert!(closure_residual(&independent_end(&p), &request) <= 1e-7, "{p:?}");
         }
     }
 }
@@ -207,4 +218,15 @@ proptest! {
         let motions = vec![crate::dynamics::Motion::at_rest(q); n];
         let _ = crate::feedforward::feedforward(&body, step, &motions);
     }
+}
+
+
+/// The input on which the Rust fuzz failed CI at stop 24: a triangle plan 1.2e-2 rad from the rim that plain RK4
+/// at 8192 steps a step put 1.7e-7 from its target, above the check's 1e-7.
+#[test]
+fn a_plan_near_the_rim_closes_under_the_refined_independent_check() {
+    let request = Request::new(Method::Triangle, 0.2, 3, [0.16600213502411684, -0.21273350221550125], -1.2397945295996926);
+    let p = plan(&request).unwrap();
+    assert!(closure_residual(&rk4_end(&p.step, p.n, 8192), &request) > 1e-7);
+    assert!(closure_residual(&independent_end(&p), &request) <= 1e-9);
 }
