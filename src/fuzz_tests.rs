@@ -220,7 +220,6 @@ proptest! {
     }
 }
 
-
 /// The input on which the Rust fuzz failed CI at stop 24: a triangle plan 1.2e-2 rad from the rim that plain RK4
 /// at 8192 steps a step put 1.7e-7 from its target, above the check's 1e-7.
 #[test]

@@ -16,6 +16,7 @@ import pytest
 import ballplate
 import independent
 from ballplate._checks import CORNERED, METHODS
+from ballplate.paper import EXAMPLE
 from test_cli import run as cli_run
 
 POLYGONS = ("triangle", "rectangle")
@@ -54,6 +55,12 @@ def test_a_polygon_plan_has_only_the_laws_at_rest_at_its_vertices(method):
     for timing in ("cubic", "quintic"):
         with pytest.raises(ValueError, match=rf"^timing: {method} plans have \('rest', 'smooth'\), not '{timing}'"):
             plan.trajectory(10.0, timing)
+    # Unless told, a polygon plan's trajectory takes the minimum-jerk law, which rests at every
+    # vertex; a smooth family's keeps the paper's quintic.
+    assert plan.trajectory(10.0).timing == ballplate.DEFAULT_TIMING[method] == "rest"
+    continuity = plan.trajectory(10.0).continuity()
+    assert np.all(continuity.speed <= 1e-12 * continuity.scale[1])
+    assert ballplate.plan(**EXAMPLE).trajectory(10.0).timing == "quintic"
 
 
 @pytest.mark.parametrize("timing", ["rest", "smooth"])

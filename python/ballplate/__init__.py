@@ -26,11 +26,12 @@ from .parallel import get_num_threads, set_num_threads
 from .planning import MAX_N, SOLVE_STEPS, ContactState, Plan, PlanBatch, Simulation, plan, plan_many
 from .reach import ReachableSet, reachable, reachable_mask
 from .steps import StepMap, circle_step, step_map, viviani_admissible, viviani_step
-from .trajectory import TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory
+from .trajectory import DEFAULT_TIMING, TIMINGS, CompositeTrajectory, Continuity, Samples, Trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "DEFAULT_TIMING",
     "FEEDBACKS",
     "MAX_N",
     "PHI_RATE",

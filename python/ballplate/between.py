@@ -165,7 +165,7 @@ class CompositePlan:
             "max_polar_angle": self.max_polar_angle,
         }
 
-    def trajectory(self, duration: float, timing: str = "quintic") -> CompositeTrajectory:
+    def trajectory(self, duration: float, timing: str | None = None) -> CompositeTrajectory:
         """The plan in time: at rest at every stage junction, the duration shared between the
         stages in proportion to their path lengths.
 
@@ -173,8 +173,9 @@ class CompositePlan:
         ----------
         duration : float
             ``> 0``.
-        timing : str
-            The time law of every stage, one of the parking method's (``TIMINGS``): the parking
+        timing : str, optional
+            The time law of every stage, one of the parking method's (``TIMINGS``; by default
+            ``DEFAULT_TIMING``'s): the parking
             stage's trajectory is :meth:`Plan.trajectory`, and a geodesic stage runs its arc by
             the same law over its one piece.
 

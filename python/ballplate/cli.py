@@ -498,7 +498,10 @@ def parser() -> argparse.ArgumentParser:
     p = commands.add_parser("trajectory", help="sample a plan's maneuver in time to CSV")
     _plan_arguments(p)
     p.add_argument(
-        "--timing", choices=LAWS, default="quintic", help="time law (see ballplate.trajectory.TIMINGS per method)"
+        "--timing",
+        choices=LAWS,
+        default=None,
+        help="time law (see ballplate.trajectory.TIMINGS per method; default: quintic, rest for a polygon)",
     )
     p.add_argument("--duration", type=float, required=True, help="duration of the maneuver [s]")
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")

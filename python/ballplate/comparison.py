@@ -255,10 +255,11 @@ def _lengths(planned: Plan) -> tuple[float, float]:
 def _smoothest(planned: Plan) -> tuple[int, str, int]:
     """The highest continuity order of the method's time laws, the first law that reaches it, and
     the number of smooth pieces of the path (junctions + 1)."""
-    trajectories = [planned.trajectory(1.0, timing) for timing in TIMINGS[planned.method]]
+    timings = TIMINGS[planned.method]
+    trajectories = [planned.trajectory(1.0, timing) for timing in timings]
     orders = [trajectory.continuity().order for trajectory in trajectories]
     best = int(np.argmax(orders))
-    return orders[best], trajectories[best].timing, len(trajectories[0].junctions) + 1
+    return orders[best], timings[best], len(trajectories[0].junctions) + 1
 
 
 def _timed(planned: Plan, pieces: int, limits: Limits | None, body: Hemisphere | None) -> tuple[Trajectory, int]:

@@ -658,7 +658,7 @@ def dynamic_error(
     plan: Plan | CompositePlan,
     body: Hemisphere,
     durations: npt.ArrayLike,
-    timing: str = "quintic",
+    timing: str | None = None,
     *,
     rate: float = 1000.0,
 ) -> DynamicError:
@@ -675,8 +675,8 @@ def dynamic_error(
     body : Hemisphere
     durations : array_like, shape (D,)
         Durations [s], each ``> 0``.
-    timing : str
-        The time law (:class:`~ballplate.Trajectory`).
+    timing : str, optional
+        The time law (:class:`~ballplate.Trajectory`; by default the method's ``DEFAULT_TIMING``).
     rate : float
         RK4 steps per second (:func:`roll_dynamics`).
 

@@ -208,16 +208,17 @@ class Plan:
             raise ValueError("phi: must be finite and within [0, 4 pi]")
         return _core.body_curve(self.method, self.a, self.b, self.theta, self.radius, np.ascontiguousarray(phi))
 
-    def trajectory(self, duration: float, timing: str = "quintic") -> Trajectory:
+    def trajectory(self, duration: float, timing: str | None = None) -> Trajectory:
         """The maneuver in time, from rest at the origin to rest at the target.
 
         Parameters
         ----------
         duration : float
             The maneuver's duration, ``> 0``.
-        timing : {"quintic", "cubic", "rest", "smooth"}
+        timing : {"quintic", "cubic", "rest", "smooth"}, optional
             The time law: one of ``TIMINGS[plan.method]`` ("rest" is not Viviani's; a polygon plan
-            has only "rest" and "smooth", which stop at its vertices). See
+            has only "rest" and "smooth", which stop at its vertices). By default
+            ``DEFAULT_TIMING[plan.method]``: "quintic", or "rest" for a polygon plan. See
             :class:`~ballplate.trajectory.Trajectory` for each law and for how the duration is
             shared between arcs.
 

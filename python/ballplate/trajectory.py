@@ -54,6 +54,12 @@ def _timings(method: str) -> tuple[str, ...]:
 #: The timings of each method.
 TIMINGS: dict[str, tuple[str, ...]] = {method: _timings(method) for method in _checks.METHODS}
 
+#: The time law of each method's trajectory where none is given: the paper's quintic, or where a
+#: family must rest at every vertex (a polygon), the minimum-jerk quintic on every side.
+DEFAULT_TIMING: dict[str, str] = {
+    method: "quintic" if "quintic" in laws else "rest" for method, laws in TIMINGS.items()
+}
+
 #: The derivative orders a trajectory evaluates: position, velocity, acceleration, jerk, snap.
 ORDERS = 5
 
@@ -67,6 +73,16 @@ _ROUNDING = 1e-9
 #: Within this distance of its ends, the smooth step is 0 or 1 with every derivative 0 to the
 #: last bit: ``exp(-1/tau)`` underflows there.
 _FLAT = 1e-3
+
+
+def _timing(timing: str | None, method: str) -> str:
+    """The time law ``timing`` of a ``method`` plan, checked; ``None``: ``DEFAULT_TIMING``'s."""
+    if timing is None:
+        return DEFAULT_TIMING[method]
+    timing = _checks.choice(timing, "timing", LAWS)
+    if timing not in TIMINGS[method]:
+        raise ValueError(f"timing: {method} plans have {TIMINGS[method]}, not {timing!r}")
+    return timing
 
 
 def _chain(outer: _Jet, inner: _Jet) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -321,9 +337,10 @@ class Trajectory:
     plan : Plan
     duration : float
         The maneuver's duration, ``> 0``.
-    timing : str
-        The time law. For circle plans it acts on the arc length ``s`` of the plane path, arc by
-        arc (``2 n`` arcs, arc ``a`` then arc ``b`` in each step):
+    timing : str or None
+        The time law; ``None`` (the default) takes ``DEFAULT_TIMING[plan.method]``: ``"quintic"``,
+        or ``"rest"`` for a polygon plan. For circle plans it acts on the arc length ``s`` of the
+        plane path, arc by arc (``2 n`` arcs, arc ``a`` then arc ``b`` in each step):
 
         ``"cubic"``
             The paper's cubic with (24)-(25): ``s`` is a C2 cubic spline through the junctions, at
@@ -383,7 +400,7 @@ class Trajectory:
 
     plan: Plan
     duration: float
-    timing: str = "quintic"
+    timing: str | None = None
     junctions: np.ndarray = field(init=False, repr=False, compare=False)
     #: The limits of a fastest trajectory (:meth:`Plan.fastest <ballplate.Plan.fastest>`), else None.
     limits: Limits | None = field(default=None, init=False, compare=False)
@@ -398,9 +415,7 @@ class Trajectory:
         if not isinstance(self.plan, Plan):
             raise TypeError(f"plan: must be a Plan, not {type(self.plan).__name__}")
         duration = _checks.positive(self.duration, "duration")
-        timing = _checks.choice(self.timing, "timing", LAWS)
-        if timing not in TIMINGS[self.plan.method]:
-            raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
+        timing = _timing(self.timing, self.plan.method)
         p = self.plan
         if p.pieces > 1:  # a law on the arc length, piece by piece (the body speed is constant on each)
             phi_lengths, speeds = _core.pieces(p.method, p.a, p.b, p.radius)
@@ -701,10 +716,11 @@ class CompositeTrajectory:
     duration : float
         ``> 0``; each stage gets a share in proportion to the length of its path
         (:attr:`CompositePlan.lengths`).
-    timing : str
-        One of ``TIMINGS[plan.method]``. The parking stage is :class:`Trajectory` with this timing
-        over its share; a geodesic stage runs its arc angle by the same law over its one piece
-        (for ``"rest"`` the minimum-jerk quintic), a straight segment on the plane.
+    timing : str or None
+        One of ``TIMINGS[plan.method]``, or ``None`` for ``DEFAULT_TIMING[plan.method]``. The
+        parking stage is :class:`Trajectory` with this timing over its share; a geodesic stage
+        runs its arc angle by the same law over its one piece (for ``"rest"`` the minimum-jerk
+        quintic), a straight segment on the plane.
 
     Attributes
     ----------
@@ -714,7 +730,7 @@ class CompositeTrajectory:
 
     plan: CompositePlan
     duration: float
-    timing: str = "quintic"
+    timing: str | None = None
     junctions: np.ndarray = field(init=False, repr=False, compare=False)
     #: The limits of a fastest trajectory (:meth:`CompositePlan.fastest
     #: <ballplate.CompositePlan.fastest>`), else None.
@@ -745,9 +761,7 @@ class CompositeTrajectory:
         if not self.plan.stages:
             raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
         duration = _checks.positive(self.duration, "duration")
-        timing = _checks.choice(self.timing, "timing", LAWS)
-        if timing not in TIMINGS[self.plan.method]:
-            raise ValueError(f"timing: {self.plan.method} plans have {TIMINGS[self.plan.method]}, not {timing!r}")
+        timing = _timing(self.timing, self.plan.method)
         lengths = self.plan.lengths
         knots = np.concatenate([[0.0], np.cumsum(lengths)]) * (duration / lengths.sum())
         knots[-1] = duration
