@@ -9,7 +9,7 @@ use crate::families::{Method, MovementStep, Piece};
 use crate::geodesic::{self, ContactState, Geodesic, Way};
 use crate::integration::{self, Scheme};
 use crate::kinematics::{BodyCurve, HalfAngle, PlaneState};
-use crate::{execution, families, maps, planner, topp, trajectory};
+use crate::{execution, families, maps, planner, time_law, topp, trajectory};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
@@ -624,9 +624,10 @@ fn body_curve<'py>(
     PyArray1::from_vec(py, points).reshape([phi.len(), 3])
 }
 
-/// The contact state and the plane path's `phi`-derivatives `d^k u_ca / d phi^k` (`k = 1..4`) at
-/// `(piece, phi)` pairs of the maneuver: piece `p` is segment `p % m` of step `p / m`, `phi` the
-/// piece's own parameter. NaN where `phi` is not finite.
+/// The contact state and the plane path's time derivatives `d^k u_ca / dt^k` (`k = 1..4`) at
+/// `(piece, phi)` pairs of the maneuver, on a law with `d^k phi / dt^k = rates[k - 1]` (`rates`
+/// `(4, N)`): piece `p` is segment `p % m` of step `p / m`, `phi` the piece's own parameter. NaN
+/// where `phi` is not finite.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn path_points<'py>(
@@ -639,6 +640,7 @@ fn path_points<'py>(
     n: usize,
     piece: PyReadonlyArray1<'py, i64>,
     phi: PyReadonlyArray1<'py, f64>,
+    rates: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let step = movement_step(method_name, a, b, theta, radius)?;
     let phi = slice(&phi, "phi")?;
@@ -653,10 +655,15 @@ fn path_points<'py>(
     if piece.len() != phi.len() {
         return Err(PyValueError::new_err("phi: must have the length of piece"));
     }
+    if rates.shape() != [4, phi.len()] {
+        return Err(PyValueError::new_err("rates: must have shape (4, N), N the length of phi"));
+    }
+    let flat = slice_2d(&rates, "rates")?;
+    let rates: Vec<[f64; 4]> = (0..phi.len()).map(|i| std::array::from_fn(|k| flat[k * phi.len() + i])).collect();
     let maneuver = guarded(py, || trajectory::Maneuver::new(&step, n))?.map_err(too_large)?;
     let mut points = Vec::with_capacity(phi.len());
-    for (piece, phi) in piece.chunks(CHUNK).zip(phi.chunks(CHUNK)) {
-        points.extend(guarded(py, || maneuver.at_many(piece, phi))?);
+    for ((piece, phi), rates) in piece.chunks(CHUNK).zip(phi.chunks(CHUNK)).zip(rates.chunks(CHUNK)) {
+        points.extend(guarded(py, || maneuver.at_many_in_time(piece, phi, rates))?);
         py.check_signals()?;
     }
     let rows = points.len();
@@ -815,6 +822,128 @@ fn admissible<'py>(
     Ok(mask.into_pyarray(py))
 }
 
+// The time laws (module time_law): built and evaluated in the core; Python keeps their arrays.
+
+fn timing(name: &str) -> PyResult<time_law::Timing> {
+    time_law::Timing::parse(name).ok_or_else(|| {
+        let names: Vec<&str> = time_law::Timing::ALL.iter().map(|t| t.name()).collect();
+        PyValueError::new_err(format!("timing: must be one of {names:?}, not {name:?}"))
+    })
+}
+
+fn invalid_law(e: time_law::InvalidLaw) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The law of the arrays Python holds: `coefficients` `(P, D)` of `tau^0 .. tau^(D-1)`, `D` at
+/// most 6, or `None` for smooth steps.
+fn law_of(
+    knots: &PyReadonlyArray1<'_, f64>,
+    values: &PyReadonlyArray1<'_, f64>,
+    coefficients: Option<&PyReadonlyArray2<'_, f64>>,
+) -> PyResult<time_law::TimeLaw> {
+    let pieces = match coefficients {
+        None => time_law::Pieces::SmoothSteps,
+        Some(c) => {
+            let width = c.shape()[1];
+            if width == 0 || width > time_law::DEGREE + 1 {
+                return Err(PyValueError::new_err(format!("coefficients: must have 1 to 6 columns, not {width}")));
+            }
+            let flat = slice_2d(c, "coefficients")?;
+            time_law::Pieces::Polynomials(
+                flat.chunks_exact(width).map(|r| std::array::from_fn(|k| r.get(k).copied().unwrap_or(0.0))).collect(),
+            )
+        }
+    };
+    time_law::TimeLaw::new(slice(knots, "knots")?.to_vec(), slice(values, "values")?.to_vec(), pieces).map_err(invalid_law)
+}
+
+fn slice_2d<'a>(array: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    array.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))
+}
+
+/// The law `timing` over pieces of `lengths` in `duration`: its knots, values and coefficients
+/// `(P, 6)` (`None` for "smooth").
+#[pyfunction]
+#[pyo3(name = "time_law")]
+#[allow(clippy::type_complexity, reason = "the law's three arrays")]
+fn law<'py>(
+    py: Python<'py>,
+    timing_name: &str,
+    lengths: PyReadonlyArray1<'py, f64>,
+    duration: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray2<f64>>>)> {
+    let timing = timing(timing_name)?;
+    let lengths = slice(&lengths, "lengths")?;
+    let law = guarded(py, || time_law::TimeLaw::of(timing, lengths, duration))?.map_err(invalid_law)?;
+    let coefficients = match law.pieces {
+        time_law::Pieces::Polynomials(c) => Some(matrix(py, c.into_iter())?),
+        time_law::Pieces::SmoothSteps => None,
+    };
+    Ok((law.knots.into_pyarray(py), law.values.into_pyarray(py), coefficients))
+}
+
+/// `x` and `d^k x / dt^k`, `k = 1..4`, of a law at times `t` on pieces `piece`: `(5, N)`.
+#[pyfunction]
+#[pyo3(signature = (knots, values, coefficients, t, piece))]
+fn time_law_derivatives<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    values: PyReadonlyArray1<'py, f64>,
+    coefficients: Option<PyReadonlyArray2<'py, f64>>,
+    t: PyReadonlyArray1<'py, f64>,
+    piece: PyReadonlyArray1<'py, i64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let law = law_of(&knots, &values, coefficients.as_ref())?;
+    let t = slice(&t, "t")?;
+    let pieces = law.len();
+    let piece: Vec<usize> = piece
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("piece: must be a contiguous int64 array"))?
+        .iter()
+        .map(|&p| usize::try_from(p).ok().filter(|&p| p < pieces))
+        .collect::<Option<_>>()
+        .ok_or_else(|| PyValueError::new_err(format!("piece: must lie in [0, {pieces})")))?;
+    if piece.len() != t.len() {
+        return Err(PyValueError::new_err("t: must have the length of piece"));
+    }
+    let rows = guarded(py, || t.iter().zip(&piece).map(|(&t, &p)| law.derivatives(t, p)).collect::<Vec<_>>())?;
+    let flat: Vec<f64> = (0..time_law::ORDERS).flat_map(|k| rows.iter().map(move |r| r[k])).collect();
+    PyArray1::from_vec(py, flat).reshape([time_law::ORDERS, t.len()])
+}
+
+/// When a non-decreasing law reaches each of `targets`.
+#[pyfunction]
+#[pyo3(signature = (knots, values, coefficients, targets))]
+fn time_law_times<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    values: PyReadonlyArray1<'py, f64>,
+    coefficients: Option<PyReadonlyArray2<'py, f64>>,
+    targets: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let law = law_of(&knots, &values, coefficients.as_ref())?;
+    let targets = slice(&targets, "targets")?;
+    Ok(guarded(py, || targets.iter().map(|&v| law.time_of(v)).collect::<Vec<f64>>())?.into_pyarray(py))
+}
+
+/// The smooth step and its derivatives 1..4 at `tau`: `(5, N)`.
+#[pyfunction]
+fn smooth_step<'py>(py: Python<'py>, tau: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let tau = slice(&tau, "tau")?;
+    let flat: Vec<f64> = (0..time_law::ORDERS).flat_map(|k| tau.iter().map(move |&x| time_law::smooth_step(x)[k])).collect();
+    PyArray1::from_vec(py, flat).reshape([time_law::ORDERS, tau.len()])
+}
+
+fn add_time_laws(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("LAWS", time_law::Timing::ALL.iter().map(|t| t.name()).collect::<Vec<_>>())?;
+    m.add_function(wrap_pyfunction!(law, m)?)?;
+    m.add_function(wrap_pyfunction!(time_law_derivatives, m)?)?;
+    m.add_function(wrap_pyfunction!(time_law_times, m)?)?;
+    m.add_function(wrap_pyfunction!(smooth_step, m)?)?;
+    Ok(())
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasibleTarget", m.py().get_type::<InfeasibleTarget>())?;
@@ -854,6 +983,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PHI_RATE", execution::PHI_RATE)?;
     m.add("MAX_SPEED_GAIN", execution::MAX_SPEED_GAIN)?;
     m.add("MAX_RATE", execution::MAX_RATE)?;
+    add_time_laws(m)?;
     add_dynamics(m)
 }
 

@@ -196,6 +196,25 @@ proptest! {
     }
 
     #[test]
+    fn time_laws_never_panic(timing in prop::sample::select(crate::time_law::Timing::ALL.to_vec()),
+                             lengths in prop::collection::vec(number(), 0..6), duration in number(),
+                             t in number(), value in number()) {
+        use crate::time_law::TimeLaw;
+        match TimeLaw::of(timing, &lengths, duration) {
+            Ok(law) => {
+                let piece = law.piece(t);
+                prop_assert!(piece < law.len());
+                // (Beyond its pieces a polynomial may overflow; inside, the law's value is finite.)
+                let at = law.derivatives(t, piece);
+                prop_assert!(!(0.0..=duration).contains(&t) || at[0].is_finite(), "{at:?}");
+                let when = timed("time_of", || law.time_of(value))?;
+                prop_assert!(value.is_nan() || (when >= 0.0 && when <= duration), "{when}");
+            }
+            Err(e) => prop_assert!(e.name == "lengths" || e.name == "duration", "{e}"),
+        }
+    }
+
+    #[test]
     fn budgets_never_panic(elements in any::<u128>(), bytes in any::<u128>()) {
         if let Err(e) = budget::check("x", elements, bytes) {
             prop_assert!(e.bytes > e.available as u128);

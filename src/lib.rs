@@ -21,14 +21,14 @@
 //! 7. [`family`]: the [`family::StepFamily`] trait that a step family implements: its body curve,
 //!    admissible region, polar extent, solve for `(a, b)`, image and map;
 //! 8. the step families, one module each: [`circles`] and [`viviani`]; the geodesic polygons
-//!    [`triangle`] and [`rectangle`] (on [`polygon`]), their closed forms and solves, not yet
-//!    registered;
+//!    [`triangle`] and [`rectangle`] (on [`polygon`]), their closed forms and solves;
 //! 9. [`families`]: the registry, the one place that names the families (`Method`, and the
 //!    `MovementStep` of any family);
 //! 10. [`planner`]: the n-step composition (12)-(19), branches and verification, the choice of
 //!     `n`, reachable sets, many plans at once, and plans between two contact states (geodesic,
 //!     parking, geodesic), written once against the registry;
-//! 11. [`maps`] and [`trajectory`]: steps over arrays of shapes, and plans in time;
+//! 11. [`maps`], [`time_law`] and [`trajectory`]: steps over arrays of shapes, the time laws
+//!     (24)-(29), and plans in time;
 //! 12. [`body`], [`dynamics`] and [`feedforward`]: the physical hemisphere and its load (the model
 //!     and its statics), the equations of motion and their RK4 integration with the inverse
 //!     dynamics at an instant, and the load path that makes the dynamics follow a trajectory
@@ -78,6 +78,7 @@ pub mod families;
 pub mod planner;
 
 pub mod maps;
+pub mod time_law;
 pub mod trajectory;
 
 pub mod body;

@@ -1,6 +1,6 @@
 //! The geometric half of a time-domain trajectory (Section III-A.3): the contact state of a whole
 //! maneuver at any `phi` of any smooth piece, with the `phi`-derivatives `d^k u_ca / d phi^k`,
-//! `k = 1..4`, that a time law `phi(t)` is chained with. The time laws themselves live in Python.
+//! `k = 1..4`, that a time law `phi(t)` ([`crate::time_law`]) is chained with.
 //!
 //! A maneuver is `n` movement steps, each made of the smooth pieces of [`MovementStep::segments`];
 //! piece `p` of the maneuver is segment `p % m` of step `p / m` (`m` segments a step). A piece is
@@ -13,6 +13,7 @@ use crate::families::{MovementStep, Piece};
 use crate::integration::{roll, PhiGrid};
 use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, HalfAngle, PlaneState};
 use crate::planner::{segment_grids, verified_end, MAX_VERIFY_STEPS};
+use crate::time_law::chain;
 use num_dual::Dual3_64;
 use rayon::prelude::*;
 
@@ -32,6 +33,15 @@ pub struct PathPoint {
 }
 
 impl PathPoint {
+    /// The point with its derivatives in time for a law `phi(t)` of `d^k phi / dt^k = rates[k - 1]`
+    /// (Faa di Bruno).
+    pub fn in_time(mut self, rates: [f64; 4]) -> Self {
+        let d = self.derivatives;
+        let axes = [0, 1].map(|c| chain([d[0][c], d[1][c], d[2][c], d[3][c]], rates));
+        self.derivatives = std::array::from_fn(|k| [axes[0][k], axes[1][k]]);
+        self
+    }
+
     fn undefined() -> Self {
         let nan = f64::NAN;
         Self {
@@ -179,9 +189,10 @@ impl Maneuver {
         PathPoint { state, body, u_o, v_o, derivatives: [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]] }
     }
 
-    /// [`Maneuver::at`] over many `(piece, phi)` pairs, in parallel.
-    pub fn at_many(&self, pieces: &[usize], phi: &[f64]) -> Vec<PathPoint> {
-        pieces.par_iter().zip(phi).map(|(&p, &f)| self.at(p, f)).collect()
+    /// [`Maneuver::at`] at many `(piece, phi)`, in parallel, on a law `phi(t)` with
+    /// `d^k phi / dt^k` the `rates[k - 1]` of each: the plane path's derivatives in time.
+    pub fn at_many_in_time(&self, pieces: &[usize], phi: &[f64], rates: &[[f64; 4]]) -> Vec<PathPoint> {
+        pieces.par_iter().zip(phi).zip(rates).map(|((&p, &f), &rates)| self.at(p, f).in_time(rates)).collect()
     }
 }
 

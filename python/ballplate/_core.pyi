@@ -59,6 +59,7 @@ class _Simulation(_States):
 __all__ = [
     "CORNERED",
     "FEEDFORWARD_TAIL",
+    "LAWS",
     "MAP_BOXES",
     "MAX_N",
     "MAX_RATE",
@@ -97,7 +98,11 @@ __all__ = [
     "simd",
     "simulate",
     "simulate_between",
+    "smooth_step",
     "tail_rate",
+    "time_law",
+    "time_law_derivatives",
+    "time_law_times",
 ]
 
 SOLVE_STEPS: int
@@ -173,7 +178,17 @@ def path_points(
     n: int,
     piece: npt.NDArray[np.int64],
     phi: npt.NDArray[np.float64],
+    rates: npt.NDArray[np.float64],
 ) -> dict[str, _Floats]: ...
+
+LAWS: list[str]
+
+def time_law(timing_name: str, lengths: _Floats, duration: float) -> tuple[_Floats, _Floats, _Floats | None]: ...
+def time_law_derivatives(
+    knots: _Floats, values: _Floats, coefficients: _Floats | None, t: _Floats, piece: npt.NDArray[np.int64]
+) -> _Floats: ...
+def time_law_times(knots: _Floats, values: _Floats, coefficients: _Floats | None, targets: _Floats) -> _Floats: ...
+def smooth_step(tau: _Floats) -> _Floats: ...
 def fastest_plan(
     method_name: str,
     a: float,

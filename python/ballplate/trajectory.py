@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, cast
 
@@ -29,11 +29,8 @@ if TYPE_CHECKING:
     from .dynamics import Actuation, Hemisphere
     from .fastest import FastestProfile, Limits
 
-#: The derivatives 1..4 of a function: four arrays that broadcast together, or an array of them.
-_Jet = Sequence[np.ndarray] | np.ndarray
-
 #: Every time law a plan may ask for.
-LAWS = ("cubic", "quintic", "rest", "smooth")
+LAWS: tuple[str, ...] = tuple(_core.LAWS)
 
 #: The laws that stop at every junction without running past it: the only ones for a family
 #: whose body curve has a corner at every junction (``_checks.CORNERED``).
@@ -70,10 +67,6 @@ CONTINUITY_TOLERANCE = 1e-9
 #: A phi this close to a half-step's ends [rad] is at the end, not past it.
 _ROUNDING = 1e-9
 
-#: Within this distance of its ends, the smooth step is 0 or 1 with every derivative 0 to the
-#: last bit: ``exp(-1/tau)`` underflows there.
-_FLAT = 1e-3
-
 
 def _timing(timing: str | None, method: str) -> str:
     """The time law ``timing`` of a ``method`` plan, checked; ``None``: ``DEFAULT_TIMING``'s."""
@@ -85,25 +78,12 @@ def _timing(timing: str | None, method: str) -> str:
     return timing
 
 
-def _chain(outer: _Jet, inner: _Jet) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Faa di Bruno's formula: derivatives 1..4 of ``f(g(t))`` from ``f1..f4`` (at ``g(t)``) and
-    ``g1..g4``."""
-    f1, f2, f3, f4 = outer
-    g1, g2, g3, g4 = inner
-    return (
-        f1 * g1,
-        f2 * g1**2 + f1 * g2,
-        f3 * g1**3 + 3 * f2 * g1 * g2 + f1 * g3,
-        f4 * g1**4 + 6 * f3 * g1**2 * g2 + f2 * (3 * g2**2 + 4 * g1 * g3) + f1 * g4,
-    )
-
-
-def smooth_step(tau: np.ndarray) -> np.ndarray:
+def smooth_step(tau: npt.ArrayLike) -> np.ndarray:
     """The C-infinity step ``sigma(tau) = 1 / (1 + exp(1/tau - 1/(1 - tau)))`` and its derivatives.
 
     ``sigma`` is 0 before ``(0, 1)`` and 1 after, and not analytic at 0 and 1, where every
     derivative vanishes. The derivatives are the logistic function's, chained with those of
-    ``x = 1/(1 - tau) - 1/tau``.
+    ``x = 1/(1 - tau) - 1/tau`` (computed in the core).
 
     Parameters
     ----------
@@ -112,40 +92,27 @@ def smooth_step(tau: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (5, N)
-        ``sigma`` and ``d^k sigma / d tau^k`` for ``k = 1..4``.
+        ``sigma`` and ``d^k sigma / d tau^k`` for ``k = 1..4``; NaN where ``tau`` is NaN.
     """
-    tau = np.asarray(tau, dtype=float)
-    out = np.zeros((ORDERS, tau.size))
-    out[0] = tau >= 0.5
-    inside = (tau > _FLAT) & (tau < 1 - _FLAT)
-    u, w = tau[inside], 1 - tau[inside]
-    x = [math.factorial(k) * (1 / w ** (k + 1) - (-1) ** k / u ** (k + 1)) for k in range(ORDERS)]
-    with np.errstate(over="ignore"):
-        level = 1 / (1 + np.exp(-x[0]))  # the logistic L(x)
-        q = level / (1 + np.exp(x[0]))  # L (1 - L) = L'
-    logistic = (q, q * (1 - 2 * level), q * (1 - 6 * q), q * (1 - 2 * level) * (1 - 12 * q))
-    out[0, inside] = level
-    out[1:, inside] = _chain(logistic, x[1:])
-    return out
-
-
-def _basis(tau: np.ndarray, order: int, degree: int) -> np.ndarray:
-    """``d^order / d tau^order`` of ``1, tau, ..., tau^degree``: an array ``(len(tau), degree + 1)``."""
-    powers = np.arange(degree + 1)
-    factors = np.array([math.perm(p, order) for p in powers], dtype=float)
-    basis: np.ndarray = factors * np.asarray(tau, dtype=float)[:, None] ** np.maximum(powers - order, 0)
-    return basis
+    tau = np.ascontiguousarray(np.atleast_1d(_checks.float_array(tau, "tau")).ravel())
+    return _core.smooth_step(tau)
 
 
 @dataclass(frozen=True)
 class _TimeLaw:
     """A rest-to-rest law ``x(t)`` through ``values`` at ``knots``, piece by piece: a polynomial of
-    ``tau = (t - t_i) / T_i`` with ``coefficients``, or (``coefficients is None``) the smooth step
-    from one value to the next."""
+    ``tau = (t - t_i) / T_i`` with ``coefficients`` (of ``tau^0, tau^1, ...``), or
+    (``coefficients is None``) the smooth step from one value to the next. Built and evaluated
+    in the core (its module ``time_law``)."""
 
     knots: np.ndarray
     values: np.ndarray
     coefficients: np.ndarray | None
+
+    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        contiguous = np.ascontiguousarray
+        c = None if self.coefficients is None else contiguous(self.coefficients, dtype=float)
+        return contiguous(self.knots, dtype=float), contiguous(self.values, dtype=float), c
 
     def piece(self, t: np.ndarray) -> np.ndarray:
         """The piece each time lies in; a knot begins a piece, the last piece holds the end."""
@@ -154,82 +121,20 @@ class _TimeLaw:
 
     def derivatives(self, t: np.ndarray, piece: np.ndarray) -> np.ndarray:
         """``x`` and ``d^k x / d t^k``, ``k = 1..4``, on the given pieces: ``(5, len(t))``."""
-        span = np.diff(self.knots)[piece]
-        tau = (t - self.knots[piece]) / span
-        if self.coefficients is None:
-            rise = self.values[piece + 1] - self.values[piece]
-            out = rise * smooth_step(tau)
-            out[0] += self.values[piece]
-        else:
-            degree, coefficients = self.coefficients.shape[1] - 1, self.coefficients[piece]
-            out = np.array([np.sum(_basis(tau, k, degree) * coefficients, axis=1) for k in range(ORDERS)])
-        in_time: np.ndarray = out / span ** np.arange(ORDERS)[:, None]
-        return in_time
+        t, piece = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(piece, dtype=np.int64)
+        return _core.time_law_derivatives(*self._arrays(), t, piece)
 
     def times_of(self, values: np.ndarray) -> np.ndarray:
         """When a non-decreasing law reaches ``values``: bisection to the last bit."""
-        low, high = np.full(len(values), self.knots[0]), np.full(len(values), self.knots[-1])
-        for _ in range(64):
-            middle = 0.5 * (low + high)
-            below = self.derivatives(middle, self.piece(middle))[0] < values
-            low, high = np.where(below, middle, low), np.where(below, high, middle)
-        reached: np.ndarray = 0.5 * (low + high)
-        return reached
-
-
-def _polynomials(
-    knots: np.ndarray,
-    values: np.ndarray,
-    degree: int,
-    *,
-    zero_inside: Sequence[int] = (),
-    match_inside: Sequence[int] = (),
-    zero_ends: Sequence[int] = (),
-) -> _TimeLaw:
-    """The piecewise polynomial of ``degree`` through ``values`` at ``knots`` whose derivatives of the
-    orders ``zero_inside`` vanish on both sides of every inner knot, of the orders ``match_inside``
-    are continuous there, and of the orders ``zero_ends`` vanish at the first and last knot."""
-    pieces, width = len(knots) - 1, degree + 1
-    span = np.diff(knots)
-
-    def row(piece: int, tau: float, order: int) -> np.ndarray:
-        r = np.zeros(pieces * width)
-        r[piece * width : (piece + 1) * width] = _basis(np.array([tau]), order, degree)[0] / span[piece] ** order
-        return r
-
-    rows, rhs = [], []
-    for i in range(pieces):
-        rows += [row(i, 0.0, 0), row(i, 1.0, 0)]
-        rhs += [values[i], values[i + 1]]
-    for j in range(1, pieces):
-        rows += [row(j - 1, 1.0, k) for k in zero_inside] + [row(j, 0.0, k) for k in zero_inside]
-        rows += [row(j - 1, 1.0, k) - row(j, 0.0, k) for k in match_inside]
-        rhs += [0.0] * (2 * len(zero_inside) + len(match_inside))
-    rows += [row(0, 0.0, k) for k in zero_ends] + [row(pieces - 1, 1.0, k) for k in zero_ends]
-    rhs += [0.0] * (2 * len(zero_ends))
-    coefficients = np.linalg.solve(np.array(rows), np.array(rhs)).reshape(pieces, width)
-    return _TimeLaw(np.asarray(knots, dtype=float), np.asarray(values, dtype=float), coefficients)
+        return _core.time_law_times(*self._arrays(), np.ascontiguousarray(values, dtype=float))
 
 
 def _time_law(timing: str, lengths: np.ndarray, duration: float) -> _TimeLaw:
-    """The law of ``timing`` over pieces of the given lengths (of the law's variable).
-
-    The duration is shared in proportion to the lengths, except by "rest", which gives each piece
-    a share in proportion to the cube root of its length: a minimum-jerk piece of length ``L`` and
-    duration ``T`` starts and ends with jerk ``60 L / T^3``, so equal ``L / T^3`` match the jerk.
-    """
-    share = np.cbrt(lengths) if timing == "rest" else lengths
-    knots = np.concatenate([[0.0], np.cumsum(share)]) * (duration / np.sum(share))
-    knots[-1] = duration
-    values = np.concatenate([[0.0], np.cumsum(lengths)])
-    if timing == "smooth":
-        return _TimeLaw(knots, values, None)
-    if timing == "cubic":  # (24)-(25): a C2 cubic spline, at rest at both ends
-        return _polynomials(knots, values, 3, match_inside=(1, 2), zero_ends=(1,))
-    if timing == "quintic":  # stops at the knots, (25) and (29): acceleration and jerk continuous
-        return _polynomials(knots, values, 5, zero_inside=(1,), match_inside=(2, 3), zero_ends=(1, 2))
-    # "rest": minimum jerk on every piece, (26) met by stopping with s' = s'' = 0
-    return _polynomials(knots, values, 5, zero_inside=(1, 2), zero_ends=(1, 2))
+    """The law of ``timing`` over pieces of the given lengths (of the law's variable), from the
+    core: the duration is shared in proportion to the lengths, except by "rest", which shares it
+    in proportion to their cube roots (the one share that makes its jerk continuous)."""
+    knots, values, coefficients = _core.time_law(timing, np.ascontiguousarray(lengths, dtype=float), duration)
+    return _TimeLaw(knots, values, coefficients)
 
 
 #: Bytes a sample of :meth:`Trajectory.sample` needs, with the core's path points behind it.
@@ -484,10 +389,9 @@ class Trajectory:
         p = self.plan
         out = _core.path_points(p.method, p.a, p.b, p.theta, p.radius, p.n,
                                 np.ascontiguousarray(core_piece, dtype=np.int64),
-                                np.ascontiguousarray(phi))  # fmt: skip
+                                np.ascontiguousarray(phi), np.ascontiguousarray(x[1:] * gain))  # fmt: skip
         position = np.column_stack([out["u_a"], out["v_a"]])
-        in_time = _chain(out["derivatives"].transpose(1, 0, 2), (x[1:] * gain)[:, :, None])
-        out["derivatives"] = np.stack([position, *in_time], axis=1)
+        out["derivatives"] = np.concatenate([position[:, None, :], out["derivatives"]], axis=1)
         # The span of the step's phi that holds the time: the piece of a plan of several pieces (an
         # arc of a circle plan, a side of a polygon); for one piece a step, the half-step of the
         # maneuver's phi.
