@@ -624,6 +624,17 @@ fn body_curve<'py>(
     PyArray1::from_vec(py, points).reshape([phi.len(), 3])
 }
 
+/// The indices `piece` of pieces, each in `[0, pieces)`.
+fn piece_indices(piece: &PyReadonlyArray1<'_, i64>, pieces: usize) -> PyResult<Vec<usize>> {
+    piece
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("piece: must be a contiguous int64 array"))?
+        .iter()
+        .map(|&p| usize::try_from(p).ok().filter(|&p| p < pieces))
+        .collect::<Option<_>>()
+        .ok_or_else(|| PyValueError::new_err(format!("piece: must lie in [0, {pieces})")))
+}
+
 /// The contact state and the plane path's time derivatives `d^k u_ca / dt^k` (`k = 1..4`) at
 /// `(piece, phi)` pairs of the maneuver, on a law with `d^k phi / dt^k = rates[k - 1]` (`rates`
 /// `(4, N)`): piece `p` is segment `p % m` of step `p / m`, `phi` the piece's own parameter. NaN
@@ -644,14 +655,7 @@ fn path_points<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let step = movement_step(method_name, a, b, theta, radius)?;
     let phi = slice(&phi, "phi")?;
-    let pieces = step.segments().len() * n;
-    let piece: Vec<usize> = piece
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("piece: must be a contiguous int64 array"))?
-        .iter()
-        .map(|&p| usize::try_from(p).ok().filter(|&p| p < pieces))
-        .collect::<Option<_>>()
-        .ok_or_else(|| PyValueError::new_err(format!("piece: must lie in [0, {pieces})")))?;
+    let piece = piece_indices(&piece, step.segments().len() * n)?;
     if piece.len() != phi.len() {
         return Err(PyValueError::new_err("phi: must have the length of piece"));
     }
@@ -896,20 +900,18 @@ fn time_law_derivatives<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let law = law_of(&knots, &values, coefficients.as_ref())?;
     let t = slice(&t, "t")?;
-    let pieces = law.len();
-    let piece: Vec<usize> = piece
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("piece: must be a contiguous int64 array"))?
-        .iter()
-        .map(|&p| usize::try_from(p).ok().filter(|&p| p < pieces))
-        .collect::<Option<_>>()
-        .ok_or_else(|| PyValueError::new_err(format!("piece: must lie in [0, {pieces})")))?;
+    let piece = piece_indices(&piece, law.len())?;
     if piece.len() != t.len() {
         return Err(PyValueError::new_err("t: must have the length of piece"));
     }
     let rows = guarded(py, || t.iter().zip(&piece).map(|(&t, &p)| law.derivatives(t, p)).collect::<Vec<_>>())?;
+    orders(py, &rows)
+}
+
+/// Derivatives `(N, 5)` as the `(5, N)` array Python indexes by order.
+fn orders<'py>(py: Python<'py>, rows: &[[f64; time_law::ORDERS]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = (0..time_law::ORDERS).flat_map(|k| rows.iter().map(move |r| r[k])).collect();
-    PyArray1::from_vec(py, flat).reshape([time_law::ORDERS, t.len()])
+    PyArray1::from_vec(py, flat).reshape([time_law::ORDERS, rows.len()])
 }
 
 /// When a non-decreasing law reaches each of `targets`.
@@ -930,9 +932,8 @@ fn time_law_times<'py>(
 /// The smooth step and its derivatives 1..4 at `tau`: `(5, N)`.
 #[pyfunction]
 fn smooth_step<'py>(py: Python<'py>, tau: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let tau = slice(&tau, "tau")?;
-    let flat: Vec<f64> = (0..time_law::ORDERS).flat_map(|k| tau.iter().map(move |&x| time_law::smooth_step(x)[k])).collect();
-    PyArray1::from_vec(py, flat).reshape([time_law::ORDERS, tau.len()])
+    let rows: Vec<_> = slice(&tau, "tau")?.iter().map(|&x| time_law::smooth_step(x)).collect();
+    orders(py, &rows)
 }
 
 fn add_time_laws(m: &Bound<'_, PyModule>) -> PyResult<()> {
