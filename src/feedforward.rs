@@ -483,7 +483,7 @@ mod tests {
         assert!(before.position[0] > 1e-4 && before.acceleration[0] > 0.0, "{before:?}");
         // Still at the start until the body should move.
         let early = &sim.states[((-0.3 - ff.t0) / (2.0 * step)).round() as usize];
-        assert!(early.u_a.abs() < 1e-7 * 0.2, "{early:?}");
+        assert!(early.u_a.abs() < 1e-7 * paper_body().radius(), "{early:?}");
     }
 
     #[test]
