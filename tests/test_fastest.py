@@ -191,6 +191,24 @@ def test_too_small_a_grid_names_the_argument(grid, name):
         paper_plan("circles").fastest(ballplate.Limits(contact_speed=1.0), timing_grid=grid)
 
 
+def test_the_default_grid_resolves_a_long_viviani_plan():
+    # A plan of 49 Viviani steps under a contact limit: on the old default of 1000 intervals (20 a
+    # step) a constant s'' per interval could not follow the maximum-velocity curve at all.
+    plan = ballplate.plan((0.11085066153247371, -0.1090456465754132), 2.1448926885772, "auto", method="viviani",
+                          radius=0.2, max_polar_angle=1.0)  # fmt: skip
+    assert plan.n == 49
+    limits = ballplate.Limits(contact_speed=0.05, contact_acceleration=0.2)
+    trajectory = plan.fastest(limits)
+    assert len(trajectory.profile.s) - 1 == ballplate.fastest.TIMING_GRID_PER_STEP * plan.n
+    # Converged: doubling the grid changes the duration by less than 0.1 %.
+    finer = plan.fastest(limits, timing_grid=2 * ballplate.fastest.TIMING_GRID_PER_STEP * plan.n)
+    assert finer.duration <= trajectory.duration < 1.001 * finer.duration
+    t = np.linspace(0.0, trajectory.duration, 200_001)
+    assert max(worst(trajectory, limits, t).values()) <= 1 + TOLERANCE
+    with pytest.raises(ValueError, match=r"^timing_grid: a constant s'' on each interval cannot follow"):
+        plan.fastest(limits, timing_grid=1000)
+
+
 def test_the_limits_must_be_limits():
     with pytest.raises(TypeError, match=r"^limits:"):
         paper_plan("viviani").fastest({"contact_speed": 1.0})  # type: ignore[arg-type]

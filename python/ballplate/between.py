@@ -188,7 +188,7 @@ class CompositePlan:
         return CompositeTrajectory(self, duration, timing)
 
     def fastest(
-        self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int = 1000
+        self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int | None = None
     ) -> CompositeTrajectory:
         """The fastest trajectory that keeps every limit, stage by stage, at rest between stages.
 
@@ -198,8 +198,9 @@ class CompositePlan:
         body : Hemisphere, optional
             Also keep this body's limits, as :meth:`Plan.fastest <ballplate.Plan.fastest>` does,
             with one slow-down factor for the whole trajectory.
-        timing_grid : int
-            Grid intervals along each stage, ``>= 2``.
+        timing_grid : int, optional
+            Grid intervals along each stage, ``>= 2``; by default each stage's as
+            :meth:`Plan.fastest <ballplate.Plan.fastest>` chooses it.
 
         Returns
         -------

@@ -511,7 +511,9 @@ def parser() -> argparse.ArgumentParser:
     p = commands.add_parser("fastest", help="the fastest trajectory of a plan under limits (TOPP-RA), to CSV")
     _plan_arguments(p)
     _limit_arguments(p)
-    p.add_argument("--grid", type=int, default=1000, help="grid intervals along the path")
+    p.add_argument(
+        "--grid", type=int, default=None, help="grid intervals along the path (default: 1000, and 250 a movement step)"
+    )
     p.add_argument("--rate", type=float, required=True, help="control rate [Hz]")
     p.add_argument("--out", required=True, help="CSV file of the trajectory")
     p.add_argument("--body", action="store_true", help="keep the body's limits (face, lift-off, slip; needs --jerk)")

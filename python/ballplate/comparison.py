@@ -24,19 +24,12 @@ import numpy.typing as npt
 from . import _checks, _core
 from .between import simulate
 from .dynamics import Hemisphere
-from .fastest import MIN_INTERVALS, Limits, check_body
+from .fastest import Limits, check_body
 from .planning import Plan, _polar_limit, _steps, plan
 from .trajectory import TIMINGS
 
 if TYPE_CHECKING:
     from .trajectory import Trajectory
-
-#: Grid intervals of the fastest execution: at least this many along the path ...
-FASTEST_GRID = 1000
-
-#: ... and at least this many times :data:`~ballplate.fastest.MIN_INTERVALS` on every smooth
-#: piece of the path.
-GRID_PER_PIECE = 8
 
 #: RK4 steps per movement step of the simulation that measures the path lengths (the lengths are
 #: Richardson-extrapolated from its nodes and every other node).
@@ -252,21 +245,18 @@ def _lengths(planned: Plan) -> tuple[float, float]:
     return length(sim.body), length(np.column_stack([sim.u_a, sim.v_a]))
 
 
-def _smoothest(planned: Plan) -> tuple[int, str, int]:
-    """The highest continuity order of the method's time laws, the first law that reaches it, and
-    the number of smooth pieces of the path (junctions + 1)."""
+def _smoothest(planned: Plan) -> tuple[int, str]:
+    """The highest continuity order of the method's time laws and the first law that reaches it."""
     timings = TIMINGS[planned.method]
-    trajectories = [planned.trajectory(1.0, timing) for timing in timings]
-    orders = [trajectory.continuity().order for trajectory in trajectories]
+    orders = [planned.trajectory(1.0, timing).continuity().order for timing in timings]
     best = int(np.argmax(orders))
-    return orders[best], timings[best], len(trajectories[0].junctions) + 1
+    return orders[best], timings[best]
 
 
-def _timed(planned: Plan, pieces: int, limits: Limits | None, body: Hemisphere | None) -> tuple[Trajectory, int]:
+def _timed(planned: Plan, limits: Limits | None, body: Hemisphere | None) -> tuple[Trajectory, int]:
     """The fastest execution under ``limits`` (under :data:`STOP_LIMITS` without them) and its
     number of stops."""
-    grid = max(FASTEST_GRID, GRID_PER_PIECE * MIN_INTERVALS * pieces)
-    fastest = planned.fastest(STOP_LIMITS if limits is None else limits, body=body, timing_grid=grid)
+    fastest = planned.fastest(STOP_LIMITS if limits is None else limits, body=body)
     return fastest, len(fastest.continuity().stops)
 
 
@@ -286,11 +276,11 @@ def _row(method: str, arguments: dict[str, Any], limits: Limits | None, body: He
         return ComparisonRow(method, None, nan, nan, nan, nan, nan, nan, nan, None, None, None, None,
                              planning_time, reason)  # fmt: skip
     body_length, plane_length = _lengths(planned) if planned.n else (0.0, 0.0)
-    order, timing, pieces, stops, fastest, duration = None, None, 0, None, None, None
+    order, timing, stops, fastest, duration = None, None, None, None, None
     if planned.n:
-        order, timing, pieces = _smoothest(planned)
+        order, timing = _smoothest(planned)
         try:
-            fastest, stops = _timed(planned, pieces, limits, body)
+            fastest, stops = _timed(planned, limits, body)
         except ValueError as error:  # the arguments are checked: the limits or the body cannot time this plan
             reason = f"fastest: {error}"
         if limits is None:
@@ -369,5 +359,5 @@ def compare(
                       limits=limits, rows=rows)  # fmt: skip
 
 
-__all__ = ["FASTEST_GRID", "GRID_PER_PIECE", "LENGTH_SAMPLES", "STOP_LIMITS", "Comparison", "ComparisonRow",
+__all__ = ["LENGTH_SAMPLES", "STOP_LIMITS", "Comparison", "ComparisonRow",
            "compare"]  # fmt: skip

@@ -44,6 +44,15 @@ LOAD_LIMITS = {"load_speed": slice(2, 4), "load_acceleration": slice(4, 6)}
 #: The fewest grid intervals a smooth piece of the path takes.
 MIN_INTERVALS = 2
 
+#: The grid of a fastest execution where none is given: this many intervals at least ...
+TIMING_GRID = 1000
+
+#: ... and this many a movement step. A Viviani step's maximum-velocity curve varies along it,
+#: and a constant ``s''`` on each interval follows it only as finely as the grid: measured on a
+#: plan of 49 steps, the duration is 1.6 % above its limit at 41 intervals a step, 0.45 % at 82,
+#: 0.13 % at 163 and 0.04 % at 326; at 20 a step plans of 49-132 steps found no profile at all.
+TIMING_GRID_PER_STEP = 250
+
 #: A body's slow-down factor is found to this relative precision (bisection).
 SLOW_DOWN_PRECISION = 1e-3
 
@@ -184,7 +193,10 @@ class FastestProfile:
                        utilization=used, slow_down=factor, body_limit=body_limit)  # fmt: skip
 
 
-def _timing_grid(value: object) -> int:
+def _timing_grid(value: object, steps: int) -> int:
+    """The grid asked for, checked; ``None``: the default for a plan of ``steps`` movement steps."""
+    if value is None:
+        return max(TIMING_GRID, TIMING_GRID_PER_STEP * steps)
     return _checks.count(value, "timing_grid", minimum=MIN_INTERVALS)
 
 
@@ -306,7 +318,7 @@ def _within_body(trajectory: _Timed, body: object, slowed: Callable[[float, str]
 
 
 def fastest_plan(
-    plan: Plan, limits: Limits, timing_grid: int = 1000, *, psi: float = 0.0, body: object = None
+    plan: Plan, limits: Limits, timing_grid: int | None = None, *, psi: float = 0.0, body: object = None
 ) -> Trajectory:
     """The fastest trajectory of ``plan``; what :meth:`Plan.fastest <ballplate.Plan.fastest>` returns.
 
@@ -314,7 +326,8 @@ def fastest_plan(
     ----------
     plan : Plan
     limits : Limits
-    timing_grid : int
+    timing_grid : int, optional
+        By default ``max(TIMING_GRID, TIMING_GRID_PER_STEP * plan.n)``.
     psi : float
         The plane path is turned by ``R_z(-psi)`` for the limits, as a stage that starts at
         relative angle ``psi`` sees it.
@@ -324,18 +337,17 @@ def fastest_plan(
     -------
     Trajectory
     """
-    grid = _arguments(plan, Plan, limits, timing_grid)
-    optimum = _kinematic(plan, limits, grid, psi)
+    _arguments(plan, Plan, limits)
+    optimum = _kinematic(plan, limits, _timing_grid(timing_grid, plan.n), psi)
     return _within_body(optimum, body, lambda factor, reason: _slowed(optimum, factor, reason))
 
 
-def _arguments(plan: object, kind: type, limits: object, timing_grid: object) -> int:
-    """Checks the arguments the fastest executions share; the grid."""
+def _arguments(plan: object, kind: type, limits: object) -> None:
+    """Checks the arguments the fastest executions share."""
     if not isinstance(plan, kind):
         raise TypeError(f"plan: must be a {kind.__name__}, not {type(plan).__name__}")
     if not isinstance(limits, Limits):
         raise TypeError(f"limits: must be a Limits, not {type(limits).__name__}")
-    return _timing_grid(timing_grid)
 
 
 def _kinematic(plan: Plan, limits: Limits, grid: int, psi: float) -> Trajectory:
@@ -352,7 +364,7 @@ def _kinematic(plan: Plan, limits: Limits, grid: int, psi: float) -> Trajectory:
 
 
 def fastest_composite(
-    plan: CompositePlan, limits: Limits, timing_grid: int = 1000, *, body: object = None
+    plan: CompositePlan, limits: Limits, timing_grid: int | None = None, *, body: object = None
 ) -> CompositeTrajectory:
     """The fastest trajectory of a composite plan, at rest between its stages; what
     :meth:`CompositePlan.fastest <ballplate.CompositePlan.fastest>` returns.
@@ -361,7 +373,9 @@ def fastest_composite(
     ----------
     plan : CompositePlan
     limits : Limits
-    timing_grid : int
+    timing_grid : int, optional
+        The grid of every stage; by default, each stage's own (a geodesic's, as a plan of one
+        step's).
     body : Hemisphere, optional
         One slow-down for the whole trajectory.
 
@@ -369,7 +383,7 @@ def fastest_composite(
     -------
     CompositeTrajectory
     """
-    grid = _arguments(plan, CompositePlan, limits, timing_grid)
+    _arguments(plan, CompositePlan, limits)
     if not plan.stages:
         raise ValueError("plan: has no stages (the start is the goal); there is no motion to time")
     pieces: list[_TimeLaw | Trajectory] = []
@@ -378,11 +392,11 @@ def fastest_composite(
             end = stage.end
             velocity = np.array([end.u_a - start.u_a, end.v_a - start.v_a]) / stage.polar_angle
             out = _core.fastest_line(stage.polar_angle, (float(velocity[0]), float(velocity[1])),
-                                     *limits._core_args(), grid)  # fmt: skip
+                                     *limits._core_args(), _timing_grid(timing_grid, 1))  # fmt: skip
             # The core's s is the arc length, R times the arc angle the stage's law runs on.
             pieces.append(_law(out, divide=float(np.asarray(out["scale"])[0])))
         else:
-            pieces.append(_kinematic(stage, limits, grid, float(start.psi)))
+            pieces.append(_kinematic(stage, limits, _timing_grid(timing_grid, stage.n), float(start.psi)))
     optimum = CompositeTrajectory._timed(plan, tuple(pieces), limits)
 
     def slowed(factor: float, reason: str) -> CompositeTrajectory:
@@ -393,5 +407,5 @@ def fastest_composite(
     return _within_body(optimum, body, slowed)
 
 
-__all__ = ["LIMIT_NAMES", "LOAD_LIMITS", "NORMS", "FastestProfile", "Limits", "check_body", "fastest_composite",
-           "fastest_plan"]  # fmt: skip
+__all__ = ["LIMIT_NAMES", "LOAD_LIMITS", "NORMS", "TIMING_GRID", "TIMING_GRID_PER_STEP", "FastestProfile", "Limits",
+           "check_body", "fastest_composite", "fastest_plan"]  # fmt: skip

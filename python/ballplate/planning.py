@@ -236,7 +236,7 @@ class Plan:
 
         return Trajectory(self, duration, timing)
 
-    def fastest(self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int = 1000) -> Trajectory:
+    def fastest(self, limits: Limits, *, body: Hemisphere | None = None, timing_grid: int | None = None) -> Trajectory:
         """The fastest trajectory that keeps every limit: TOPP-RA over the plan's exact jets.
 
         Parameters
@@ -253,9 +253,12 @@ class Plan:
             instant depends on the whole motion). ``actuation(body, dynamic=True)`` of the result
             exists and executes to the goal. Needs a ``contact_jerk`` limit: the feedforward
             needs a continuous acceleration.
-        timing_grid : int
+        timing_grid : int, optional
             Grid intervals along the path, ``>= 2`` a smooth piece; the limits hold along the
-            whole result, not only at the grid points (see :class:`~ballplate.Limits`).
+            whole result, not only at the grid points (see :class:`~ballplate.Limits`). By
+            default ``max(TIMING_GRID, TIMING_GRID_PER_STEP * n)`` of
+            :mod:`ballplate.fastest`: 1000, and 250 a movement step (a finer grid follows the
+            maximum-velocity curve more closely: the duration converges as the grid is refined).
 
         Returns
         -------
