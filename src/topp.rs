@@ -700,15 +700,55 @@ impl Grid {
         self.piece.len()
     }
 
+    /// The jet at any offset into interval `i`, interpolated ([`Hermite`]) between the exact
+    /// jets around it.
+    fn interpolant(&self, i: usize) -> impl Fn(f64) -> Jet {
+        let jets = &self.jets[i];
+        let spacing = self.delta(i) / (jets.len() - 1) as f64;
+        let between: Vec<Hermite> = jets.windows(2).map(|w| Hermite::new(&w[0], &w[1], spacing)).collect();
+        move |offset: f64| {
+            let k = ((offset / spacing).floor().max(0.0) as usize).min(between.len() - 1);
+            between[k].at(offset - k as f64 * spacing)
+        }
+    }
+
     fn delta(&self, i: usize) -> f64 {
         self.s[i + 1] - self.s[i]
     }
 }
 
-/// The rows of one interval, each with the constraint it came from.
+/// The rows of one interval, each with the constraint it came from and the offset into the
+/// interval of the point it was written at.
+#[derive(Default)]
 struct Rows {
     rows: Vec<Row>,
     owner: Vec<usize>,
+    at: Vec<f64>,
+}
+
+impl Rows {
+    fn push(&mut self, row: Row, owner: usize, at: f64) {
+        self.rows.push(row);
+        self.owner.push(owner);
+        self.at.push(at);
+    }
+
+    fn extend(&mut self, other: &Rows) {
+        self.rows.extend_from_slice(&other.rows);
+        self.owner.extend_from_slice(&other.owner);
+        self.at.extend_from_slice(&other.at);
+    }
+
+    /// The rows written at offsets that `keep`.
+    fn written(&self, keep: impl Fn(f64) -> bool) -> Rows {
+        let mut out = Rows::default();
+        for ((&row, &owner), &at) in self.rows.iter().zip(&self.owner).zip(&self.at) {
+            if keep(at) {
+                out.push(row, owner, at);
+            }
+        }
+        out
+    }
 }
 
 /// The bounds on `u` that every row sets at `x`, with the reach `[lo, hi]` at the interval's end,
@@ -886,8 +926,17 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
     // The last solve, and the intervals that got rows since.
     let mut solution: Option<Solution> = None;
     let mut changed = vec![true; n];
+    // Per interval, the rounds that gave it rows; and whether a switch inside it keeps each arc's
+    // own rows (an interval that keeps getting rows takes every row from then on, and solves
+    // again). Not under a jerk limit: the profile is then averaged over a window in time, and the
+    // short arcs at the limits that such a switch makes are spikes of the acceleration whose
+    // averaged jerk jumps with the window (measured on the paper's Viviani plan: from 1.47 to 0.57
+    // of the bound between windows of 0.27 s and 0.35 s), so that at the best window the jerk
+    // limit need not be active; every row of the interval makes no spike.
+    let mut tightened = vec![0; n];
+    let mut per_arc = vec![!continuous; n];
     loop {
-        let now = solve(&grid, &rows, &changed, solution.as_ref())?;
+        let now = solve(&grid, constraints, &rows, &changed, solution.as_ref(), &per_arc)?;
         let arcs = &now.arcs;
         // Verification of every interval whose motion changed (or that got rows last round), in
         // parallel; the others' results stand.
@@ -902,12 +951,15 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
         changed.fill(false);
         for (i, result) in results.into_iter().enumerate() {
             if let Some(v) = result {
-                for &(c, row) in &v.rows {
-                    rows[i].rows.push(row);
-                    rows[i].owner.push(c);
+                for &(c, at, row) in &v.rows {
+                    rows[i].push(row, c, at);
                 }
                 changed[i] = !v.rows.is_empty();
                 verified[i] = Some((arcs[i].clone(), v));
+            }
+            if changed[i] {
+                tightened[i] += 1;
+                per_arc[i] = tightened[i] < PER_ARC_ROUNDS;
             }
         }
         let added = changed.contains(&true);
@@ -955,7 +1007,7 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
 #[derive(Clone, Debug)]
 struct Verified {
     used: Vec<f64>,
-    rows: Vec<(usize, Row)>,
+    rows: Vec<(usize, f64, Row)>,
 }
 
 /// Verification of interval `i`'s `arcs` at [`VERIFY_POINTS`] `+ 1` equally spaced points on the
@@ -964,13 +1016,8 @@ struct Verified {
 /// arcs. Where a limit is exceeded inside the interval by more than [`TIGHTEN_ABOVE`] (and rows
 /// may still be added, `tighten`), its rows at those points.
 fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], tighten: bool) -> Verified {
-    let (delta, start, jets) = (grid.delta(i), grid.s[i], &grid.jets[i]);
-    let spacing = delta / (jets.len() - 1) as f64;
-    let between: Vec<Hermite> = jets.windows(2).map(|w| Hermite::new(&w[0], &w[1], spacing)).collect();
-    let jet_at = |offset: f64| {
-        let k = ((offset / spacing).floor().max(0.0) as usize).min(between.len() - 1);
-        between[k].at(offset - k as f64 * spacing)
-    };
+    let (delta, start) = (grid.delta(i), grid.s[i]);
+    let jet_at = grid.interpolant(i);
     let count = VERIFY_POINTS;
     let h = delta / count as f64;
     // (jet, offset, motion, whether rows may be added there: inside the interval only, its ends
@@ -1049,7 +1096,7 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
             let mut rows = vec![];
             constraint.rows(&jet, &mut rows);
             let (u, x) = (motion.acceleration, motion.speed * motion.speed);
-            out.rows.extend(rows.into_iter().filter(|row| row.near_bound(u, x)).map(|row| (c, row.shifted(at))));
+            out.rows.extend(rows.into_iter().filter(|row| row.near_bound(u, x)).map(|row| (c, at, row.shifted(at))));
         }
     }
     out
@@ -1066,13 +1113,13 @@ fn motion_at(arcs: &[Arc], s: f64) -> Motion {
 fn grid_rows(grid: &Grid, constraints: &[&dyn Constraint]) -> Vec<Rows> {
     (0..grid.intervals())
         .map(|i| {
-            let mut r = Rows { rows: vec![], owner: vec![] };
+            let mut r = Rows::default();
             for (k, c) in constraints.iter().enumerate() {
-                c.rows(grid.jets[i].first().expect("an interval's start"), &mut r.rows);
-                let mut end = vec![];
+                let (mut start, mut end) = (vec![], vec![]);
+                c.rows(grid.jets[i].first().expect("an interval's start"), &mut start);
                 c.rows(grid.jets[i].last().expect("an interval's end"), &mut end);
-                r.rows.extend(end.into_iter().map(|row| row.shifted(grid.delta(i))));
-                r.owner.resize(r.rows.len(), k);
+                start.into_iter().for_each(|row| r.push(row, k, 0.0));
+                end.into_iter().for_each(|row| r.push(row.shifted(grid.delta(i)), k, grid.delta(i)));
             }
             r
         })
@@ -1102,10 +1149,25 @@ impl Solution {
 /// set it.
 const TIE: f64 = 1e-12;
 
+/// Bisections of the interval that find a switch on the rows of its arcs' own parts
+/// ([`switch_inside`]): to the last bits of the interval.
+const SWITCH_BISECTIONS: usize = 60;
+
+/// The rounds of new rows after which the arcs of a switch take every row of their interval, not
+/// only their own parts' ([`switch_inside`]): a switch that keeps moving settles so.
+const PER_ARC_ROUNDS: usize = 3;
+
 /// The TOPP-RA passes over `rows`. With the solution `before` of the same grid, an interval whose
 /// rows are not `changed` and whose inputs are `before`'s keeps its result, which computing it
 /// again would give.
-fn solve(grid: &Grid, rows: &[Rows], changed: &[bool], before: Option<&Solution>) -> Result<Solution, TimingError> {
+fn solve(
+    grid: &Grid,
+    constraints: &[&dyn Constraint],
+    rows: &[Rows],
+    changed: &[bool],
+    before: Option<&Solution>,
+    per_arc: &[bool],
+) -> Result<Solution, TimingError> {
     let n = grid.intervals();
     let kept = |i: usize| before.filter(|_| !changed[i]);
     // Backward pass: the controllable sets' upper ends (their lower ends are 0: at rest every
@@ -1161,7 +1223,18 @@ fn solve(grid: &Grid, rows: &[Rows], changed: &[bool], before: Option<&Solution>
         // controllable set (on a braking curve, x_i = top_i, the single arc is the braking one).
         let inside = x[i] < top[i] * (1.0 - SWITCH_MARGIN);
         if by.is_none() {
-            if let Some(split) = inside.then(|| switch_inside(&rows[i], x[i], next, delta, grid.s[i])).flatten() {
+            let interpolant = std::cell::OnceCell::new();
+            let rows_at = |d: f64| {
+                let (jet, mut out) = (interpolant.get_or_init(|| grid.interpolant(i))(d), Rows::default());
+                for (k, c) in constraints.iter().enumerate() {
+                    let mut at_d = vec![];
+                    c.rows(&jet, &mut at_d);
+                    at_d.into_iter().for_each(|row| out.push(row.shifted(d), k, d));
+                }
+                out
+            };
+            let at_switch = per_arc[i].then_some(&rows_at as &dyn Fn(f64) -> Rows);
+            if let Some(split) = inside.then(|| switch_inside(&rows[i], x[i], next, delta, grid.s[i], at_switch)).flatten() {
                 (interval, ends) = (split.0, (split.1, split.2));
             }
         }
@@ -1176,22 +1249,79 @@ fn solve(grid: &Grid, rows: &[Rows], changed: &[bool], before: Option<&Solution>
 /// Inside an interval whose greedy `u` is set by the reach: accelerate with the largest `u` the
 /// rows allow at `x0`, then brake with the least `u` that arrives at `x1` (rows at the end), if
 /// the two meet inside. Returns the two arcs and the limits active at the two ends.
+///
+/// With `at_switch` (the rows of every limit at an offset into the interval), each arc then keeps
+/// only the rows written along its own part and the rows at the switch: a row written past the
+/// switch bounds a motion the accelerating arc never makes, and with it no limit need be active
+/// on that arc. The switch is where the two arcs so bounded meet, found by bisection (the
+/// accelerating arc is below the braking one at the start, above it at the end). At a row's
+/// offset the two may not meet exactly: the arc above is lowered onto the other. Where that
+/// breaks a row, the arcs of every row stand.
 #[allow(clippy::type_complexity, reason = "two arcs and two owners")]
-fn switch_inside(rows: &Rows, x0: f64, x1: f64, delta: f64, s0: f64) -> Option<(Vec<Arc>, Option<usize>, Option<usize>)> {
+fn switch_inside(
+    rows: &Rows,
+    x0: f64,
+    x1: f64,
+    delta: f64,
+    s0: f64,
+    at_switch: Option<&dyn Fn(f64) -> Rows>,
+) -> Option<(Vec<Arc>, Option<usize>, Option<usize>)> {
     let free = (f64::NEG_INFINITY, f64::INFINITY);
-    let (_, up, _, up_by) = u_range(rows, x0, delta, free)?;
-    // The braking u at the end: rows written at the end's x; the row set is in (u, x_start), so
-    // search u with x_start = x1 - 2 delta u feasible, the least such u.
-    let brake = least_braking(rows, x0, x1, delta)?;
-    let (down, down_by) = brake;
-    if up.is_nan() || down.is_nan() || up <= down {
-        return None;
-    }
+    // The arcs' u and the rows that set them: the accelerating arc's largest at x0, the braking
+    // arc's least into x1 (the row set is in (u, x_start): u with x_start = x1 - 2 delta u).
+    let arcs_of = |accelerating: &Rows, braking: &Rows| {
+        let (_, up, _, up_by) = u_range(accelerating, x0, delta, free)?;
+        let (down, down_by) = least_braking(braking, x0, x1, delta)?;
+        (!up.is_nan() && !down.is_nan() && up > down).then_some((up, up_by, down, down_by))
+    };
     // x0 + 2 up d = x1 - 2 down (delta - d).
-    let d = (x1 - x0 - 2.0 * down * delta) / (2.0 * (up - down));
+    let meeting = |up: f64, down: f64| (x1 - x0 - 2.0 * down * delta) / (2.0 * (up - down));
+    let (up, up_by, down, down_by) = arcs_of(rows, rows)?;
+    let d = meeting(up, down);
     if !(d > 0.0 && d < delta) {
         return None;
     }
+    let mut split = (up, up_by, down, down_by, d);
+    if let Some(rows_at) = at_switch {
+        // The rows of each arc at a switch at d: those written along its own part, and those at d.
+        let own_rows = |d: f64| {
+            let at_d = rows_at(d);
+            let (mut accelerating, mut braking) = (rows.written(|at| at <= d), rows.written(|at| at >= d));
+            accelerating.extend(&at_d);
+            braking.extend(&at_d);
+            (accelerating, braking)
+        };
+        let own = |d: f64| {
+            let (accelerating, braking) = own_rows(d);
+            arcs_of(&accelerating, &braking)
+        };
+        // How far the accelerating arc is above the braking one at d.
+        let above = |up: f64, down: f64, d: f64| (x0 + 2.0 * up * d) - (x1 - 2.0 * down * (delta - d));
+        let (mut below_at, mut above_at) = (0.0, delta);
+        for _ in 0..SWITCH_BISECTIONS {
+            let middle = 0.5 * (below_at + above_at);
+            match own(middle) {
+                Some((up, _, down, _)) if above(up, down, middle) < 0.0 => below_at = middle,
+                Some(_) => above_at = middle,
+                None => break,
+            }
+        }
+        let d = above_at;
+        if let Some((up, up_by, down, down_by)) = own(d).filter(|_| d > 0.0 && d < delta) {
+            // At a row's offset the arcs may not meet exactly: the one above is lowered onto the
+            // other (less acceleration, or less braking), within the rows' other bounds.
+            let (accelerating, braking) = own_rows(d);
+            let gap = above(up, down, d);
+            let (up, down) = if gap > 0.0 { (up - gap / (2.0 * d), down) } else { (up, down - gap / (2.0 * (delta - d))) };
+            let accelerating_keeps = u_range(&accelerating, x0, delta, free).is_some_and(|r| r.0 <= up && up <= r.1);
+            let braking_keeps = least_braking(&braking, x0, x1, delta).is_some_and(|(lo, _)| lo <= down)
+                && braking.rows.iter().filter_map(|row| row.shifted(-delta).u_range(x1).ok()).all(|r| down <= r.1);
+            if accelerating_keeps && braking_keeps && up > down {
+                split = (up, up_by, down, down_by, d);
+            }
+        }
+    }
+    let (up, up_by, down, down_by, d) = split;
     let xm = x0 + 2.0 * up * d;
     let (v0, vm, v1) = (x0.sqrt(), xm.max(0.0).sqrt(), x1.sqrt());
     let arcs = vec![
@@ -1535,7 +1665,11 @@ pub fn fastest_under(path: &dyn Path, constraints: &[Box<dyn Constraint>], inter
         return Err(TimingError::Unrepresentable);
     }
     if jerk {
-        profile = jerk_limited(path, &profile, &all);
+        // The optimum without the jerk limit: passing the curvature's jumps moving, with the
+        // switches of the kinematic limits alone.
+        let kinematic: Vec<&dyn Constraint> = all.iter().copied().filter(|c| c.order() < 3).collect();
+        let optimum = fastest(path, &kinematic, intervals)?.duration();
+        profile = Profile { unlimited_duration: optimum, ..jerk_limited(path, &profile, &all) };
     }
     let numbers = profile.knots.iter().chain(profile.coefficients.iter().flatten()).chain(&profile.t).chain(&profile.utilization);
     if !numbers.copied().all(f64::is_finite) {
@@ -1681,19 +1815,18 @@ mod tests {
         let grid = Grid::new(&path, 1000, false).unwrap();
         let n = grid.intervals();
         let mut rows = grid_rows(&grid, &constraints);
-        let first = solve(&grid, &rows, &vec![true; n], None).unwrap();
+        let first = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
         // A slower speed limit at the start of one interval: a change that runs back along the
         // braking curve before it and forward until the profile joins the old one again.
         let mut changed = vec![false; n];
         for i in [400, 401, 700] {
             let mut slower = vec![];
             Speed { bound: 0.03, norm: Norm::Box }.rows(&grid.jets[i][0], &mut slower);
-            rows[i].owner.extend(std::iter::repeat_n(0, slower.len()));
-            rows[i].rows.extend(slower);
+            slower.into_iter().for_each(|row| rows[i].push(row, 0, 0.0));
             changed[i] = true;
         }
-        let kept = solve(&grid, &rows, &changed, Some(&first)).unwrap();
-        let full = solve(&grid, &rows, &vec![true; n], None).unwrap();
+        let kept = solve(&grid, &constraints, &rows, &changed, Some(&first), &vec![true; n]).unwrap();
+        let full = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
         assert!(kept.x != first.x, "the change matters");
         assert_eq!((&kept.top, &kept.x, &kept.arcs, &kept.ends), (&full.top, &full.x, &full.arcs, &full.ends));
     }

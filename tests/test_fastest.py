@@ -17,10 +17,6 @@ from ballplate.paper import EXAMPLE
 #: The relative tolerance of the issue's bar.
 TOLERANCE = 1e-6
 
-#: How close to its bound the limit that sets an interval's s'' comes where the interval holds a
-#: switch from accelerating to braking (see the time-optimality test).
-ACTIVE = 2e-3
-
 GRID = 1000
 
 #: Grid intervals a movement step at least, where the durations are compared with toppra's.
@@ -37,9 +33,8 @@ def measured(trajectory, order: int, t: np.ndarray, norm: str) -> np.ndarray:
 
 
 def dense_times(trajectory, factor: int = 10) -> np.ndarray:
-    """Ten samples per grid interval in time, with every knot of the law and a point just before it."""
-    t = np.linspace(0.0, trajectory.duration, factor * GRID + 1)
-    return t
+    """``factor`` samples per grid interval of the trajectory's profile, evenly in time."""
+    return np.linspace(0.0, trajectory.duration, factor * (len(trajectory.profile.s) - 1) + 1)
 
 
 def worst(trajectory, limits: ballplate.Limits, t: np.ndarray) -> dict[str, float]:
@@ -52,6 +47,32 @@ def worst(trajectory, limits: ballplate.Limits, t: np.ndarray) -> dict[str, floa
     return out
 
 
+def least_activity(trajectory, limits: ballplate.Limits) -> float:
+    """Time-optimality: the least, over the grid intervals, of the largest value of a limit over
+    its bound. The acceleration s'' chosen at every grid point, constant over the interval that
+    starts there (or over each of the two arcs of an interval that switches from accelerating to
+    braking), must make some limit active on that interval. Sampled 41 times an interval, and
+    where that finds none active, 20001 times and at the switch (a knot of the time law), where
+    the speed peaks in a kink that no sampling need hit."""
+    t, norm = trajectory.profile.t, limits.norm
+
+    def best_at(times: np.ndarray) -> np.ndarray:
+        best = np.zeros(times.shape)
+        for order, name in ((1, "contact_speed"), (2, "contact_acceleration")):
+            used = measured(trajectory, order, times.ravel(), norm).reshape(times.shape) / getattr(limits, name)
+            best = np.maximum(best, used)
+        return best.max(axis=-1)
+
+    best = best_at(t[:-1, None] + np.diff(t)[:, None] * np.linspace(0.0, 1.0 - 1e-9, 41))
+    idle = np.flatnonzero(best < 1 - TOLERANCE)
+    knots = trajectory._law.knots
+    for i in idle:
+        inside = knots[(knots > t[i]) & (knots < t[i + 1])]
+        times = np.concatenate([np.linspace(t[i], t[i + 1], 20001), inside, np.nextafter(inside, 0)])
+        best[i] = best_at(times[times < t[i + 1]])
+    return float(best.min())
+
+
 @pytest.mark.parametrize("method", ["circles", "viviani"])
 @pytest.mark.parametrize("norm", ["euclidean", "box"])
 def test_limits_hold_along_the_result_and_one_is_active_at_every_grid_point(method, norm):
@@ -60,21 +81,7 @@ def test_limits_hold_along_the_result_and_one_is_active_at_every_grid_point(meth
     assert trajectory.timing == "fastest" and trajectory.limits == limits
     used = worst(trajectory, limits, dense_times(trajectory))
     assert max(used.values()) <= 1 + TOLERANCE, used
-    # Time-optimality: the acceleration s'' chosen at every grid point, constant over the interval
-    # that starts there, makes some limit active on that interval (at one of its ends, or inside
-    # it where a limit exceeded between grid points added rows there), to ACTIVE: the one interval
-    # where an accelerating arc meets the braking curve inside it (measured: 1.4e-3 below the
-    # limit on the Viviani plan's last but one) brakes within the rows of the interval's start too.
-    t = trajectory.profile.t
-    inside = np.linspace(0.0, 1.0 - 1e-9, 41)
-    times = t[:-1, None] + np.diff(t)[:, None] * inside
-    best = np.zeros(times.shape)
-    for order, name in ((1, "contact_speed"), (2, "contact_acceleration")):
-        used = measured(trajectory, order, times.ravel(), norm).reshape(times.shape) / getattr(limits, name)
-        best = np.maximum(best, used)
-    best = best.max(axis=1)
-    assert best.min() >= 1 - ACTIVE, (np.argmin(best), best.min())
-    assert np.mean(best >= 1 - TOLERANCE) > 0.99
+    assert least_activity(trajectory, limits) >= 1 - TOLERANCE
     # The maneuver still ends at rest at the plan's target.
     end = trajectory.evaluate([trajectory.duration])[0]
     assert np.hypot(*(end - np.array(EXAMPLE["target"]))) < 1e-8
@@ -228,6 +235,18 @@ def random_plans(count: int, seed: int = 16) -> list[ballplate.Plan]:
         except ballplate.InfeasibleTarget:
             continue
     return plans
+
+
+@pytest.mark.parametrize("which", range(20))
+def test_a_limit_is_active_at_every_grid_point_of_random_plans(which):
+    # In the box norm, whose maximum-velocity curve has kinks where the binding axis changes:
+    # the hardest for the switches (measured before they kept their own arcs' rows: 2 % below
+    # the limits on 43 intervals of random-1, 29 Viviani steps; 3 % on 64 of random-13).
+    plan = random_plans(20)[which]
+    limits = ballplate.Limits(contact_speed=0.05, contact_acceleration=0.2, norm="box")
+    trajectory = plan.fastest(limits)
+    assert max(worst(trajectory, limits, dense_times(trajectory)).values()) <= 1 + TOLERANCE
+    assert least_activity(trajectory, limits) >= 1 - TOLERANCE
 
 
 @pytest.mark.parametrize("which", ["circles", "viviani", *(f"random-{k}" for k in range(20))])
