@@ -588,8 +588,10 @@ SAMPLE_SECONDS = 2e-5
 
 def sample_count(rate, seconds: float) -> float:
     """The samples ``rate`` asks for over ``seconds``: 0 where it is not a positive real number."""
+    if np.ndim(rate) != 0 or np.iscomplexobj(rate):
+        return 0.0
     try:
-        value = float(np.asarray(rate, dtype=float).item()) if np.ndim(rate) == 0 else 0.0
+        value = float(np.asarray(rate, dtype=float).item())
     except (TypeError, ValueError, OverflowError):
         return 0.0
     return value * seconds if math.isfinite(value) and value > 0 else 0.0
