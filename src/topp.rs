@@ -932,7 +932,7 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
     // short arcs at the limits that such a switch makes are spikes of the acceleration whose
     // averaged jerk jumps with the window (measured on the paper's Viviani plan: from 1.47 to 0.57
     // of the bound between windows of 0.27 s and 0.35 s), so that at the best window the jerk
-    // limit need not be active; every row of the interval makes no spike.
+    // limit need not be active. A switch on every row of its interval makes no such spike.
     let mut tightened = vec![0; n];
     let mut per_arc = vec![!continuous; n];
     loop {
@@ -1307,16 +1307,15 @@ fn switch_inside(
             }
         }
         let d = above_at;
-        if let Some((up, up_by, down, down_by)) = own(d).filter(|_| d > 0.0 && d < delta) {
+        let (accelerating, braking) = own_rows(d);
+        if let Some((up, up_by, down, down_by)) = arcs_of(&accelerating, &braking).filter(|_| d > 0.0 && d < delta) {
             // At a row's offset the arcs may not meet exactly: the one above is lowered onto the
             // other (less acceleration, or less braking), within the rows' other bounds.
-            let (accelerating, braking) = own_rows(d);
             let gap = above(up, down, d);
             let (up, down) = if gap > 0.0 { (up - gap / (2.0 * d), down) } else { (up, down - gap / (2.0 * (delta - d))) };
             let accelerating_keeps = u_range(&accelerating, x0, delta, free).is_some_and(|r| r.0 <= up && up <= r.1);
-            let braking_keeps = least_braking(&braking, x0, x1, delta).is_some_and(|(lo, _)| lo <= down)
-                && braking.rows.iter().filter_map(|row| row.shifted(-delta).u_range(x1).ok()).all(|r| down <= r.1);
-            if accelerating_keeps && braking_keeps && up > down {
+            let (lo, hi, _) = braking_range(&braking, x1, delta);
+            if accelerating_keeps && lo <= down && down <= hi && up > down {
                 split = (up, up_by, down, down_by, d);
             }
         }
@@ -1331,13 +1330,12 @@ fn switch_inside(
     Some((arcs, up_by, down_by))
 }
 
-/// The least `u` such that the interval's rows hold with `x_start = x1 - 2 delta u`: braking as
-/// hard as the rows allow into `x1`, with the row that sets it, if the greedy single arc from `x0`
-/// is among the `u` allowed. On that line each row bounds `u` alone: it is the row written at the
-/// interval's end ([`Row::shifted`] by `-delta`) at `x = x1`, an interval of `u` in closed form;
-/// and `x_start >= 0` is `u <= x1 / (2 delta)`.
-fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Option<usize>)> {
-    let (mut lo, mut hi, mut by) = (f64::NEG_INFINITY, x1 / (2.0 * delta), None);
+/// The interval of `u` that the rows allow on the line into `x1`, `x_start = x1 - 2 delta u`, with
+/// the row that sets its lower end. On that line each row bounds `u` alone: it is the row written
+/// at the interval's end ([`Row::shifted`] by `-delta`) at `x = x1`, an interval of `u` in closed
+/// form.
+fn braking_range(rows: &Rows, x1: f64, delta: f64) -> (f64, f64, Option<usize>) {
+    let (mut lo, mut hi, mut by) = (f64::NEG_INFINITY, f64::INFINITY, None);
     for (row, &owner) in rows.rows.iter().zip(&rows.owner) {
         // (A row without u on this line bounds x1 alone, which the forward pass kept.)
         let Ok((p, q)) = row.shifted(-delta).u_range(x1) else { continue };
@@ -1346,8 +1344,16 @@ fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Opti
         }
         hi = hi.min(q);
     }
+    (lo, hi, by)
+}
+
+/// The least `u` such that the interval's rows hold with `x_start = x1 - 2 delta u`: braking as
+/// hard as the rows allow into `x1` ([`braking_range`]), with the row that sets it, if the greedy
+/// single arc from `x0` is among the `u` allowed; `x_start >= 0` is `u <= x1 / (2 delta)`.
+fn least_braking(rows: &Rows, x0: f64, x1: f64, delta: f64) -> Option<(f64, Option<usize>)> {
+    let (lo, hi, by) = braking_range(rows, x1, delta);
     let good = (x1 - x0) / (2.0 * delta);
-    (lo <= good && good <= hi && lo.is_finite()).then_some((lo, by))
+    (lo <= good && good <= hi.min(x1 / (2.0 * delta)) && lo.is_finite()).then_some((lo, by))
 }
 
 /// The knots, values and cubic coefficients (in `tau`) of the arcs, in time.
