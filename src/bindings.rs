@@ -637,7 +637,7 @@ fn piece_indices(piece: &PyReadonlyArray1<'_, i64>, pieces: usize) -> PyResult<V
 
 /// The contact state and the plane path's time derivatives `d^k u_ca / dt^k` (`k = 1..4`) at
 /// `(piece, phi)` pairs of the maneuver, on a law with `d^k phi / dt^k = rates[k - 1]` (`rates`
-/// `(4, N)`): piece `p` is segment `p % m` of step `p / m`, `phi` the piece's own parameter. NaN
+/// `(N, 4)`): piece `p` is segment `p % m` of step `p / m`, `phi` the piece's own parameter. NaN
 /// where `phi` is not finite.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
@@ -659,11 +659,10 @@ fn path_points<'py>(
     if piece.len() != phi.len() {
         return Err(PyValueError::new_err("phi: must have the length of piece"));
     }
-    if rates.shape() != [4, phi.len()] {
-        return Err(PyValueError::new_err("rates: must have shape (4, N), N the length of phi"));
+    let rates = rows::<4>(&rates, "rates")?;
+    if rates.len() != phi.len() {
+        return Err(PyValueError::new_err("rates: must have a row per phi"));
     }
-    let flat = slice_2d(&rates, "rates")?;
-    let rates: Vec<[f64; 4]> = (0..phi.len()).map(|i| std::array::from_fn(|k| flat[k * phi.len() + i])).collect();
     let maneuver = guarded(py, || trajectory::Maneuver::new(&step, n))?.map_err(too_large)?;
     let mut points = Vec::with_capacity(phi.len());
     for ((piece, phi), rates) in piece.chunks(CHUNK).zip(phi.chunks(CHUNK)).zip(rates.chunks(CHUNK)) {
@@ -1011,7 +1010,7 @@ fn rows<const N: usize>(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResu
     if shape[1] != N {
         return Err(PyValueError::new_err(format!("{name}: must have {N} columns, not {}", shape[1])));
     }
-    let flat = array.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: must be a contiguous float64 array")))?;
+    let flat = slice_2d(array, name)?;
     Ok(flat.chunks_exact(N).map(|r| std::array::from_fn(|k| r[k])).collect())
 }
 

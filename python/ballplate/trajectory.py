@@ -389,7 +389,7 @@ class Trajectory:
         p = self.plan
         out = _core.path_points(p.method, p.a, p.b, p.theta, p.radius, p.n,
                                 np.ascontiguousarray(core_piece, dtype=np.int64),
-                                np.ascontiguousarray(phi), np.ascontiguousarray(x[1:] * gain))  # fmt: skip
+                                np.ascontiguousarray(phi), np.ascontiguousarray((x[1:] * gain).T))  # fmt: skip
         position = np.column_stack([out["u_a"], out["v_a"]])
         out["derivatives"] = np.concatenate([position[:, None, :], out["derivatives"]], axis=1)
         # The span of the step's phi that holds the time: the piece of a plan of several pieces (an
