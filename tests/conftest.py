@@ -1,7 +1,9 @@
+import importlib
 import importlib.util
 import json
 import os
 import pathlib
+import pkgutil
 import sys
 
 # Outputs above 2 GiB are refused (MemoryError) while the suite runs: its fuzzers ask for sizes that
@@ -13,6 +15,23 @@ import pytest
 import ballplate
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
+
+
+def package_modules() -> list[str]:
+    """Every module of the package (the extension's too), by name."""
+    return [m.name for m in pkgutil.walk_packages(ballplate.__path__, "ballplate.")]
+
+
+# Hypothesis draws, now and then, constants it finds in the source of the code under test, the
+# modules loaded when it draws: which of the package's are loaded would make the derandomized
+# examples depend on which tests ran before (a single file draws other examples than the whole
+# suite). Every module is loaded up front so that any run draws the same; an extra that is not
+# installed leaves its module out on every run alike.
+for name in package_modules():
+    try:
+        importlib.import_module(name)
+    except ImportError:
+        pass
 
 # The dask extra needs zarr 3, which needs Python >= 3.11: without it there are no Dask tests.
 collect_ignore = [] if importlib.util.find_spec("zarr") else ["test_dask.py"]

@@ -8,9 +8,12 @@ same calls every time; ``BALLPLATE_FUZZ_SCALE`` multiplies the budget for a long
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
+import pkgutil
+import sys
 import time
 import warnings
 
@@ -138,6 +141,17 @@ def outcome(call, *names: str, needs: float = 0.0):
     spent = min(time.process_time() - clock, time.perf_counter() - wall)
     assert spent <= CALL_BOUND + needs, f"the call took {spent:.2f} s"
     return result
+
+
+def test_every_module_of_the_package_is_loaded_before_the_first_draw():
+    """Hypothesis draws constants from the source of the modules loaded when it draws: with every
+    module of the package loaded (by conftest), which tests ran before one does not change its
+    examples. A module that is not loaded is one whose extra is missing."""
+    names = [m.name for m in pkgutil.walk_packages(ballplate.__path__, "ballplate.")]
+    assert "ballplate.fastest" in names
+    for name in (n for n in names if n not in sys.modules):
+        with pytest.raises(ImportError):
+            importlib.import_module(name)
 
 
 def test_every_array_numpy_converts_is_accepted():
