@@ -1,6 +1,8 @@
-//! Criterion benches of the core: the Viviani map, the planner, and the kernels they are made of.
-//! `cd benches/core && cargo bench` (add `-- NAME` to run some). Numbers for the README come from
-//! `benches/peers.py`, which times the peers on the same work in the same process.
+//! Criterion benches of the core: the Viviani map, the planner, the kernels they are made of, and
+//! the fastest execution with what it cannot do without (the plan's maneuver and its exact jets at
+//! the grid points). `cd benches/core && cargo bench` (add `-- NAME` to run some). Numbers for the
+//! README come from `benches/peers.py` and `benches/fastest.py`, which time the peers on the same
+//! work in the same process.
 
 use ballplate::curves::{Heading, SmoothPiece};
 use ballplate::families::{Method, Piece};
@@ -8,6 +10,8 @@ use ballplate::integration::{roll_pair_table, RollPair, Scheme};
 use ballplate::kinematics::PlaneState;
 use ballplate::numbers::Dual2;
 use ballplate::planner::{plan, Request, SOLVE_STEPS};
+use ballplate::topp::{fastest_under, Limits, Norm, Path, TurnedManeuver};
+use ballplate::trajectory::Maneuver;
 use ballplate::viviani::{integrate_step, solve_shape, step_grid, viviani_admissible, viviani_steps, Viviani};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -78,6 +82,28 @@ fn benches(c: &mut Criterion) {
     g.bench_function("solve_shape_paper", |bench| {
         bench.iter(|| solve_shape(black_box(0.455_57), black_box(0.130_90), &solve, std::f64::consts::FRAC_PI_2).unwrap())
     });
+    g.finish();
+
+    // benches/fastest.py's work (the paper's plans, box limits, 1000 intervals), and the two parts
+    // of it that come before any solve: the plan's maneuver, and its exact jets at the 1001 grid
+    // points (250 intervals a step, every step a piece of the path).
+    let mut g = c.benchmark_group("fastest");
+    let limits = Limits::new(Some(0.05), Some(0.2), None, Norm::Box).unwrap().constraints();
+    for method in [Method::Circles, Method::Viviani] {
+        let name = format!("{method:?}").to_lowercase();
+        let step = plan(&paper(method)).unwrap().step;
+        let maneuver = Maneuver::new(&step, 4).unwrap();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
+        g.bench_function(format!("{name}_paper_1000"), |bench| {
+            bench.iter(|| fastest_under(black_box(&path), &limits, 1000).unwrap())
+        });
+        g.bench_function(format!("{name}_maneuver"), |bench| bench.iter(|| Maneuver::new(black_box(&step), 4).unwrap()));
+        let phi: Vec<Vec<f64>> =
+            (0..path.pieces()).map(|p| (0..=250).map(|j| path.length(p) * j as f64 / 250.0).collect()).collect();
+        g.bench_function(format!("{name}_grid_jets_1001"), |bench| {
+            bench.iter(|| phi.iter().enumerate().map(|(p, phi)| path.jets(p, black_box(phi)).len()).sum::<usize>())
+        });
+    }
     g.finish();
 }
 
