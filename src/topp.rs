@@ -9,7 +9,9 @@
 //!
 //! - Discretization: on grid interval `i` the acceleration `u_i` is constant, so `x` is affine in
 //!   `s` there, `x(s) = x_i + 2 (s - s_i) u_i`. The rows are imposed at both ends of every
-//!   interval (toppra's "interpolation" scheme), written in `(u_i, x_i)`, and the profile is then
+//!   interval (toppra's "interpolation" scheme), written in `(u_i, x_i)`; a limit on `x` alone
+//!   (the speed) also along the whole interval, where its bound bends ([`Chord`]: the line
+//!   tangent to the bound). The profile is then
 //!   checked at [`VERIFY_POINTS`] points per interval, on jets interpolated between the exact
 //!   jets at the grid points (two-point Hermite interpolation, exact jets inside an interval that
 //!   bends too much for it): where a limit is exceeded between two grid points, that point's rows
@@ -216,6 +218,9 @@ pub trait Constraint: Sync {
     fn name(&self) -> &'static str;
     /// The rows at a point of jet `jet`, appended to `out` (none for a limit that is not a row).
     fn rows(&self, jet: &Jet, out: &mut Vec<Row>);
+    /// For a limit on `x` alone, its rows along a whole interval of length `delta` on which
+    /// `d p / ds` is `velocity` ([`Chord`]), appended to `out`; none by default.
+    fn chords(&self, _velocity: &[[f64; 8]; 2], _delta: f64, _out: &mut Vec<Chord>) {}
     /// The limit's value over its bound for `motion` at a point of jet `jet` (at most 1 holds).
     fn utilization(&self, jet: &Jet, motion: &Motion) -> f64;
     /// The time derivative the limit bounds (1 speed, 2 acceleration, 3 jerk): slowing the whole
@@ -259,8 +264,143 @@ impl Constraint for Speed {
         }
     }
 
+    fn chords(&self, velocity: &[[f64; 8]; 2], delta: f64, out: &mut Vec<Chord>) {
+        let chord = |axes: [bool; 2]| Chord { velocity: *velocity, axes, hi: self.bound * self.bound, delta };
+        let axes: &[[bool; 2]] = match self.norm {
+            Norm::Euclidean => &[[true, true]],
+            Norm::Box => &[[true, false], [false, true]],
+        };
+        out.extend(axes.iter().map(|&a| chord(a)).filter(Chord::bends));
+    }
+
     fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
         norm_of(jet[0], self.norm) * motion.speed / self.bound
+    }
+}
+
+/// A limit on `x` alone along a whole interval, `b(sigma) x(sigma) <= hi` for every `sigma` in
+/// `[0, delta]`, where `x(sigma) = x + 2 sigma u` and `b` is the sum of the squares of the chosen
+/// axes of `d p / ds` (the speed limit: `hi` the bound squared). Where `b` is convex in `sigma`
+/// the bound `hi / b` is convex too, and the rows at the interval's two ends leave the chord `x(sigma)`
+/// above it in between (measured on the paper's circle plan in the box norm: 971 of 1000
+/// intervals over the bound after the first solve, by up to 1.1e-3). The chord keeps the bound
+/// at every `sigma`: for a given `x`, `u <= min (hi / b(sigma) - x) / (2 sigma)` over `(0, delta]`
+/// (`Chord::u_max`).
+#[derive(Clone, Copy, Debug)]
+pub struct Chord {
+    /// `d p / ds` on the interval, per axis, as a polynomial in `t = sigma / delta` ([`Hermite`]).
+    velocity: [[f64; 8]; 2],
+    /// The axes whose squares `b` sums.
+    axes: [bool; 2],
+    /// The bound on `b x`.
+    hi: f64,
+    /// The interval's length.
+    delta: f64,
+}
+
+/// The most steps that [`Chord::u_max`] takes toward the point where the bound is tangent (a
+/// tangent point that tends to the start, where `x` tends to the bound there, is approached by
+/// halving), and the relative step below which it stops (the bound it returns is then off by
+/// about its square).
+const CHORD_STEPS: usize = 40;
+const CHORD_STEP: f64 = 1e-3;
+
+/// How far below the chord between its ends, relative, a bound may dip inside the interval for
+/// the rows at the ends to keep it ([`Chord::bends`]): far below [`TIGHTEN_ABOVE`].
+const CHORD_DIP: f64 = 1e-9;
+
+impl Chord {
+    /// Whether the bound dips below the chord between its values at the ends by more than
+    /// [`CHORD_DIP`] at a quarter point (the dip of a smooth bound is a parabola in `t` to
+    /// leading order, largest near the middle): else the rows at the ends keep it.
+    fn bends(&self) -> bool {
+        let start = self.hi / self.squared_speed_at_start();
+        let bound = |t: f64| start + t * self.bound(t)[0];
+        let end = bound(1.0);
+        let scale = start.max(end);
+        [0.25, 0.5, 0.75].iter().any(|&t| (1.0 - t) * start + t * end - bound(t) > CHORD_DIP * scale)
+    }
+
+    /// `b(0)`.
+    fn squared_speed_at_start(&self) -> f64 {
+        self.velocity.iter().zip(&self.axes).filter(|(_, &on)| on).map(|(c, _)| c[0] * c[0]).sum()
+    }
+
+    /// At `t = sigma / delta`, the bound `g = hi / b`'s difference quotient `(g(t) - g(0)) / t`
+    /// and its first two derivatives `g'`, `g''` in `t`. The quotient is written without the
+    /// difference, which rounding would swamp where `t` is small: with `v = v(0) + t w(t)` per
+    /// axis, `b(0) - b(t) = -t sum w (v + v(0))`.
+    fn bound(&self, t: f64) -> [f64; 3] {
+        let (mut b, mut b1, mut b2, mut quotient) = (0.0, 0.0, 0.0, 0.0);
+        for (c, &on) in self.velocity.iter().zip(&self.axes) {
+            if on {
+                // w(t) = (v(t) - v(0)) / t and its first two derivatives, by Horner's scheme; v's
+                // from them.
+                let (mut w, mut w1, mut w2) = (0.0, 0.0, 0.0);
+                for &cn in c[1..].iter().rev() {
+                    w2 = w2 * t + 2.0 * w1;
+                    w1 = w1 * t + w;
+                    w = w * t + cn;
+                }
+                let (v, v1, v2) = (c[0] + t * w, w + t * w1, 2.0 * w1 + t * w2);
+                b += v * v;
+                b1 += 2.0 * v * v1;
+                b2 += 2.0 * (v1 * v1 + v * v2);
+                quotient += w * (v + c[0]);
+            }
+        }
+        let g = self.hi / b;
+        [-g * quotient / self.squared_speed_at_start(), -g * b1 / b, g * (2.0 * b1 * b1 - b * b2) / (b * b)]
+    }
+
+    /// The least upper bound on `u` over the interval for a start `x`, `min (g - x) / (2 delta t)`
+    /// over `t` in `(0, 1]`: the line `x + 2 sigma u` from `(0, x)` tangent to the bound. Its
+    /// derivative in `t` has the sign of `-(g - t g' - x)`, which is `g(0) - x >= 0` at the start:
+    /// where it is still `>= 0` at the end, the end binds (as where `g` is concave); else a root
+    /// in between, where the line touches the bound, is found by Newton's method safeguarded by
+    /// bisection (Newton's steps from the end are monotone where `g` is convex). Every value it
+    /// returns was evaluated, so it is never below the least; off the tangent point, by about
+    /// the square of the distance to it, which the verification checks.
+    fn u_max(&self, x: f64) -> f64 {
+        let span = 2.0 * self.delta;
+        // g(0) - x, and the bound and the root's function in it, free of g(t) - g(0).
+        let gap = self.hi / self.squared_speed_at_start() - x;
+        let at = |t: f64| {
+            let [quotient, g1, g2] = self.bound(t);
+            ((gap / t + quotient) / span, gap + t * (quotient - g1), -t * g2)
+        };
+        let (value, mut phi, mut slope) = at(1.0);
+        let mut best = value;
+        if phi.is_nan() || phi >= 0.0 {
+            return best;
+        }
+        if gap.is_nan() || gap <= 0.0 {
+            // x on the bound at the start: the line tends to the tangent there, `g'(0)`.
+            return best.min(self.bound(0.0)[0] / span);
+        }
+        // (lo, hi): where the tangent passes above (0, x), and below it. The first step is to the
+        // root of the root's function modelled as gap - c t^2 (its form where g is convex,
+        // `g - t g' - x = g(0) - x - g''(0) t^2 / 2 + ...`), c from its value at the end.
+        let (mut lo, mut hi, mut t) = (0.0, 1.0, 1.0);
+        let mut first = Some((gap / (gap - phi)).sqrt());
+        for _ in 0..CHORD_STEPS {
+            if phi >= 0.0 {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let newton = first.take().unwrap_or(t - phi / slope);
+            let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            let converged = (t - next).abs() <= CHORD_STEP * t;
+            t = next;
+            let value;
+            (value, phi, slope) = at(t);
+            best = best.min(value);
+            if converged {
+                break;
+            }
+        }
+        best
     }
 }
 
@@ -724,6 +864,9 @@ struct Rows {
     rows: Vec<Row>,
     owner: Vec<usize>,
     at: Vec<f64>,
+    /// The rows along the whole interval ([`Chord`]), with their owners: only a single arc
+    /// over the interval keeps them (a switch's arcs take the rows written along their parts).
+    chords: Vec<(Chord, usize)>,
 }
 
 impl Rows {
@@ -763,6 +906,12 @@ fn bounds(rows: &Rows, x: f64, delta: f64, reach: (f64, f64)) -> Option<(f64, f6
         if p > lo {
             (lo, lo_by) = (p, Some(owner));
         }
+        if q < hi {
+            (hi, hi_by) = (q, Some(owner));
+        }
+    }
+    for &(chord, owner) in &rows.chords {
+        let q = chord.u_max(x);
         if q < hi {
             (hi, hi_by) = (q, Some(owner));
         }
@@ -1109,12 +1258,20 @@ fn motion_at(arcs: &[Arc], s: f64) -> Motion {
     Motion { speed: x.sqrt(), acceleration: arc.u, jerk: 0.0 }
 }
 
-/// Every interval's rows at its two ends.
+/// Every interval's rows at its two ends, and its chords where it is interpolated by one
+/// [`Hermite`] polynomial.
 fn grid_rows(grid: &Grid, constraints: &[&dyn Constraint]) -> Vec<Rows> {
     (0..grid.intervals())
         .map(|i| {
             let mut r = Rows::default();
+            let (jets, delta) = (&grid.jets[i], grid.delta(i));
+            let velocity = (jets.len() == 2).then(|| Hermite::new(&jets[0], &jets[1], delta).coefficients);
             for (k, c) in constraints.iter().enumerate() {
+                if let Some(velocity) = &velocity {
+                    let mut chords = vec![];
+                    c.chords(velocity, delta, &mut chords);
+                    r.chords.extend(chords.into_iter().map(|chord| (chord, k)));
+                }
                 let (mut start, mut end) = (vec![], vec![]);
                 c.rows(grid.jets[i].first().expect("an interval's start"), &mut start);
                 c.rows(grid.jets[i].last().expect("an interval's end"), &mut end);
@@ -1911,6 +2068,123 @@ mod tests {
         let limits = Limits::new(None, Some(f64::MIN_POSITIVE), Some(1e-320), Norm::Box).unwrap();
         let line = Line { length: f64::MAX, velocity: [2.411861256338053e-71, 0.26188759556003616] };
         assert_eq!(fastest_under(&line, &limits.constraints(), 3).unwrap_err(), TimingError::Unrepresentable);
+    }
+
+    /// `min (hi / b(t) - x) / (2 delta t)` over `t` in `(0, 1]` on a grid of a million points, the
+    /// least found: independent of Newton's method.
+    fn brute_force_u_max(chord: &Chord, x: f64) -> f64 {
+        let count = 1_000_000;
+        let axes = || chord.velocity.iter().zip(&chord.axes).filter(|(_, &on)| on).map(|(c, _)| c);
+        let b0: f64 = axes().map(|c| c[0] * c[0]).sum();
+        // g(t) - x as g(0) - x plus g(t) - g(0) = hi (b(0) - b(t)) / (b(t) b(0)), where
+        // b(0) - b(t) = -sum (v(t) - v(0)) (v(t) + v(0)) and v(t) - v(0) is summed from its terms:
+        // free of the difference of g's values, which rounding swamps where t is small.
+        let h = |t: f64| {
+            let (mut b, mut difference) = (0.0, 0.0);
+            for c in axes() {
+                let change: f64 = (1..8).map(|n| c[n] * t.powi(n as i32)).sum();
+                let v = c[0] + change;
+                b += v * v;
+                difference -= change * (v + c[0]);
+            }
+            (chord.hi / b0 - x + chord.hi * difference / (b * b0)) / (2.0 * chord.delta * t)
+        };
+        // A million points spaced evenly, and a million in log t from 1e-12 to 1e-3, where the
+        // tangent point tends to the start.
+        let uniform = (1..=count).map(|k| k as f64 / count as f64);
+        let near_start = (0..=count).map(|k| 10f64.powf(-12.0 + 9.0 * k as f64 / count as f64));
+        uniform.chain(near_start).map(h).fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_chord_keeps_the_speed_bound_along_its_interval_as_a_dense_search_does() {
+        // The paper's circle plan on 1000 intervals in the box norm: on every 50th interval, at
+        // starts from well below the bound to on it (where the tangent point tends to the start),
+        // the least bound on u that Newton's method finds is that of a dense search, to 1e-9 of
+        // the scale of u (both round x off the bound: 1e-10 relative where x is a millionth below it).
+        let maneuver = paper_circle_maneuver();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
+        let grid = Grid::new(&path, 1000, false).unwrap();
+        let speed = Speed { bound: 0.05, norm: Norm::Box };
+        let (mut checked, mut bending) = (0, 0);
+        for i in (0..grid.intervals()).step_by(50) {
+            let delta = grid.delta(i);
+            let velocity = Hermite::new(&grid.jets[i][0], &grid.jets[i][1], delta).coefficients;
+            for axes in [[true, false], [false, true]] {
+                let chord = Chord { velocity, axes, hi: speed.bound * speed.bound, delta };
+                bending += usize::from(chord.bends());
+                let start = chord.hi / chord.squared_speed_at_start();
+                for fraction in [0.5, 0.99, 0.999999, 1.0] {
+                    let x = fraction * start;
+                    let (got, want) = (chord.u_max(x), brute_force_u_max(&chord, x));
+                    assert!((got - want).abs() <= 1e-9 * want.abs().max(start / delta), "{i} {axes:?} {fraction}: {got} {want}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 160);
+        // The axes' bounds bend on most intervals (a circle's velocity turns): the case the
+        // chords are for.
+        assert!(bending >= 30, "{bending}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::polygon::checks::fuzz_config(300))]
+
+        /// Any chord, any start: no panic, a bound no looser than the end row's, and, on a
+        /// smooth interval (a velocity of size about 1 that turns by at most `turn` over it, as
+        /// [`MAX_BEND`] keeps it), never tighter than a dense search finds (rounding apart).
+        #[test]
+        fn chords_never_panic_and_keep_to_the_dense_search(coefficients in proptest::array::uniform8(crate::polygon::checks::number()),
+                                                          axes in proptest::prelude::any::<[bool; 2]>(),
+                                                          hi in crate::polygon::checks::number(),
+                                                          delta in crate::polygon::checks::number(),
+                                                          fraction in crate::polygon::checks::number(),
+                                                          smooth in proptest::prelude::any::<bool>()) {
+            let mut velocity = [coefficients, coefficients.map(|c| 0.5 * c)];
+            // (A number in [-1, 1], 0 where it is not finite.)
+            let unit = |c: f64| if c.is_finite() { c.clamp(-1.0, 1.0) } else { 0.0 };
+            let (hi, delta, fraction) = if smooth {
+                // |v(0)| in [0.5, 1], each further coefficient at most 0.1^n.
+                for (n, c) in velocity[0].iter_mut().enumerate() {
+                    *c = if n == 0 { 0.75 + 0.25 * unit(*c) } else { 0.1f64.powi(n as i32) * unit(*c) };
+                }
+                velocity[1] = velocity[0].map(|c| -0.3 * c);
+                (10f64.powf(3.0 * unit(hi)), 10f64.powf(-2.0 + 2.0 * unit(delta)), 0.5 + 0.5 * unit(fraction))
+            } else {
+                (hi, delta, fraction)
+            };
+            let chord = Chord { velocity, axes, hi, delta };
+            let start = hi / chord.squared_speed_at_start();
+            let x = fraction * start;
+            let clock = std::time::Instant::now();
+            let got = chord.u_max(x);
+            proptest::prop_assert!(clock.elapsed().as_secs_f64() < 0.1);
+            let end = (hi / chord.squared_speed_at_start() - x + chord.bound(1.0)[0]) / (2.0 * delta);
+            proptest::prop_assert!(got.is_nan() || end.is_nan() || got <= end, "{got} above the end's {end}");
+            if smooth && axes != [false, false] {
+                let want = brute_force_u_max(&chord, x);
+                proptest::prop_assert!((got - want).abs() <= 1e-7 * want.abs().max(start / delta), "{got} {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn where_the_bound_bends_the_first_solve_keeps_the_speed_limit_between_grid_points() {
+        // The paper's circle plan in the box norm: with the rows at the grid points alone, 971 of
+        // the 1000 intervals exceeded the speed limit between them after the first solve (by up
+        // to 1.1e-3); with the chords, none does by more than 1e-12 (measured: 3e-14).
+        let maneuver = paper_circle_maneuver();
+        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
+        let limits = Limits::new(Some(0.05), Some(0.2), None, Norm::Box).unwrap();
+        let boxed = limits.constraints();
+        let constraints: Vec<&dyn Constraint> = boxed.iter().map(|c| c.as_ref()).collect();
+        let grid = Grid::new(&path, 1000, false).unwrap();
+        let n = grid.intervals();
+        let rows = grid_rows(&grid, &constraints);
+        let first = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
+        let worst = (0..n).map(|i| verify(&grid, i, &first.arcs[i], &constraints, true).used[0]).fold(0.0, f64::max);
+        assert!(worst <= 1.0 + 1e-12 && worst > 1.0 - 1e-9, "{worst}");
     }
 
     #[test]

@@ -51,25 +51,35 @@ def least_activity(trajectory, limits: ballplate.Limits) -> float:
     """Time-optimality: the least, over the grid intervals, of the largest value of a limit over
     its bound. The acceleration s'' chosen at every grid point, constant over the interval that
     starts there (or over each of the two arcs of an interval that switches from accelerating to
-    braking), must make some limit active on that interval. Sampled 41 times an interval, and
-    where that finds none active, 20001 times and at the switch (a knot of the time law), where
-    the speed peaks in a kink that no sampling need hit."""
+    braking), must make some limit active on that interval. Sampled 41 times an interval; where
+    that finds none active, at the switch (a knot of the time law, where the speed peaks in a
+    kink that no sampling need hit), and 401 times in the interval, then three times 401 times
+    between the neighbours of the largest sample found so far (a limit that touches its bound at
+    one point, as a chord tangent to it does, is found so to (1/400)^4 of the interval; a largest
+    value that the zoom misses only makes the activity smaller)."""
     t, norm = trajectory.profile.t, limits.norm
 
-    def best_at(times: np.ndarray) -> np.ndarray:
+    def used_at(times: np.ndarray) -> np.ndarray:
         best = np.zeros(times.shape)
         for order, name in ((1, "contact_speed"), (2, "contact_acceleration")):
             used = measured(trajectory, order, times.ravel(), norm).reshape(times.shape) / getattr(limits, name)
             best = np.maximum(best, used)
-        return best.max(axis=-1)
+        return best
 
-    best = best_at(t[:-1, None] + np.diff(t)[:, None] * np.linspace(0.0, 1.0 - 1e-9, 41))
+    best = used_at(t[:-1, None] + np.diff(t)[:, None] * np.linspace(0.0, 1.0 - 1e-9, 41)).max(axis=-1)
     idle = np.flatnonzero(best < 1 - TOLERANCE)
     knots = trajectory._law.knots
     for i in idle:
         inside = knots[(knots > t[i]) & (knots < t[i + 1])]
-        times = np.concatenate([np.linspace(t[i], t[i + 1], 20001), inside, np.nextafter(inside, 0)])
-        best[i] = best_at(times[times < t[i + 1]])
+        best[i] = max(best[i], *used_at(np.concatenate([inside, np.nextafter(inside, 0)])), 0.0)
+    start, end = t[idle], np.nextafter(t[idle + 1], 0)
+    for _ in range(4):
+        times = start[:, None] + (end - start)[:, None] * np.linspace(0.0, 1.0, 401)
+        used = used_at(times)
+        peak = used.argmax(axis=-1)
+        best[idle] = np.maximum(best[idle], used.max(axis=-1))
+        rows = np.arange(len(idle))
+        start, end = times[rows, np.maximum(peak - 1, 0)], times[rows, np.minimum(peak + 1, 400)]
     return float(best.min())
 
 
