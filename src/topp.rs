@@ -1120,7 +1120,8 @@ pub fn fastest(path: &dyn Path, constraints: &[&dyn Constraint], intervals: usiz
             let (knots, values, coefficients) = time_law(&arcs);
             let piece_starts = (0..n).filter(|&i| i == 0 || grid.piece[i] != grid.piece[i - 1]).collect();
             let free = (f64::NEG_INFINITY, f64::INFINITY);
-            let mut mvc: Vec<f64> = (0..n).map(|i| largest_x(&rows[i], grid.delta(i), free, x[i].max(x[i + 1]))).collect();
+            let mut mvc: Vec<f64> =
+                (0..n).into_par_iter().map(|i| largest_x(&rows[i], grid.delta(i), free, x[i].max(x[i + 1]))).collect();
             mvc.push(mvc[n - 1]);
             let mut t = vec![0.0];
             for interval in &arcs {
@@ -1259,9 +1260,10 @@ fn motion_at(arcs: &[Arc], s: f64) -> Motion {
 }
 
 /// Every interval's rows at its two ends, and its chords where it is interpolated by one
-/// [`Hermite`] polynomial.
+/// [`Hermite`] polynomial, in parallel.
 fn grid_rows(grid: &Grid, constraints: &[&dyn Constraint]) -> Vec<Rows> {
     (0..grid.intervals())
+        .into_par_iter()
         .map(|i| {
             let mut r = Rows::default();
             let (jets, delta) = (&grid.jets[i], grid.delta(i));
