@@ -60,7 +60,11 @@ const INTERVAL_BYTES: u128 = ((VERIFY_SAMPLES + 1) * 64 + 1024) as u128;
 pub const MAX_BEND: f64 = 0.1;
 
 /// Equally spaced points per grid interval (and its two ends) at which the profile is verified.
-pub const VERIFY_POINTS: usize = 40;
+/// A limit's peak between them is found at the vertex of a parabola through three, off by about
+/// `(k delta / 20)^3` relative for an interval of length `delta` that bends at a rate `k` (below
+/// 1e-7 where `k delta <= 0.1`, [`MAX_BEND`]; 40 points were needed while the speed limit was cut
+/// at them, round after round, before [`Chord`]).
+pub const VERIFY_POINTS: usize = 20;
 
 /// Samples within this fraction of a bound are searched for a peak between them; of a limit's
 /// rows at a cut, those within it of their bound (or beyond) are added ([`Row::near_bound`]).

@@ -3,9 +3,10 @@ analysis (TOPP-RA, Pham and Pham, IEEE T-RO 2018), computed in the core over the
 
 Every limit reduces itself to rows affine in ``(s'', s'^2)`` along the path; the core solves the
 two-variable problem of each grid interval exactly (the Euclidean norm too, not a polygon),
-imposes every limit at both ends of every interval, verifies the profile at forty points per
-interval (on the jets interpolated between the exact ones at the grid points) and adds rows where a limit is exceeded
-between grid points, until none is. A jerk limit
+imposes every limit at both ends of every interval and the speed along the whole of it,
+verifies the profile at twenty points per interval (on the jets interpolated between the exact
+ones at the grid points) and adds rows where a limit is exceeded between grid points, until none
+is. A jerk limit
 is not such a row: the TOPP-RA profile is averaged over a moving window in time, stop to stop, and
 slowed down uniformly until every limit holds (:class:`Limits`).
 
@@ -95,7 +96,8 @@ class Limits:
     affine in ``(s'', s'^2)``: both are solved exactly, the Euclidean norm included (the
     two-variable problem of a grid interval bounds ``s''`` by the roots of a quadratic, with no
     inscribed polygon). What is discretized is the path: ``s''`` is constant on each grid interval,
-    every limit is imposed at both ends of every interval, and the profile is verified at forty
+    every limit is imposed at both ends of every interval, the speed along the whole of it (the
+    line tangent to its bound), and the profile is verified at twenty
     points per interval, on the jets interpolated between the exact ones at the grid points
     (two-point Hermite interpolation of degree 7; exact jets at ten points inside an interval that
     bends too much for it), where a limit exceeded between grid points by more than ``1e-7`` gets
@@ -149,7 +151,7 @@ class FastestProfile:
         The limit that sets ``s''`` on the interval starting at each grid point (None where
         reaching the next point's controllable set does, or after a jerk limit's averaging).
     utilization : dict of str to float
-        The largest value of each limit over its bound along the result, at forty points per
+        The largest value of each limit over its bound along the result, at twenty points per
         interval (at most ``1 + 1e-7`` holds).
     rounds : int
         How often rows were added where a limit was exceeded between grid points.
