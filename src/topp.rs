@@ -1974,8 +1974,9 @@ mod tests {
         Maneuver::new(&step, 4).unwrap()
     }
 
-    #[test]
-    fn a_solve_that_keeps_the_unchanged_intervals_is_the_full_solve() {
+    /// The first solve of the paper's circle plan on 1000 intervals under box limits of 0.05 m/s
+    /// and 0.2 m/s^2, handed to `check` with its grid, constraints and rows.
+    fn first_box_solve_of_the_paper_circle_plan(check: impl FnOnce(&Grid, &[&dyn Constraint], Vec<Rows>, Solution)) {
         let maneuver = paper_circle_maneuver();
         let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
         let limits = Limits::new(Some(0.05), Some(0.2), None, Norm::Box).unwrap();
@@ -1983,21 +1984,29 @@ mod tests {
         let constraints: Vec<&dyn Constraint> = boxed.iter().map(|c| c.as_ref()).collect();
         let grid = Grid::new(&path, 1000, false).unwrap();
         let n = grid.intervals();
-        let mut rows = grid_rows(&grid, &constraints);
+        let rows = grid_rows(&grid, &constraints);
         let first = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
-        // A slower speed limit at the start of one interval: a change that runs back along the
-        // braking curve before it and forward until the profile joins the old one again.
-        let mut changed = vec![false; n];
-        for i in [400, 401, 700] {
-            let mut slower = vec![];
-            Speed { bound: 0.03, norm: Norm::Box }.rows(&grid.jets[i][0], &mut slower);
-            slower.into_iter().for_each(|row| rows[i].push(row, 0, 0.0));
-            changed[i] = true;
-        }
-        let kept = solve(&grid, &constraints, &rows, &changed, Some(&first), &vec![true; n]).unwrap();
-        let full = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
-        assert!(kept.x != first.x, "the change matters");
-        assert_eq!((&kept.top, &kept.x, &kept.arcs, &kept.ends), (&full.top, &full.x, &full.arcs, &full.ends));
+        check(&grid, &constraints, rows, first);
+    }
+
+    #[test]
+    fn a_solve_that_keeps_the_unchanged_intervals_is_the_full_solve() {
+        first_box_solve_of_the_paper_circle_plan(|grid, constraints, mut rows, first| {
+            let n = grid.intervals();
+            // A slower speed limit at the start of one interval: a change that runs back along the
+            // braking curve before it and forward until the profile joins the old one again.
+            let mut changed = vec![false; n];
+            for i in [400, 401, 700] {
+                let mut slower = vec![];
+                Speed { bound: 0.03, norm: Norm::Box }.rows(&grid.jets[i][0], &mut slower);
+                slower.into_iter().for_each(|row| rows[i].push(row, 0, 0.0));
+                changed[i] = true;
+            }
+            let kept = solve(grid, constraints, &rows, &changed, Some(&first), &vec![true; n]).unwrap();
+            let full = solve(grid, constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
+            assert!(kept.x != first.x, "the change matters");
+            assert_eq!((&kept.top, &kept.x, &kept.arcs, &kept.ends), (&full.top, &full.x, &full.arcs, &full.ends));
+        });
     }
 
     #[test]
@@ -2180,17 +2189,11 @@ mod tests {
         // The paper's circle plan in the box norm: with the rows at the grid points alone, 971 of
         // the 1000 intervals exceeded the speed limit between them after the first solve (by up
         // to 1.1e-3); with the chords, none does by more than 1e-12 (measured: 3e-14).
-        let maneuver = paper_circle_maneuver();
-        let path = TurnedManeuver { maneuver: &maneuver, psi: 0.0 };
-        let limits = Limits::new(Some(0.05), Some(0.2), None, Norm::Box).unwrap();
-        let boxed = limits.constraints();
-        let constraints: Vec<&dyn Constraint> = boxed.iter().map(|c| c.as_ref()).collect();
-        let grid = Grid::new(&path, 1000, false).unwrap();
-        let n = grid.intervals();
-        let rows = grid_rows(&grid, &constraints);
-        let first = solve(&grid, &constraints, &rows, &vec![true; n], None, &vec![true; n]).unwrap();
-        let worst = (0..n).map(|i| verify(&grid, i, &first.arcs[i], &constraints, true).used[0]).fold(0.0, f64::max);
-        assert!(worst <= 1.0 + 1e-12 && worst > 1.0 - 1e-9, "{worst}");
+        first_box_solve_of_the_paper_circle_plan(|grid, constraints, _, first| {
+            let worst =
+                (0..grid.intervals()).map(|i| verify(grid, i, &first.arcs[i], constraints, true).used[0]).fold(0.0, f64::max);
+            assert!(worst <= 1.0 + 1e-12 && worst > 1.0 - 1e-9, "{worst}");
+        });
     }
 
     #[test]
