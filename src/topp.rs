@@ -868,8 +868,9 @@ struct Rows {
     rows: Vec<Row>,
     owner: Vec<usize>,
     at: Vec<f64>,
-    /// The rows along the whole interval ([`Chord`]), with their owners: only a single arc
-    /// over the interval keeps them (a switch's arcs take the rows written along their parts).
+    /// The rows along the whole interval ([`Chord`]), with their owners: not rows written at a
+    /// point, so the arcs of a switch that keep the rows written along their own parts
+    /// ([`Rows::written`]) do not keep them.
     chords: Vec<(Chord, usize)>,
 }
 
@@ -2147,8 +2148,9 @@ mod tests {
         #![proptest_config(crate::polygon::checks::fuzz_config(300))]
 
         /// Any chord, any start: no panic, a bound no looser than the end row's, and, on a
-        /// smooth interval (a velocity of size about 1 that turns by at most `turn` over it, as
-        /// [`MAX_BEND`] keeps it), never tighter than a dense search finds (rounding apart).
+        /// smooth interval (a velocity of size about 1 whose coefficient of `t^n` is at most
+        /// `0.1^n`, as [`MAX_BEND`] keeps an interval), the bound a dense search finds, to 1e-7 of
+        /// the scale of u.
         #[test]
         fn chords_never_panic_and_keep_to_the_dense_search(coefficients in proptest::array::uniform8(crate::polygon::checks::number()),
                                                           axes in proptest::prelude::any::<[bool; 2]>(),
