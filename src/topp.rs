@@ -364,7 +364,8 @@ impl Chord {
     /// in between, where the line touches the bound, is found by Newton's method safeguarded by
     /// bisection (Newton's steps from the end are monotone where `g` is convex). Every value it
     /// returns was evaluated, so it is never below the least; off the tangent point, by about
-    /// the square of the distance to it, which the verification checks.
+    /// the square of the distance to it; where `g` is not convex, a local least may stand for
+    /// the least. The verification checks the result.
     fn u_max(&self, x: f64) -> f64 {
         let span = 2.0 * self.delta;
         // g(0) - x, and the bound and the root's function in it, free of g(t) - g(0).
@@ -379,8 +380,13 @@ impl Chord {
             return best;
         }
         if gap.is_nan() || gap <= 0.0 {
-            // x on the bound at the start: the line tends to the tangent there, `g'(0)`.
-            return best.min(self.bound(0.0)[0] / span);
+            // x on the bound at the start, where it is convex: the line tends to the tangent
+            // there, `g'(0)` (where it is concave, the root's function is `t (D - g')`, positive
+            // near the start, and the search below finds the tangent point).
+            let [slope_at_start, _, bend_at_start] = self.bound(0.0);
+            if bend_at_start >= 0.0 {
+                return best.min(slope_at_start / span);
+            }
         }
         // (lo, hi): where the tangent passes above (0, x), and below it. The first step is to the
         // root of the root's function modelled as gap - c t^2 (its form where g is convex,
@@ -2149,8 +2155,8 @@ mod tests {
 
         /// Any chord, any start: no panic, a bound no looser than the end row's, and, on a
         /// smooth interval (a velocity of size about 1 whose coefficient of `t^n` is at most
-        /// `0.1^n`, as [`MAX_BEND`] keeps an interval), the bound a dense search finds, to 1e-7 of
-        /// the scale of u.
+        /// `0.1^n`, as [`MAX_BEND`] keeps an interval), never tighter than a dense search, and the
+        /// same where the bound is convex, to 1e-7 of the scale of u.
         #[test]
         fn chords_never_panic_and_keep_to_the_dense_search(coefficients in proptest::array::uniform8(crate::polygon::checks::number()),
                                                           axes in proptest::prelude::any::<[bool; 2]>(),
@@ -2180,8 +2186,18 @@ mod tests {
             let end = (hi / chord.squared_speed_at_start() - x + chord.bound(1.0)[0]) / (2.0 * delta);
             proptest::prop_assert!(got.is_nan() || end.is_nan() || got <= end, "{got} above the end's {end}");
             if smooth && axes != [false, false] {
+                // Never tighter than the dense search; the same where the bound is convex
+                // (second differences of hi / b on 101 points, with b summed directly).
                 let want = brute_force_u_max(&chord, x);
-                proptest::prop_assert!((got - want).abs() <= 1e-7 * want.abs().max(start / delta), "{got} {want}");
+                let tolerance = 1e-7 * want.abs().max(start / delta);
+                proptest::prop_assert!(got >= want - tolerance, "{got} below {want}");
+                let bound = |t: f64| {
+                    let b: f64 = velocity.iter().zip(&axes).filter(|(_, &on)| on)
+                        .map(|(c, _)| (0..8).map(|n| c[n] * t.powi(n as i32)).sum::<f64>().powi(2)).sum();
+                    hi / b
+                };
+                let convex = (1..100).all(|k| bound((k - 1) as f64 / 100.0) - 2.0 * bound(k as f64 / 100.0) + bound((k + 1) as f64 / 100.0) >= 0.0);
+                proptest::prop_assert!(!convex || got - want <= tolerance, "{got} {want}");
             }
         }
     }
