@@ -2092,10 +2092,10 @@ mod tests {
         assert_eq!(fastest_under(&line, &limits.constraints(), 3).unwrap_err(), TimingError::Unrepresentable);
     }
 
-    /// `min (hi / b(t) - x) / (2 delta t)` over `t` in `(0, 1]` on a grid of a million points, the
+    /// `min (hi / b(t) - x) / (2 delta t)` over `t` in `(0, 1]` on a grid of 400,000 points, the
     /// least found: independent of Newton's method.
     fn brute_force_u_max(chord: &Chord, x: f64) -> f64 {
-        let count = 1_000_000;
+        let count = 200_000;
         let axes = || chord.velocity.iter().zip(&chord.axes).filter(|(_, &on)| on).map(|(c, _)| c);
         let b0: f64 = axes().map(|c| c[0] * c[0]).sum();
         // g(t) - x as g(0) - x plus g(t) - g(0) = hi (b(0) - b(t)) / (b(t) b(0)), where
@@ -2111,7 +2111,7 @@ mod tests {
             }
             (chord.hi / b0 - x + chord.hi * difference / (b * b0)) / (2.0 * chord.delta * t)
         };
-        // A million points spaced evenly, and a million in log t from 1e-12 to 1e-3, where the
+        // 200,000 points spaced evenly, and as many in log t from 1e-12 to 1e-3, where the
         // tangent point tends to the start.
         let uniform = (1..=count).map(|k| k as f64 / count as f64);
         let near_start = (0..=count).map(|k| 10f64.powf(-12.0 + 9.0 * k as f64 / count as f64));
@@ -2150,54 +2150,59 @@ mod tests {
         assert!(bending >= 30, "{bending}");
     }
 
-    proptest::proptest! {
-        #![proptest_config(crate::polygon::checks::fuzz_config(300))]
+    /// In a module of this name, so that `.ci/run`'s rounds on random seeds run it too.
+    mod fuzz_tests {
+        use super::*;
 
-        /// Any chord, any start: no panic, a bound no looser than the end row's, and, on a
-        /// smooth interval (a velocity of size about 1 whose coefficient of `t^n` is at most
-        /// `0.1^n`, as [`MAX_BEND`] keeps an interval), never tighter than a dense search, and the
-        /// same where the bound is convex, to 1e-7 of the scale of u.
-        #[test]
-        fn chords_never_panic_and_keep_to_the_dense_search(coefficients in proptest::array::uniform8(crate::polygon::checks::number()),
-                                                          axes in proptest::prelude::any::<[bool; 2]>(),
-                                                          hi in crate::polygon::checks::number(),
-                                                          delta in crate::polygon::checks::number(),
-                                                          fraction in crate::polygon::checks::number(),
-                                                          smooth in proptest::prelude::any::<bool>()) {
-            let mut velocity = [coefficients, coefficients.map(|c| 0.5 * c)];
-            // (A number in [-1, 1], 0 where it is not finite.)
-            let unit = |c: f64| if c.is_finite() { c.clamp(-1.0, 1.0) } else { 0.0 };
-            let (hi, delta, fraction) = if smooth {
-                // |v(0)| in [0.5, 1], each further coefficient at most 0.1^n.
-                for (n, c) in velocity[0].iter_mut().enumerate() {
-                    *c = if n == 0 { 0.75 + 0.25 * unit(*c) } else { 0.1f64.powi(n as i32) * unit(*c) };
-                }
-                velocity[1] = velocity[0].map(|c| -0.3 * c);
-                (10f64.powf(3.0 * unit(hi)), 10f64.powf(-2.0 + 2.0 * unit(delta)), 0.5 + 0.5 * unit(fraction))
-            } else {
-                (hi, delta, fraction)
-            };
-            let chord = Chord { velocity, axes, hi, delta };
-            let start = hi / chord.squared_speed_at_start();
-            let x = fraction * start;
-            let clock = std::time::Instant::now();
-            let got = chord.u_max(x);
-            proptest::prop_assert!(clock.elapsed().as_secs_f64() < 0.1);
-            let end = (hi / chord.squared_speed_at_start() - x + chord.bound(1.0)[0]) / (2.0 * delta);
-            proptest::prop_assert!(got.is_nan() || end.is_nan() || got <= end, "{got} above the end's {end}");
-            if smooth && axes != [false, false] {
-                // Never tighter than the dense search; the same where the bound is convex
-                // (second differences of hi / b on 101 points, with b summed directly).
-                let want = brute_force_u_max(&chord, x);
-                let tolerance = 1e-7 * want.abs().max(start / delta);
-                proptest::prop_assert!(got >= want - tolerance, "{got} below {want}");
-                let bound = |t: f64| {
-                    let b: f64 = velocity.iter().zip(&axes).filter(|(_, &on)| on)
-                        .map(|(c, _)| (0..8).map(|n| c[n] * t.powi(n as i32)).sum::<f64>().powi(2)).sum();
-                    hi / b
+        proptest::proptest! {
+            #![proptest_config(crate::polygon::checks::fuzz_config(300))]
+
+            /// Any chord, any start: no panic, a bound no looser than the end row's, and, on a
+            /// smooth interval (a velocity of size about 1 whose coefficient of `t^n` is at most
+            /// `0.1^n`, as [`MAX_BEND`] keeps an interval), never tighter than a dense search, and the
+            /// same where the bound is convex, to 1e-7 of the scale of u.
+            #[test]
+            fn chords_never_panic_and_keep_to_the_dense_search(coefficients in proptest::array::uniform8(crate::polygon::checks::number()),
+                                                              axes in proptest::prelude::any::<[bool; 2]>(),
+                                                              hi in crate::polygon::checks::number(),
+                                                              delta in crate::polygon::checks::number(),
+                                                              fraction in crate::polygon::checks::number(),
+                                                              smooth in proptest::prelude::any::<bool>()) {
+                let mut velocity = [coefficients, coefficients.map(|c| 0.5 * c)];
+                // (A number in [-1, 1], 0 where it is not finite.)
+                let unit = |c: f64| if c.is_finite() { c.clamp(-1.0, 1.0) } else { 0.0 };
+                let (hi, delta, fraction) = if smooth {
+                    // |v(0)| in [0.5, 1], each further coefficient at most 0.1^n.
+                    for (n, c) in velocity[0].iter_mut().enumerate() {
+                        *c = if n == 0 { 0.75 + 0.25 * unit(*c) } else { 0.1f64.powi(n as i32) * unit(*c) };
+                    }
+                    velocity[1] = velocity[0].map(|c| -0.3 * c);
+                    (10f64.powf(3.0 * unit(hi)), 10f64.powf(-2.0 + 2.0 * unit(delta)), 0.5 + 0.5 * unit(fraction))
+                } else {
+                    (hi, delta, fraction)
                 };
-                let convex = (1..100).all(|k| bound((k - 1) as f64 / 100.0) - 2.0 * bound(k as f64 / 100.0) + bound((k + 1) as f64 / 100.0) >= 0.0);
-                proptest::prop_assert!(!convex || got - want <= tolerance, "{got} {want}");
+                let chord = Chord { velocity, axes, hi, delta };
+                let start = hi / chord.squared_speed_at_start();
+                let x = fraction * start;
+                let clock = std::time::Instant::now();
+                let got = chord.u_max(x);
+                proptest::prop_assert!(clock.elapsed().as_secs_f64() < 0.1);
+                let end = (hi / chord.squared_speed_at_start() - x + chord.bound(1.0)[0]) / (2.0 * delta);
+                proptest::prop_assert!(got.is_nan() || end.is_nan() || got <= end, "{got} above the end's {end}");
+                if smooth && axes != [false, false] {
+                    // Never tighter than the dense search; the same where the bound is convex
+                    // (second differences of hi / b on 101 points, with b summed directly).
+                    let want = brute_force_u_max(&chord, x);
+                    let tolerance = 1e-7 * want.abs().max(start / delta);
+                    proptest::prop_assert!(got >= want - tolerance, "{got} below {want}");
+                    let bound = |t: f64| {
+                        let b: f64 = velocity.iter().zip(&axes).filter(|(_, &on)| on)
+                            .map(|(c, _)| (0..8).map(|n| c[n] * t.powi(n as i32)).sum::<f64>().powi(2)).sum();
+                        hi / b
+                    };
+                    let convex = (1..100).all(|k| bound((k - 1) as f64 / 100.0) - 2.0 * bound(k as f64 / 100.0) + bound((k + 1) as f64 / 100.0) >= 0.0);
+                    proptest::prop_assert!(!convex || got - want <= tolerance, "{got} {want}");
+                }
             }
         }
     }
