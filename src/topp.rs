@@ -284,9 +284,10 @@ impl Constraint for Speed {
 
 /// A limit on `x` alone along a whole interval, `b(sigma) x(sigma) <= hi` for every `sigma` in
 /// `[0, delta]`, where `x(sigma) = x + 2 sigma u` and `b` is the sum of the squares of the chosen
-/// axes of `d p / ds` (the speed limit: `hi` the bound squared). Where `b` is convex in `sigma`
-/// the bound `hi / b` is convex too, and the rows at the interval's two ends leave the chord `x(sigma)`
-/// above it in between (measured on the paper's circle plan in the box norm: 971 of 1000
+/// axes of `d p / ds` (the speed limit: `hi` the bound squared). Where the bound `hi / b` is
+/// convex in `sigma` (per axis, wherever the path turns), the rows at the interval's two ends
+/// leave the chord `x(sigma)` above it in between (measured on the paper's circle plan in the box
+/// norm: 971 of 1000
 /// intervals over the bound after the first solve, by up to 1.1e-3). The chord keeps the bound
 /// at every `sigma`: for a given `x`, `u <= min (hi / b(sigma) - x) / (2 sigma)` over `(0, delta]`
 /// (`Chord::u_max`).
@@ -358,8 +359,8 @@ impl Chord {
     }
 
     /// The least upper bound on `u` over the interval for a start `x`, `min (g - x) / (2 delta t)`
-    /// over `t` in `(0, 1]`: the line `x + 2 sigma u` from `(0, x)` tangent to the bound. Its
-    /// derivative in `t` has the sign of `-(g - t g' - x)`, which is `g(0) - x >= 0` at the start:
+    /// over `t` in `(0, 1]`: the line `x + 2 sigma u` from `(0, x)` tangent to the bound. The
+    /// slope's derivative in `t` has the sign of `-(g - t g' - x)`, `-(g(0) - x) <= 0` at the start:
     /// where it is still `>= 0` at the end, the end binds (as where `g` is concave); else a root
     /// in between, where the line touches the bound, is found by Newton's method safeguarded by
     /// bisection (Newton's steps from the end are monotone where `g` is convex). Every value it
@@ -381,8 +382,9 @@ impl Chord {
         }
         if gap.is_nan() || gap <= 0.0 {
             // x on the bound at the start, where it is convex: the line tends to the tangent
-            // there, `g'(0)` (where it is concave, the root's function is `t (D - g')`, positive
-            // near the start, and the search below finds the tangent point).
+            // there, `g'(0)` (where it is concave, the root's function is `t (q - g')` with `q`
+            // the difference quotient, positive near the start, and the search below finds the
+            // tangent point).
             let [slope_at_start, _, bend_at_start] = self.bound(0.0);
             if bend_at_start >= 0.0 {
                 return best.min(slope_at_start / span);
