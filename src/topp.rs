@@ -287,10 +287,9 @@ impl Constraint for Speed {
 /// axes of `d p / ds` (the speed limit: `hi` the bound squared). Where the bound `hi / b` is
 /// convex in `sigma` (per axis, wherever the path turns), the rows at the interval's two ends
 /// leave the chord `x(sigma)` above it in between (measured on the paper's circle plan in the box
-/// norm: 971 of 1000
-/// intervals over the bound after the first solve, by up to 1.1e-3). The chord keeps the bound
-/// at every `sigma`: for a given `x`, `u <= min (hi / b(sigma) - x) / (2 sigma)` over `(0, delta]`
-/// (`Chord::u_max`).
+/// norm: 971 of 1000 intervals over the bound after the first solve, by up to 1.1e-3). The chord
+/// keeps the bound at every `sigma`: for a given `x`, `u <= min (hi / b(sigma) - x) / (2 sigma)`
+/// over `(0, delta]` (`Chord::u_max`).
 #[derive(Clone, Copy, Debug)]
 pub struct Chord {
     /// `d p / ds` on the interval, per axis, as a polynomial in `t = sigma / delta` ([`Hermite`]).
@@ -632,6 +631,9 @@ struct Grid {
     /// included: the two ends, or VERIFY_SAMPLES + 1 points where the interval bends more than
     /// [`MAX_BEND`].
     jets: Vec<Vec<Jet>>,
+    /// `between[i]`: the [`Hermite`] polynomials between consecutive jets of interval `i`, built
+    /// once for the rows, the chords and every verification.
+    between: Vec<Vec<Hermite>>,
     /// Per piece: `s` where it starts, and `ds / d phi`.
     offset: Vec<f64>,
     scale: Vec<f64>,
@@ -832,7 +834,8 @@ impl Grid {
                     .collect()
             })
             .collect();
-        let mut grid = Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], offset: vec![], scale };
+        let mut grid =
+            Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], between: vec![], offset: vec![], scale };
         for (p, jets) in jets.into_iter().enumerate() {
             let start = *grid.s.last().expect("the first grid point");
             grid.offset.push(start);
@@ -845,6 +848,14 @@ impl Grid {
                 grid.stop.push(i + 1 == n && corner[p + 1]);
             }
         }
+        grid.between = (0..grid.intervals())
+            .into_par_iter()
+            .map(|i| {
+                let jets = &grid.jets[i];
+                let spacing = grid.delta(i) / (jets.len() - 1) as f64;
+                jets.windows(2).map(|w| Hermite::new(&w[0], &w[1], spacing)).collect()
+            })
+            .collect();
         Ok(grid)
     }
 
@@ -854,10 +865,9 @@ impl Grid {
 
     /// The jet at any offset into interval `i`, interpolated ([`Hermite`]) between the exact
     /// jets around it.
-    fn interpolant(&self, i: usize) -> impl Fn(f64) -> Jet {
-        let jets = &self.jets[i];
-        let spacing = self.delta(i) / (jets.len() - 1) as f64;
-        let between: Vec<Hermite> = jets.windows(2).map(|w| Hermite::new(&w[0], &w[1], spacing)).collect();
+    fn interpolant(&self, i: usize) -> impl Fn(f64) -> Jet + '_ {
+        let between = &self.between[i];
+        let spacing = self.delta(i) / between.len() as f64;
         move |offset: f64| {
             let k = ((offset / spacing).floor().max(0.0) as usize).min(between.len() - 1);
             between[k].at(offset - k as f64 * spacing)
@@ -1279,8 +1289,8 @@ fn grid_rows(grid: &Grid, constraints: &[&dyn Constraint]) -> Vec<Rows> {
         .into_par_iter()
         .map(|i| {
             let mut r = Rows::default();
-            let (jets, delta) = (&grid.jets[i], grid.delta(i));
-            let velocity = (jets.len() == 2).then(|| Hermite::new(&jets[0], &jets[1], delta).coefficients);
+            let delta = grid.delta(i);
+            let velocity = (grid.between[i].len() == 1).then(|| grid.between[i][0].coefficients);
             for (k, c) in constraints.iter().enumerate() {
                 if let Some(velocity) = &velocity {
                     let mut chords = vec![];
@@ -1395,9 +1405,9 @@ fn solve(
         // controllable set (on a braking curve, x_i = top_i, the single arc is the braking one).
         let inside = x[i] < top[i] * (1.0 - SWITCH_MARGIN);
         if by.is_none() {
-            let interpolant = std::cell::OnceCell::new();
+            let jet_at = grid.interpolant(i);
             let rows_at = |d: f64| {
-                let (jet, mut out) = (interpolant.get_or_init(|| grid.interpolant(i))(d), Rows::default());
+                let (jet, mut out) = (jet_at(d), Rows::default());
                 for (k, c) in constraints.iter().enumerate() {
                     let mut at_d = vec![];
                     c.rows(&jet, &mut at_d);
