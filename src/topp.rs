@@ -637,6 +637,9 @@ struct Grid {
     /// Per piece: `s` where it starts, and `ds / d phi`.
     offset: Vec<f64>,
     scale: Vec<f64>,
+    /// Whether a limit reads the jerk (`d^3 p / ds^3`), and the motion stops where the curvature
+    /// jumps.
+    continuous: bool,
 }
 
 fn angle_between(p: [f64; 2], q: [f64; 2]) -> f64 {
@@ -700,31 +703,32 @@ impl Hermite {
         Hermite { coefficients, length }
     }
 
-    /// The jet at `offset` from the start.
-    fn at(&self, offset: f64) -> Jet {
+    /// The jet at `offset` from the start up to `d^ORDER p / ds^ORDER` (NaN beyond): the limits
+    /// read the velocity and the acceleration, and the jerk limit `d^3 p / ds^3`.
+    fn up_to<const ORDER: usize>(&self, offset: f64) -> Jet {
         let t = offset / self.length;
         let l = self.length;
-        let mut jet = [[0.0; 2]; 4];
+        let mut jet = [[f64::NAN; 2]; 4];
         for (k, c) in self.coefficients.iter().enumerate() {
             // The polynomial and its first three derivatives in t, by Horner's scheme.
             let (mut q0, mut q1, mut q2, mut q3) = (0.0, 0.0, 0.0, 0.0);
             for n in (0..8).rev() {
                 let m = n as f64;
                 q0 = q0 * t + c[n];
-                if n >= 1 {
+                if ORDER >= 2 && n >= 1 {
                     q1 = q1 * t + m * c[n];
                 }
-                if n >= 2 {
+                if ORDER >= 3 && n >= 2 {
                     q2 = q2 * t + m * (m - 1.0) * c[n];
                 }
-                if n >= 3 {
+                if ORDER >= 4 && n >= 3 {
                     q3 = q3 * t + m * (m - 1.0) * (m - 2.0) * c[n];
                 }
             }
-            jet[0][k] = q0;
-            jet[1][k] = q1 / l;
-            jet[2][k] = q2 / (l * l);
-            jet[3][k] = q3 / (l * l * l);
+            let scaled = [q0, q1 / l, q2 / (l * l), q3 / (l * l * l)];
+            for (d, value) in jet.iter_mut().zip(scaled).take(ORDER) {
+                d[k] = value;
+            }
         }
         jet
     }
@@ -834,8 +838,16 @@ impl Grid {
                     .collect()
             })
             .collect();
-        let mut grid =
-            Grid { s: vec![0.0], stop: vec![true], piece: vec![], jets: vec![], between: vec![], offset: vec![], scale };
+        let mut grid = Grid {
+            s: vec![0.0],
+            stop: vec![true],
+            piece: vec![],
+            jets: vec![],
+            between: vec![],
+            offset: vec![],
+            scale,
+            continuous,
+        };
         for (p, jets) in jets.into_iter().enumerate() {
             let start = *grid.s.last().expect("the first grid point");
             grid.offset.push(start);
@@ -864,13 +876,18 @@ impl Grid {
     }
 
     /// The jet at any offset into interval `i`, interpolated ([`Hermite`]) between the exact
-    /// jets around it.
+    /// jets around it, up to the derivative the limits read.
     fn interpolant(&self, i: usize) -> impl Fn(f64) -> Jet + '_ {
         let between = &self.between[i];
         let spacing = self.delta(i) / between.len() as f64;
         move |offset: f64| {
             let k = ((offset / spacing).floor().max(0.0) as usize).min(between.len() - 1);
-            between[k].at(offset - k as f64 * spacing)
+            let (hermite, offset) = (&between[k], offset - k as f64 * spacing);
+            if self.continuous {
+                hermite.up_to::<3>(offset)
+            } else {
+                hermite.up_to::<2>(offset)
+            }
         }
     }
 
@@ -1193,22 +1210,26 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
     let jet_at = grid.interpolant(i);
     let count = VERIFY_POINTS;
     let h = delta / count as f64;
-    // (jet, offset, motion, whether rows may be added there: inside the interval only, its ends
-    // hold its rows already)
-    let mut points: Vec<(Jet, f64, Motion, bool)> = (0..=count)
-        .map(|m| {
-            let offset = h * m as f64;
-            (jet_at(offset), offset, motion_at(arcs, start + offset), m > 0 && m < count)
-        })
-        .collect();
-    let mut used: Vec<Vec<f64>> =
-        constraints.iter().map(|c| points.iter().map(|p| c.utilization(&p.0, &p.2)).collect()).collect();
+    let k = constraints.len();
+    // The points checked: (offset, motion, whether rows may be added there: inside the interval
+    // only, its ends hold its rows already); and every constraint's utilization at each, point by
+    // point (`used[m * k + c]`).
+    let mut points: Vec<(f64, Motion, bool)> = Vec::with_capacity(2 * (count + 1));
+    let mut used: Vec<f64> = Vec::with_capacity(2 * (count + 1) * k);
+    let mut check = |offset: f64, motion: Motion, inside: bool, used: &mut Vec<f64>| {
+        let jet = jet_at(offset);
+        used.extend(constraints.iter().map(|c| c.utilization(&jet, &motion)));
+        points.push((offset, motion, inside));
+    };
+    for m in 0..=count {
+        let offset = h * m as f64;
+        check(offset, motion_at(arcs, start + offset), m > 0 && m < count, &mut used);
+    }
     // Where a limit peaks between two samples near its bound: the vertex of the parabola through
     // three samples (a limit that peaks there by 1e-6 was found so).
-    let mut extra = vec![];
-    for along in &used {
+    for c in 0..k {
         for m in 1..count {
-            let [y0, y1, y2] = [along[m - 1], along[m], along[m + 1]];
+            let [y0, y1, y2] = [m - 1, m, m + 1].map(|j| used[j * k + c]);
             let bend = y0 - 2.0 * y1 + y2;
             if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && bend < 0.0 {
                 // (Each vertex once, from the triple it lies nearest the middle of; next to an
@@ -1218,56 +1239,52 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
                     (if m == 1 { 0.0 } else { m as f64 - 0.5 }, if m + 1 == count { count as f64 } else { m as f64 + 0.5 });
                 if vertex > from && vertex <= to && vertex < count as f64 {
                     let offset = vertex * h;
-                    extra.push((jet_at(offset), offset, motion_at(arcs, start + offset), true));
+                    check(offset, motion_at(arcs, start + offset), true, &mut used);
                 }
             }
         }
     }
     // A switch inside the interval is a kink of s'(s), where the speed peaks: checked on both of
     // its arcs.
-    for k in 1..arcs.len() {
-        let offset = arcs[k].s0 - start;
-        for side in [&arcs[..k], arcs] {
-            extra.push((jet_at(offset), offset, motion_at(side, arcs[k].s0), true));
+    for j in 1..arcs.len() {
+        let offset = arcs[j].s0 - start;
+        for side in [&arcs[..j], arcs] {
+            check(offset, motion_at(side, arcs[j].s0), true, &mut used);
         }
     }
-    for (c, along) in used.iter_mut().enumerate() {
-        along.extend(extra.iter().map(|p| constraints[c].utilization(&p.0, &p.2)));
-    }
-    points.extend(extra);
-    let mut out = Verified { used: vec![0.0; constraints.len()], rows: vec![] };
+    let mut out = Verified { used: vec![0.0; k], rows: vec![] };
     for (c, constraint) in constraints.iter().enumerate() {
-        out.used[c] = used[c].iter().copied().fold(0.0, f64::max);
+        let along = || used.iter().skip(c).step_by(k).copied();
+        out.used[c] = along().fold(0.0, f64::max);
         // Rows at every point where the limit is exceeded, and where it is exceeded most, at
         // r / 8^k toward both ends of the interval as well (r its distance from the end), as many
         // as take the excess below the bar: next to an end where the limit is active the excess
         // at distance r is of order r^2 (a chord of a convex bound), and each round would only
         // halve r.
-        if !tighten {
+        if !tighten || out.used[c] <= 1.0 + TIGHTEN_ABOVE {
             continue;
         }
-        let mut cuts: Vec<(Jet, f64, Motion)> = vec![];
-        let mut worst: Option<usize> = None;
-        for (m, (jet, at, motion, inside)) in points.iter().enumerate() {
-            if *inside && used[c][m] > 1.0 + TIGHTEN_ABOVE {
-                cuts.push((*jet, *at, *motion));
-                worst = worst.filter(|&w| used[c][w] >= used[c][m]).or(Some(m));
+        let mut cuts: Vec<(f64, Motion)> = vec![];
+        let mut worst: Option<(f64, f64)> = None;
+        for (&(at, motion, inside), u) in points.iter().zip(along()) {
+            if inside && u > 1.0 + TIGHTEN_ABOVE {
+                cuts.push((at, motion));
+                worst = worst.filter(|w| w.1 >= u).or(Some((at, u)));
             }
         }
-        if let Some(m) = worst {
-            let offset = points[m].1;
-            let halvings = ((used[c][m] - 1.0) / TIGHTEN_ABOVE).log(64.0).ceil().clamp(0.0, 8.0) as i32;
-            for k in 1..=halvings {
-                for at in [offset * 8f64.powi(-k), delta - (delta - offset) * 8f64.powi(-k)] {
-                    cuts.push((jet_at(at), at, motion_at(arcs, start + at)));
+        if let Some((offset, u)) = worst {
+            let halvings = ((u - 1.0) / TIGHTEN_ABOVE).log(64.0).ceil().clamp(0.0, 8.0) as i32;
+            for j in 1..=halvings {
+                for at in [offset * 8f64.powi(-j), delta - (delta - offset) * 8f64.powi(-j)] {
+                    cuts.push((at, motion_at(arcs, start + at)));
                 }
             }
         }
         // Of a limit's rows at a cut, those near their bound there (in the box norm, the axis
         // that binds; the other joins when it is exceeded in its turn).
-        for (jet, at, motion) in cuts {
+        for (at, motion) in cuts {
             let mut rows = vec![];
-            constraint.rows(&jet, &mut rows);
+            constraint.rows(&jet_at(at), &mut rows);
             let (u, x) = (motion.acceleration, motion.speed * motion.speed);
             out.rows.extend(rows.into_iter().filter(|row| row.near_bound(u, x)).map(|row| (c, at, row.shifted(at))));
         }
@@ -2057,7 +2074,7 @@ mod tests {
         let hermite = Hermite::new(&jet(start), &jet(start + length), length);
         for k in 0..=20 {
             let offset = length * k as f64 / 20.0;
-            let (got, want) = (hermite.at(offset), jet(start + offset));
+            let (got, want) = (hermite.up_to::<4>(offset), jet(start + offset));
             for (g, w) in got.iter().flatten().zip(want.iter().flatten()) {
                 assert!((g - w).abs() <= 1e-12 * (1.0 + w.abs()), "{offset}: {g} {w}");
             }
@@ -2081,7 +2098,7 @@ mod tests {
                 let offset = delta * q as f64 / 4.0;
                 let phi = (grid.s[i] + offset - grid.offset[p]) / grid.scale[p];
                 let exact = in_s(path.jets(p, &[phi])[0], grid.scale[p]);
-                let got = hermite.at(offset);
+                let got = hermite.up_to::<4>(offset);
                 for k in 0..2 {
                     let size = exact[k][0].hypot(exact[k][1]).max(1.0);
                     worst[k] = worst[k].max((got[k][0] - exact[k][0]).hypot(got[k][1] - exact[k][1]) / size);

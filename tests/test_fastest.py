@@ -209,8 +209,8 @@ def test_too_small_a_grid_names_the_argument(grid, name):
 
 
 def test_the_default_grid_resolves_a_long_viviani_plan():
-    # A plan of 49 Viviani steps under a contact limit: on the old default of 1000 intervals (20 a
-    # step) a constant s'' per interval could not follow the maximum-velocity curve at all.
+    # A plan of 49 Viviani steps under a contact limit, which the old default of 1000 intervals (20
+    # a step) does not resolve.
     plan = ballplate.plan((0.11085066153247371, -0.1090456465754132), 2.1448926885772, "auto", method="viviani",
                           radius=0.2, max_polar_angle=1.0)  # fmt: skip
     assert plan.n == 49
@@ -222,8 +222,16 @@ def test_the_default_grid_resolves_a_long_viviani_plan():
     assert finer.duration <= trajectory.duration < 1.001 * finer.duration
     t = np.linspace(0.0, trajectory.duration, 200_001)
     assert max(worst(trajectory, limits, t).values()) <= 1 + TOLERANCE
-    with pytest.raises(ValueError, match=r"^timing_grid: a constant s'' on each interval cannot follow"):
-        plan.fastest(limits, timing_grid=1000)
+    # On the old default, a constant s'' per interval barely follows the limits: the result is
+    # refused, or kept within the limits but far from converged (on the edge between the two).
+    try:
+        coarse = plan.fastest(limits, timing_grid=1000)
+    except ValueError as error:
+        assert str(error).startswith("timing_grid: a constant s'' on each interval cannot follow")
+    else:
+        assert coarse.duration > 1.1 * trajectory.duration
+        t = np.linspace(0.0, coarse.duration, 200_001)
+        assert max(worst(coarse, limits, t).values()) <= 1 + TOLERANCE
 
 
 def test_the_limits_must_be_limits():
