@@ -1208,48 +1208,53 @@ struct Verified {
 fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], tighten: bool) -> Verified {
     let (delta, start) = (grid.delta(i), grid.s[i]);
     let jet_at = grid.interpolant(i);
-    let count = VERIFY_POINTS;
-    let h = delta / count as f64;
+    let h = delta / VERIFY_POINTS as f64;
     let k = constraints.len();
     // The points checked: (offset, motion, whether rows may be added there: inside the interval
     // only, its ends hold its rows already); and every constraint's utilization at each, point by
     // point (`used[m * k + c]`).
-    let mut points: Vec<(f64, Motion, bool)> = Vec::with_capacity(2 * (count + 1));
-    let mut used: Vec<f64> = Vec::with_capacity(2 * (count + 1) * k);
-    let mut check = |offset: f64, motion: Motion, inside: bool, used: &mut Vec<f64>| {
+    let mut points: Vec<(f64, Motion, bool)> = Vec::with_capacity(2 * (VERIFY_POINTS + 1 + arcs.len()));
+    let mut used: Vec<f64> = Vec::with_capacity(points.capacity() * k);
+    let check = |points: &mut Vec<(f64, Motion, bool)>, used: &mut Vec<f64>, offset: f64, motion: Motion| {
         let jet = jet_at(offset);
         used.extend(constraints.iter().map(|c| c.utilization(&jet, &motion)));
-        points.push((offset, motion, inside));
+        points.push((offset, motion, offset > 0.0 && offset < delta));
     };
-    for m in 0..=count {
-        let offset = h * m as f64;
-        check(offset, motion_at(arcs, start + offset), m > 0 && m < count, &mut used);
+    // Each arc on its own span, from its start to its end: the equally spaced samples inside it,
+    // and its ends. A switch is a jump of s'' and a kink of s'(s), which no parabola through
+    // samples on both of its sides follows: measured on a plan of 49 Viviani steps on 2000
+    // intervals, the acceleration peaked 3.7e-5 over its bound between a sample and the switch.
+    let mut runs = Vec::with_capacity(arcs.len());
+    for (j, arc) in arcs.iter().enumerate() {
+        let (from, to) = (arc.s0 - start, arcs.get(j + 1).map_or(delta, |next| next.s0 - start));
+        let first = points.len();
+        let inner = (1..VERIFY_POINTS).map(|m| h * m as f64).filter(|&o| o > from && o < to);
+        for offset in std::iter::once(from).chain(inner).chain(std::iter::once(to)) {
+            check(&mut points, &mut used, offset, motion_on(arc, start + offset));
+        }
+        runs.push(first..points.len());
     }
-    // Where a limit peaks between two samples near its bound: the vertex of the parabola through
-    // three samples (a limit that peaks there by 1e-6 was found so).
+    // Where a limit peaks between two samples of an arc near its bound: the vertex of the
+    // parabola through three (a limit that peaks there by 1e-6 was found so).
     for c in 0..k {
-        for m in 1..count {
-            let [y0, y1, y2] = [m - 1, m, m + 1].map(|j| used[j * k + c]);
-            let bend = y0 - 2.0 * y1 + y2;
-            if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && bend < 0.0 {
-                // (Each vertex once, from the triple it lies nearest the middle of; next to an
-                // end, anywhere up to the end.)
-                let vertex = m as f64 + 0.5 * (y0 - y2) / bend;
-                let (from, to) =
-                    (if m == 1 { 0.0 } else { m as f64 - 0.5 }, if m + 1 == count { count as f64 } else { m as f64 + 0.5 });
-                if vertex > from && vertex <= to && vertex < count as f64 {
-                    let offset = vertex * h;
-                    check(offset, motion_at(arcs, start + offset), true, &mut used);
+        for run in runs.iter().filter(|run| run.len() >= 3) {
+            for m in run.start + 1..run.end - 1 {
+                let [(x0, y0), (x1, y1), (x2, y2)] = [m - 1, m, m + 1].map(|j| (points[j].0, used[j * k + c]));
+                let (d0, d1) = (x1 - x0, x2 - x1);
+                // p(x) = y1 + a (x - x1) + b (x - x1)^2 through the three.
+                let b = ((y2 - y1) / d1 + (y0 - y1) / d0) / (d0 + d1);
+                if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && b < 0.0 {
+                    let vertex = x1 - ((y2 - y1) / d1 - b * d1) / (2.0 * b);
+                    // (Each vertex once, from the triple it lies nearest the middle of; next to
+                    // an end of the arc, anywhere up to that end.)
+                    let from = if m == run.start + 1 { x0 } else { 0.5 * (x0 + x1) };
+                    let to = if m + 2 == run.end { x2 } else { 0.5 * (x1 + x2) };
+                    if vertex > from && vertex <= to {
+                        let arc = &arcs[runs.iter().position(|r| r.contains(&m)).expect("the run of a point")];
+                        check(&mut points, &mut used, vertex, motion_on(arc, start + vertex));
+                    }
                 }
             }
-        }
-    }
-    // A switch inside the interval is a kink of s'(s), where the speed peaks: checked on both of
-    // its arcs.
-    for j in 1..arcs.len() {
-        let offset = arcs[j].s0 - start;
-        for side in [&arcs[..j], arcs] {
-            check(offset, motion_at(side, arcs[j].s0), true, &mut used);
         }
     }
     let mut out = Verified { used: vec![0.0; k], rows: vec![] };
@@ -1294,7 +1299,11 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
 
 /// The motion at `s` on one interval's arcs (one, or two around a switch).
 fn motion_at(arcs: &[Arc], s: f64) -> Motion {
-    let arc = arcs.iter().rev().find(|a| s >= a.s0).unwrap_or(&arcs[0]);
+    motion_on(arcs.iter().rev().find(|a| s >= a.s0).unwrap_or(&arcs[0]), s)
+}
+
+/// The motion at `s` on `arc` (continued beyond its ends).
+fn motion_on(arc: &Arc, s: f64) -> Motion {
     let x = (arc.v0 * arc.v0 + 2.0 * arc.u * (s - arc.s0)).max(0.0);
     Motion { speed: x.sqrt(), acceleration: arc.u, jerk: 0.0 }
 }

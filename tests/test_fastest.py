@@ -234,6 +234,18 @@ def test_the_default_grid_resolves_a_long_viviani_plan():
         assert max(worst(coarse, limits, t).values()) <= 1 + TOLERANCE
 
 
+def test_the_limits_hold_next_to_a_switch_on_a_coarse_grid():
+    # The long Viviani plan on 2000 intervals (about 41 a step): intervals that switch from
+    # accelerating to braking, where the verification fitted its parabolas through samples on
+    # both sides of the switch and missed the acceleration's peak next to it (3.7e-5 over the
+    # bound on the accelerating arc, the speed's 1.4e-5 on another).
+    plan = ballplate.plan((0.11085066153247371, -0.1090456465754132), 2.1448926885772, "auto", method="viviani",
+                          radius=0.2, max_polar_angle=1.0)  # fmt: skip
+    limits = ballplate.Limits(contact_speed=0.05, contact_acceleration=0.2, norm="box")
+    trajectory = plan.fastest(limits, timing_grid=2000)
+    assert max(worst(trajectory, limits, dense_times(trajectory, factor=100)).values()) <= 1 + TOLERANCE
+
+
 def test_the_limits_must_be_limits():
     with pytest.raises(TypeError, match=r"^limits:"):
         paper_plan("viviani").fastest({"contact_speed": 1.0})  # type: ignore[arg-type]
