@@ -1916,7 +1916,7 @@ impl Path for TurnedManeuver<'_> {
     fn jets(&self, piece: usize, phi: &[f64]) -> Vec<Jet> {
         let (sin, cos) = self.psi.sin_cos();
         let turn = |v: [f64; 2]| [cos * v[0] + sin * v[1], cos * v[1] - sin * v[0]];
-        self.maneuver.along(piece, phi).into_iter().map(|p| p.derivatives.map(turn)).collect()
+        self.maneuver.jets(piece, phi).into_iter().map(|jet| jet.map(turn)).collect()
     }
 }
 

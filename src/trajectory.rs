@@ -11,7 +11,7 @@ use crate::budget::{self, TooLarge};
 use crate::curves::{Segment, SmoothPiece};
 use crate::families::{MovementStep, Piece};
 use crate::integration::{roll, PhiGrid};
-use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, HalfAngle, PlaneState};
+use crate::kinematics::{chart_coordinates, contact_rates, plane_velocity, ContactRates, HalfAngle, PlaneState};
 use crate::planner::{segment_grids, verified_end, MAX_VERIFY_STEPS};
 use crate::time_law::chain;
 use num_dual::Dual3_64;
@@ -151,42 +151,60 @@ impl Maneuver {
         self.segments[piece % self.segments.len()].length
     }
 
-    /// [`Maneuver::at`] at non-decreasing `phi` within `[0, length]` of one piece, in one RK4 pass
-    /// from the piece's start (other `phi` each by [`Maneuver::at`]).
-    pub fn along(&self, piece: usize, phi: &[f64]) -> Vec<PathPoint> {
+    /// The plane path's `phi`-derivatives `d^k u_ca / d phi^k`, `k = 1..4`, of [`Maneuver::at`] at
+    /// non-decreasing `phi` within `[0, length]` of one piece (other `phi` each by
+    /// [`Maneuver::at`]). They depend on the state only through `psi`, and `psi`'s rate (42) on
+    /// `phi` alone: `psi` is carried from the piece's start (and set at its end, a kept node) by
+    /// [`psi_increment`] between consecutive `phi`, in parts of at most [`QUADRATURE_STEPS`] RK4
+    /// steps, on the jets of (42) that each point evaluates anyway.
+    pub fn jets(&self, piece: usize, phi: &[f64]) -> Vec<[[f64; 2]; 4]> {
         let m = self.segments.len();
         let (seg, grid) = (&self.segments[piece % m], &self.grids[piece % m]);
         let inside = phi.iter().all(|&f| (0.0..=seg.length).contains(&f));
         if !inside || !phi.windows(2).all(|w| w[0] <= w[1]) {
-            return phi.iter().map(|&f| self.at(piece, f)).collect();
+            return phi.iter().map(|&f| self.at(piece, f).derivatives).collect();
         }
-        let h = grid.step();
-        let (mut state, mut reached) = (self.nodes[piece][0], 0.0);
+        let longest = QUADRATURE_STEPS * grid.step();
+        let kept = &self.nodes[piece];
+        let end = grid.node(grid.steps());
+        let mut psi = kept[0].psi;
+        let mut reached = (0.0, self.rates(seg, 0.0));
         phi.iter()
             .map(|&f| {
-                let gap = f - reached;
-                if gap > 0.0 {
-                    let steps = (gap / h - 1e-9).ceil().max(1.0) as usize;
-                    state = roll(&seg.piece, &PhiGrid::new(reached, gap, steps), self.radius, state, |_, _| {});
-                    reached = f;
+                if f != reached.0 {
+                    let rates = self.rates(seg, f);
+                    if (f - end).abs() <= 4.0 * f64::EPSILON * seg.length {
+                        psi = kept[kept.len() - 1].psi;
+                    } else {
+                        let (from, parts) = (reached.0, ((f - reached.0) / longest).ceil().max(1.0) as usize);
+                        let (mut at, mut before) = reached;
+                        for k in 1..=parts {
+                            let next = if k == parts { f } else { from + (f - from) * k as f64 / parts as f64 };
+                            let next_rates = if k == parts { rates } else { self.rates(seg, next) };
+                            psi += psi_increment(&before.psi, &next_rates.psi, next - at);
+                            (at, before) = (next, next_rates);
+                        }
+                    }
+                    reached = (f, rates);
                 }
-                self.point(seg, f, state)
+                plane_jets(&reached.1, psi)
             })
             .collect()
     }
 
+    /// (40)-(42) on a jet in `phi`, at `phi` of a segment: the jets of `d u_ca / d phi` at
+    /// `psi = 0` and of `d psi / d phi`.
+    fn rates(&self, seg: &Segment<Piece>, phi: f64) -> ContactRates<Dual3_64> {
+        contact_rates(&seg.piece.evaluate(&HalfAngle::new(Dual3_64::new(phi, 1.0, 0.0, 0.0))), self.radius)
+    }
+
     /// The path point at `phi` of a segment whose plane state there is `state`.
     fn point(&self, seg: &Segment<Piece>, phi: f64, state: PlaneState<f64>) -> PathPoint {
-        // The curve on a jet in phi: (40)-(42) then give the jets of d u_ca/d phi at psi = 0 and
-        // of d psi/d phi; with psi's own jet (psi, psi', psi'', psi'''), plane_velocity is the jet
-        // (u', u'', u''', u'''') of the plane path.
         let point = seg.piece.evaluate(&HalfAngle::new(Dual3_64::new(phi, 1.0, 0.0, 0.0)));
-        let rates = contact_rates(&point, self.radius);
-        let psi = Dual3_64::new(state.psi, rates.psi.re, rates.psi.v1, rates.psi.v2);
-        let [du, dv] = plane_velocity(&rates.plane, psi);
+        let derivatives = plane_jets(&contact_rates(&point, self.radius), state.psi);
         let body = point.point.map(|c| c.re);
         let (u_o, v_o) = chart_coordinates(&body, self.radius);
-        PathPoint { state, body, u_o, v_o, derivatives: [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]] }
+        PathPoint { state, body, u_o, v_o, derivatives }
     }
 
     /// [`Maneuver::at`] at many `(piece, phi)`, in parallel, on a law `phi(t)` with
@@ -195,6 +213,32 @@ impl Maneuver {
         pieces.par_iter().zip(phi).zip(rates).map(|((&p, &f), &rates)| self.at(p, f).in_time(rates)).collect()
     }
 }
+
+/// The plane path's `phi`-derivatives `d^k u_ca / d phi^k`, `k = 1..4`, from the jets of (40)-(42)
+/// at `psi = 0` and `psi` there: with `psi`'s own jet `(psi, psi', psi'', psi''')`,
+/// `plane_velocity` is the jet `(u', u'', u''', u'''')` of the plane path.
+fn plane_jets(rates: &ContactRates<Dual3_64>, psi: f64) -> [[f64; 2]; 4] {
+    let psi = Dual3_64::new(psi, rates.psi.re, rates.psi.v1, rates.psi.v2);
+    let [du, dv] = plane_velocity(&rates.plane, psi);
+    [[du.re, dv.re], [du.v1, dv.v1], [du.v2, dv.v2], [du.v3, dv.v3]]
+}
+
+/// The change of `psi` over a step `h` of `phi`, from the jets `(psi', psi'', psi''', ...)` of
+/// (42) at its two ends: the integral of the two-point Hermite quintic with their `psi'`,
+/// `psi''` and `psi'''`, exact where `psi'` is of degree 5; its error is about
+/// `h^7 psi^(7) / 100800`.
+fn psi_increment(start: &Dual3_64, end: &Dual3_64, h: f64) -> f64 {
+    h / 2.0 * (start.re + end.re) + h * h / 10.0 * (start.v1 - end.v1) + h * h * h / 120.0 * (start.v2 + end.v2)
+}
+
+/// The longest step of [`psi_increment`] along a maneuver integrated by RK4 in steps `h`, as a
+/// multiple of `h`. RK4's error on `psi` is Simpson's rule's (`psi`'s rate does not depend on the
+/// state), `h^4 psi^(5) / 2880` per unit of `phi`; the quintic's at a step `H` is
+/// `H^6 psi^(7) / 100800`, smaller by `35 / ((H / h)^6 h^2 psi^(7) / psi^(5))`. The maneuver's
+/// resolution keeps `h` small against the scale on which `psi'` varies, which near the chart's
+/// pole is short: on a plan that passes 0.14 R from it, steps of `4 h` were off by `8e-9`
+/// relative near the pole, steps of `2 h` by `1e-10`, and RK4 by `1.6e-9`.
+const QUADRATURE_STEPS: f64 = 2.5;
 
 #[cfg(test)]
 mod tests {
@@ -254,6 +298,42 @@ mod tests {
                         let difference = (f[c] - b[c]) / (2.0 * delta);
                         let error = (difference - here.derivatives[k][c]).abs() / scale;
                         assert!(error < 1e-6, "{:?} piece {piece} phi {phi} order {}: {error}", step.method, k + 1);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn jets_carry_psi_as_the_re_integration_does() {
+        // Against Maneuver::at (psi by RK4 from the nearest kept node), to RK4's own error, on
+        // the grids the fastest execution asks for (125 intervals a piece, 10 samples in one)
+        // and on a coarse grid whose gaps the quadrature splits. On the plan that passes near
+        // the chart's pole (of the test below), RK4 is off by up to 1.6e-9 relative near the
+        // pole, where the quadrature agrees with one on a grid 64 times finer to 1e-10.
+        let near_pole = MovementStep {
+            method: Method::Circles,
+            a: 0.13188906138527065,
+            b: 0.13016846379805233,
+            radius: 0.2,
+            theta: -0.12276687956543597,
+        };
+        for (step, n) in [(paper_steps()[0], 4), (paper_steps()[1], 4), (near_pole, 2)] {
+            let maneuver = Maneuver::new(&step, n).unwrap();
+            for piece in 0..maneuver.pieces() {
+                let length = maneuver.length(piece);
+                for count in [125, 3] {
+                    let mut phi: Vec<f64> = (0..=count).map(|j| length * j as f64 / count as f64).collect();
+                    phi.extend((0..=10).map(|j| length * (0.5 + j as f64 / 1000.0)));
+                    phi.sort_by(f64::total_cmp);
+                    let jets = maneuver.jets(piece, &phi);
+                    for (&f, jet) in phi.iter().zip(&jets) {
+                        let exact = maneuver.at(piece, f).derivatives;
+                        for k in 0..4 {
+                            let scale = exact[k][0].hypot(exact[k][1]).max(exact[0][0].hypot(exact[0][1]));
+                            let miss = (jet[k][0] - exact[k][0]).hypot(jet[k][1] - exact[k][1]) / scale;
+                            assert!(miss < 5e-9, "{:?} piece {piece} phi {f} order {}: {miss}", step.method, k + 1);
+                        }
                     }
                 }
             }
