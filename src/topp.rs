@@ -59,15 +59,21 @@ const INTERVAL_BYTES: u128 = ((VERIFY_SAMPLES + 1) * 64 + 1024) as u128;
 /// than evaluated.
 pub const MAX_BEND: f64 = 0.1;
 
-/// Equally spaced points per grid interval (and its two ends) at which the profile is verified.
+/// Equally spaced points per grid interval (and its two ends) at which the profile is verified,
+/// with the ends of each arc where it switches from accelerating to braking inside the interval.
 /// A limit's peak between them is found at the vertex of a parabola through three, off by about
 /// `(k delta / 20)^3` relative for an interval of length `delta` that bends at a rate `k` (below
 /// 1e-7 where `k delta <= 0.1`, [`MAX_BEND`]; 40 points were needed while the speed limit was cut
 /// at them, round after round, before [`Chord`]).
 pub const VERIFY_POINTS: usize = 20;
 
-/// Samples within this fraction of a bound are searched for a peak between them; of a limit's
-/// rows at a cut, those within it of their bound (or beyond) are added ([`Row::near_bound`]).
+/// The fewest samples inside an arc of an interval that switches from accelerating to braking
+/// (besides its ends), for a parabola through three of them to find a peak on a short arc.
+const ARC_SAMPLES: usize = 4;
+
+/// A peak between three samples that their parabola puts within this fraction of a bound (or
+/// beyond) is checked; of a limit's rows at a cut, those within it of their bound (or beyond) are
+/// added ([`Row::near_bound`]).
 const PEAK_BAND: f64 = 1e-3;
 
 /// Rounds of tightening (rows added where a limit is exceeded between grid points) at most.
@@ -226,16 +232,23 @@ pub trait Constraint: Sync {
     /// `d p / ds` is `velocity` ([`Chord`]), appended to `out`; none by default.
     fn chords(&self, _velocity: &[[f64; 8]; 2], _delta: f64, _out: &mut Vec<Chord>) {}
     /// The limit's value over its bound for `motion` at a point of jet `jet` (at most 1 holds).
-    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64;
+    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
+        let [a, b] = self.parts(jet, motion);
+        a.max(b)
+    }
+    /// The utilization as the larger of two parts that are smooth along a smooth motion: in the
+    /// box norm the two axes (their larger has a corner where they cross, at which a parabola
+    /// through samples misses the peak), in the Euclidean norm the whole and 0.
+    fn parts(&self, jet: &Jet, motion: &Motion) -> [f64; 2];
     /// The time derivative the limit bounds (1 speed, 2 acceleration, 3 jerk): slowing the whole
     /// motion down by a factor `f` in time divides its utilization by `f^order`.
     fn order(&self) -> i32;
 }
 
-fn norm_of(v: [f64; 2], norm: Norm) -> f64 {
+fn parts_of(v: [f64; 2], norm: Norm) -> [f64; 2] {
     match norm {
-        Norm::Euclidean => v[0].hypot(v[1]),
-        Norm::Box => v[0].abs().max(v[1].abs()),
+        Norm::Euclidean => [v[0].hypot(v[1]), 0.0],
+        Norm::Box => [v[0].abs(), v[1].abs()],
     }
 }
 
@@ -277,8 +290,8 @@ impl Constraint for Speed {
         out.extend(axes.iter().map(|&a| chord(a)).filter(Chord::bends));
     }
 
-    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
-        norm_of(jet[0], self.norm) * motion.speed / self.bound
+    fn parts(&self, jet: &Jet, motion: &Motion) -> [f64; 2] {
+        parts_of(jet[0], self.norm).map(|v| v * motion.speed / self.bound)
     }
 }
 
@@ -442,9 +455,9 @@ impl Constraint for Acceleration {
         }
     }
 
-    fn utilization(&self, jet: &Jet, motion: &Motion) -> f64 {
+    fn parts(&self, jet: &Jet, motion: &Motion) -> [f64; 2] {
         let (u, x) = (motion.acceleration, motion.speed * motion.speed);
-        norm_of([jet[0][0] * u + jet[1][0] * x, jet[0][1] * u + jet[1][1] * x], self.norm) / self.bound
+        parts_of([jet[0][0] * u + jet[1][0] * x, jet[0][1] * u + jet[1][1] * x], self.norm).map(|v| v / self.bound)
     }
 }
 
@@ -469,10 +482,10 @@ impl Constraint for Jerk {
 
     fn rows(&self, _jet: &Jet, _out: &mut Vec<Row>) {}
 
-    fn utilization(&self, jet: &Jet, m: &Motion) -> f64 {
+    fn parts(&self, jet: &Jet, m: &Motion) -> [f64; 2] {
         let (v, a, j) = (m.speed, m.acceleration, m.jerk);
         let jerk = |k: usize| jet[2][k] * v * v * v + 3.0 * jet[1][k] * v * a + jet[0][k] * j;
-        norm_of([jerk(0), jerk(1)], self.norm) / self.bound
+        parts_of([jerk(0), jerk(1)], self.norm).map(|p| p / self.bound)
     }
 }
 
@@ -1211,46 +1224,53 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
     let h = delta / VERIFY_POINTS as f64;
     let k = constraints.len();
     // The points checked: (offset, motion, whether rows may be added there: inside the interval
-    // only, its ends hold its rows already); and every constraint's utilization at each, point by
-    // point (`used[m * k + c]`).
+    // only, its ends hold its rows already); and the two parts of every constraint's utilization
+    // at each, point by point (`used[m * k + c][part]`).
     let mut points: Vec<(f64, Motion, bool)> = Vec::with_capacity(2 * (VERIFY_POINTS + 1 + arcs.len()));
-    let mut used: Vec<f64> = Vec::with_capacity(points.capacity() * k);
-    let check = |points: &mut Vec<(f64, Motion, bool)>, used: &mut Vec<f64>, offset: f64, motion: Motion| {
+    let mut used: Vec<[f64; 2]> = Vec::with_capacity(points.capacity() * k);
+    let check = |points: &mut Vec<(f64, Motion, bool)>, used: &mut Vec<[f64; 2]>, offset: f64, motion: Motion| {
         let jet = jet_at(offset);
-        used.extend(constraints.iter().map(|c| c.utilization(&jet, &motion)));
+        used.extend(constraints.iter().map(|c| c.parts(&jet, &motion)));
         points.push((offset, motion, offset > 0.0 && offset < delta));
     };
-    // Each arc on its own span, from its start to its end: the equally spaced samples inside it,
-    // and its ends. A switch is a jump of s'' and a kink of s'(s), which no parabola through
-    // samples on both of its sides follows: measured on a plan of 49 Viviani steps on 2000
-    // intervals, the acceleration peaked 3.7e-5 over its bound between a sample and the switch.
+    // Each arc on its own span, from its start to its end: the equally spaced samples inside it
+    // (or, on an arc that holds fewer than ARC_SAMPLES of them, ARC_SAMPLES equally spaced on
+    // it), and its ends. A switch is a jump of s'' and a kink of s'(s), which no parabola
+    // through samples on both of its sides follows: measured on a plan of 49 Viviani steps on
+    // 2000 intervals, the acceleration peaked 3.7e-5 over its bound between a sample and the
+    // switch; and on a random circle plan, 3.1e-5 on an arc of 0.034 of its interval.
     let mut runs = Vec::with_capacity(arcs.len());
     for (j, arc) in arcs.iter().enumerate() {
         let (from, to) = (arc.s0 - start, arcs.get(j + 1).map_or(delta, |next| next.s0 - start));
         let first = points.len();
-        let inner = (1..VERIFY_POINTS).map(|m| h * m as f64).filter(|&o| o > from && o < to);
+        let mut inner: Vec<f64> = (1..VERIFY_POINTS).map(|m| h * m as f64).filter(|&o| o > from && o < to).collect();
+        if inner.len() < ARC_SAMPLES {
+            inner = (1..=ARC_SAMPLES).map(|m| from + (to - from) * m as f64 / (ARC_SAMPLES + 1) as f64).collect();
+        }
         for offset in std::iter::once(from).chain(inner).chain(std::iter::once(to)) {
             check(&mut points, &mut used, offset, motion_on(arc, start + offset));
         }
         runs.push(first..points.len());
     }
-    // Where a limit peaks between two samples of an arc near its bound: the vertex of the
-    // parabola through three (a limit that peaks there by 1e-6 was found so).
-    for c in 0..k {
-        for run in runs.iter().filter(|run| run.len() >= 3) {
+    // Where a part of a limit peaks between two samples of an arc near its bound: the vertex of
+    // the parabola through three (a limit that peaks there by 1e-6 was found so).
+    for (c, part) in (0..k).flat_map(|c| [(c, 0), (c, 1)]) {
+        for (arc, run) in arcs.iter().zip(&runs).filter(|(_, run)| run.len() >= 3) {
             for m in run.start + 1..run.end - 1 {
-                let [(x0, y0), (x1, y1), (x2, y2)] = [m - 1, m, m + 1].map(|j| (points[j].0, used[j * k + c]));
+                let [(x0, y0), (x1, y1), (x2, y2)] = [m - 1, m, m + 1].map(|j| (points[j].0, used[j * k + c][part]));
                 let (d0, d1) = (x1 - x0, x2 - x1);
-                // p(x) = y1 + a (x - x1) + b (x - x1)^2 through the three.
+                // p(x) = y1 + a (x - x1) + b (x - x1)^2 through the three; its peak, not the
+                // samples, near the bound (on a random circle plan's sharp bend, samples 1.2e-3
+                // below the bound on both sides of a peak 6.8e-4 above it).
                 let b = ((y2 - y1) / d1 + (y0 - y1) / d0) / (d0 + d1);
-                if y0.max(y1).max(y2) > 1.0 - PEAK_BAND && b < 0.0 {
-                    let vertex = x1 - ((y2 - y1) / d1 - b * d1) / (2.0 * b);
+                let a = (y2 - y1) / d1 - b * d1;
+                if b < 0.0 && y1 - a * a / (4.0 * b) > 1.0 - PEAK_BAND {
+                    let vertex = x1 - a / (2.0 * b);
                     // (Each vertex once, from the triple it lies nearest the middle of; next to
                     // an end of the arc, anywhere up to that end.)
                     let from = if m == run.start + 1 { x0 } else { 0.5 * (x0 + x1) };
                     let to = if m + 2 == run.end { x2 } else { 0.5 * (x1 + x2) };
                     if vertex > from && vertex <= to {
-                        let arc = &arcs[runs.iter().position(|r| r.contains(&m)).expect("the run of a point")];
                         check(&mut points, &mut used, vertex, motion_on(arc, start + vertex));
                     }
                 }
@@ -1259,7 +1279,7 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
     }
     let mut out = Verified { used: vec![0.0; k], rows: vec![] };
     for (c, constraint) in constraints.iter().enumerate() {
-        let along = || used.iter().skip(c).step_by(k).copied();
+        let along = || used.iter().skip(c).step_by(k).map(|p| p[0].max(p[1]));
         out.used[c] = along().fold(0.0, f64::max);
         // Rows at every point where the limit is exceeded, and where it is exceeded most, at
         // r / 8^k toward both ends of the interval as well (r its distance from the end), as many

@@ -246,6 +246,23 @@ def test_the_limits_hold_next_to_a_switch_on_a_coarse_grid():
     assert max(worst(trajectory, limits, dense_times(trajectory, factor=100)).values()) <= 1 + TOLERANCE
 
 
+@pytest.mark.parametrize(
+    ("target", "psi", "per_step"),
+    [
+        # A switch 0.034 of the way into its interval: an arc too short for three samples.
+        ((0.08030020665523807, -0.08310702541177728), -2.5505093756597654, 100),
+        # A circle of radius 0.011 R, sharply bent on 40 intervals a step: the samples on both
+        # sides of the acceleration's peak were 1.2e-3 below its bound, the peak 6.8e-4 above.
+        ((0.057654027010453635, 0.005327148954958449), -3.0030127854466633, 40),
+    ],
+)
+def test_the_limits_hold_where_the_samples_are_sparse(target, psi, per_step):
+    plan = ballplate.plan(target, psi, n="auto", method="circles", radius=0.2)
+    limits = ballplate.Limits(contact_speed=0.05, contact_acceleration=0.2, norm="box")
+    trajectory = plan.fastest(limits, timing_grid=per_step * plan.n)
+    assert max(worst(trajectory, limits, dense_times(trajectory, factor=100)).values()) <= 1 + TOLERANCE
+
+
 def test_the_limits_must_be_limits():
     with pytest.raises(TypeError, match=r"^limits:"):
         paper_plan("viviani").fastest({"contact_speed": 1.0})  # type: ignore[arg-type]
