@@ -1528,6 +1528,9 @@ fn switch_inside(
         let (mut below_at, mut above_at) = (0.0, delta);
         for _ in 0..SWITCH_BISECTIONS {
             let middle = 0.5 * (below_at + above_at);
+            if middle == below_at || middle == above_at {
+                break; // (adjacent doubles: the rest would repeat this point)
+            }
             match own(middle) {
                 Some((up, _, down, _)) if above(up, down, middle) < 0.0 => below_at = middle,
                 Some(_) => above_at = middle,
@@ -1738,6 +1741,11 @@ fn sections(pieces: &[Cubic]) -> Vec<Section> {
 /// Golden-section steps of the search for the window.
 const WINDOW_SEARCH: usize = 40;
 
+/// Rounds of successive parabolic interpolation around each peak of a limit between the samples
+/// of a jerk-limited law ([`utilization_of`]): on random plans under a jerk limit, one round left
+/// peaks up to 4.9e-6 over the bound that the slow-down had not seen.
+const PEAK_ROUNDS: usize = 6;
+
 /// A jerk-limited law from a TOPP-RA profile. Each stop-to-stop section is averaged over a moving
 /// window `w` in time, so that the acceleration becomes continuous and the jerk bounded while the
 /// stops stay; then the whole law is slowed down uniformly by the least factor `f` that brings
@@ -1757,15 +1765,17 @@ fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constrai
         }
         out
     };
-    let factor = |pieces: &[Cubic]| -> (f64, Vec<f64>) {
-        let used = utilization_of(path, profile, pieces, constraints);
+    // The slow-down of a law, with the peaks between samples found by `rounds` of refinement:
+    // one while the window is searched for, PEAK_ROUNDS for the law returned.
+    let factor = |pieces: &[Cubic], rounds: usize| -> (f64, Vec<f64>) {
+        let used = utilization_of(path, profile, pieces, constraints, rounds);
         let f = used.iter().zip(constraints).map(|(&u, c)| u.max(0.0).powf(1.0 / c.order() as f64)).fold(0.0, f64::max);
         (f, used)
     };
     let cost = |w: f64| {
         let pieces = law(w);
         let end = pieces.last().map_or(0.0, |p| p.t0 + p.dt);
-        factor(&pieces).0 * end
+        factor(&pieces, 1).0 * end
     };
     let (mut lo, mut hi) = ((1e-4 * total).ln(), (2.0 * total).ln());
     let g = 0.5 * (5f64.sqrt() - 1.0);
@@ -1784,7 +1794,7 @@ fn jerk_limited(path: &dyn Path, profile: &Profile, constraints: &[&dyn Constrai
     }
     let w = (if fp <= fq { p } else { q }).exp();
     let pieces = law(w);
-    let (f, used) = factor(&pieces);
+    let (f, used) = factor(&pieces, PEAK_ROUNDS);
     // Slowed down by f: t -> f t; the coefficients in tau stay, the knots stretch.
     let mut knots = vec![0.0];
     let mut coefficients = vec![];
@@ -1854,34 +1864,121 @@ fn time_of(pieces: &[Cubic], s: f64) -> f64 {
 }
 
 /// The largest utilization of each constraint along a law of cubic pieces, at [`VERIFY_SAMPLES`]
-/// points of each piece and at both of its ends, on the exact jets of the path there.
-fn utilization_of(path: &dyn Path, profile: &Profile, pieces: &[Cubic], constraints: &[&dyn Constraint]) -> Vec<f64> {
-    let mut motions: Vec<(f64, Motion)> = Vec::with_capacity(pieces.len() * (VERIFY_SAMPLES + 1));
-    for p in pieces {
-        for j in 0..=VERIFY_SAMPLES {
-            let d = p.at(p.t0 + p.dt * j as f64 / VERIFY_SAMPLES as f64);
-            motions.push((d[0], Motion { speed: d[1].max(0.0), acceleration: d[2], jerk: d[3] }));
-        }
+/// points of each piece and at both of its ends, and around each part's peaks between them by
+/// `rounds` of successive parabolic interpolation, on the exact jets of the path there.
+fn utilization_of(
+    path: &dyn Path,
+    profile: &Profile,
+    pieces: &[Cubic],
+    constraints: &[&dyn Constraint],
+    rounds: usize,
+) -> Vec<f64> {
+    let n = VERIFY_SAMPLES;
+    let k = constraints.len();
+    let sample = |piece: &Cubic, r: f64| {
+        let d = piece.at(piece.t0 + piece.dt * r / n as f64);
+        (d[0], Motion { speed: d[1].max(0.0), acceleration: d[2], jerk: d[3] })
+    };
+    let samples: Vec<(f64, Motion)> = pieces.iter().flat_map(|p| (0..=n).map(move |j| sample(p, j as f64))).collect();
+    let parts = parts_along(path, profile, &samples, constraints);
+    let mut used = vec![0.0f64; k];
+    for (i, p) in parts.iter().enumerate() {
+        used[i % k] = used[i % k].max(p[0].max(p[1]));
     }
-    motions.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut used = vec![0.0f64; constraints.len()];
-    let count = profile.offset.len();
-    let mut k = 0;
-    for piece in 0..count {
-        let first = k;
-        while k < motions.len() && (piece + 1 == count || motions[k].0 < profile.offset[piece + 1]) {
-            k += 1;
-        }
-        let (start, scale, length) = (profile.offset[piece], profile.scale[piece], path.length(piece));
-        let phi: Vec<f64> = motions[first..k].iter().map(|m| ((m.0 - start) / scale).clamp(0.0, length)).collect();
-        for (jet, (_, motion)) in path.jets(piece, &phi).into_iter().zip(&motions[first..k]) {
-            let jet = in_s(jet, scale);
-            for (u, c) in used.iter_mut().zip(constraints) {
-                *u = u.max(c.utilization(&jet, motion));
+    // Where a part of a limit peaks between the samples of a piece (equally spaced in time):
+    // the vertex of the parabola through three, and `rounds` times the vertex of the parabola
+    // through the best three of those points (successive parabolic interpolation). Without it, on
+    // random plans under a jerk limit of 1 m/s^3, the slow-down missed peaks by up to 4.3e-5.
+    let mut peaks: Vec<Peak> = vec![];
+    for q in 0..pieces.len() {
+        for (c, part) in (0..k).flat_map(|c| [(c, 0), (c, 1)]) {
+            let y = |j: usize| parts[(q * (n + 1) + j) * k + c][part];
+            for m in 1..n {
+                let (y0, y1, y2) = (y(m - 1), y(m), y(m + 1));
+                if y1 >= y0 && y1 >= y2 && y0 - 2.0 * y1 + y2 < 0.0 {
+                    peaks.push(Peak {
+                        piece: q,
+                        constraint: c,
+                        part,
+                        at: [(m - 1) as f64, m as f64, (m + 1) as f64],
+                        value: [y0, y1, y2],
+                    });
+                }
             }
         }
     }
+    for _ in 0..rounds {
+        // p(r) = y1 + a (r - r1) + b (r - r1)^2 through the three; its vertex where it is a peak
+        // strictly inside them.
+        let vertices: Vec<Option<f64>> = peaks
+            .iter()
+            .map(|&Peak { at: [r0, r1, r2], value: [y0, y1, y2], .. }| {
+                let (d0, d1) = (r1 - r0, r2 - r1);
+                let b = ((y2 - y1) / d1 + (y0 - y1) / d0) / (d0 + d1);
+                let vertex = r1 - ((y2 - y1) / d1 - b * d1) / (2.0 * b);
+                (b < 0.0 && vertex > r0 && vertex < r2 && vertex != r1).then_some(vertex)
+            })
+            .collect();
+        let points: Vec<(f64, Motion)> =
+            peaks.iter().zip(&vertices).filter_map(|(p, v)| v.map(|r| sample(&pieces[p.piece], r))).collect();
+        let values = parts_along(path, profile, &points, constraints);
+        let mut at = 0;
+        let mut kept = vec![];
+        for (mut peak, vertex) in peaks.into_iter().zip(vertices) {
+            let Some(v) = vertex else { continue };
+            let (c, part) = (peak.constraint, peak.part);
+            let y = values[at * k + c][part];
+            at += 1;
+            used[c] = used[c].max(y);
+            let ([r0, r1, r2], [y0, y1, y2]) = (peak.at, peak.value);
+            (peak.at, peak.value) = match (v < r1, y >= y1) {
+                (true, true) => ([r0, v, r1], [y0, y, y1]),
+                (true, false) => ([v, r1, r2], [y, y1, y2]),
+                (false, true) => ([r1, v, r2], [y1, y, y2]),
+                (false, false) => ([r0, r1, v], [y0, y1, y]),
+            };
+            kept.push(peak);
+        }
+        peaks = kept;
+    }
     used
+}
+
+/// A peak of a part of a limit along a piece of a law ([`utilization_of`]): three points around
+/// it, in units of the samples' spacing, and the part's values there.
+struct Peak {
+    piece: usize,
+    constraint: usize,
+    part: usize,
+    at: [f64; 3],
+    value: [f64; 3],
+}
+
+/// The parts of every constraint's utilization ([`Constraint::parts`]) at each of `points` (`s`
+/// and the motion there), constraint by constraint in the order of `points`, on the exact jets:
+/// one batch a piece of the path, in increasing `s`.
+fn parts_along(path: &dyn Path, profile: &Profile, points: &[(f64, Motion)], constraints: &[&dyn Constraint]) -> Vec<[f64; 2]> {
+    let k = constraints.len();
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    let mut out = vec![[0.0; 2]; points.len() * k];
+    let count = profile.offset.len();
+    let mut next = 0;
+    for piece in 0..count {
+        let first = next;
+        while next < order.len() && (piece + 1 == count || points[order[next]].0 < profile.offset[piece + 1]) {
+            next += 1;
+        }
+        let (start, scale, length) = (profile.offset[piece], profile.scale[piece], path.length(piece));
+        let phi: Vec<f64> = order[first..next].iter().map(|&j| ((points[j].0 - start) / scale).clamp(0.0, length)).collect();
+        for (jet, &j) in path.jets(piece, &phi).into_iter().zip(&order[first..next]) {
+            let jet = in_s(jet, scale);
+            for (c, constraint) in constraints.iter().enumerate() {
+                out[j * k + c] = constraint.parts(&jet, &points[j].1);
+            }
+        }
+    }
+    out
 }
 
 /// The fastest profile of `path` under `constraints`: TOPP-RA under those that are rows, then,

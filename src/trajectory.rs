@@ -154,9 +154,9 @@ impl Maneuver {
     /// The plane path's `phi`-derivatives `d^k u_ca / d phi^k`, `k = 1..4`, of [`Maneuver::at`] at
     /// non-decreasing `phi` within `[0, length]` of one piece (other `phi` each by
     /// [`Maneuver::at`]). They depend on the state only through `psi`, and `psi`'s rate (42) on
-    /// `phi` alone: `psi` is carried from the piece's start (and set at its end, a kept node) by
-    /// [`psi_increment`] between consecutive `phi`, in parts of at most [`QUADRATURE_STEPS`] RK4
-    /// steps, on the jets of (42) that each point evaluates anyway.
+    /// `phi` alone: `psi` is carried from the piece's start (and set at its end, a kept node)
+    /// between consecutive `phi` by the integral of the quintic Hermite interpolant of its rate's
+    /// jets, which each point evaluates anyway, in parts of at most 2.5 RK4 steps.
     pub fn jets(&self, piece: usize, phi: &[f64]) -> Vec<[[f64; 2]; 4]> {
         let m = self.segments.len();
         let (seg, grid) = (&self.segments[piece % m], &self.grids[piece % m]);

@@ -263,6 +263,16 @@ def test_the_limits_hold_where_the_samples_are_sparse(target, psi, per_step):
     assert max(worst(trajectory, limits, dense_times(trajectory, factor=100)).values()) <= 1 + TOLERANCE
 
 
+def test_a_jerk_limited_law_keeps_its_limits_between_its_samples():
+    # A random circle plan under a jerk limit, where the jerk-limited law's slow-down, found on 11
+    # samples a piece of the law, missed the jerk's peaks between them by 4.3e-5.
+    plan = ballplate.plan((-0.1261072232691962, -0.26640574482611823), 2.8630571343094067, n="auto",
+                          method="circles", radius=0.2)  # fmt: skip
+    limits = ballplate.Limits(contact_speed=0.05, contact_acceleration=0.2, contact_jerk=1.0)
+    trajectory = plan.fastest(limits)
+    assert max(worst(trajectory, limits, dense_times(trajectory, factor=20)).values()) <= 1 + TOLERANCE
+
+
 def test_the_limits_must_be_limits():
     with pytest.raises(TypeError, match=r"^limits:"):
         paper_plan("viviani").fastest({"contact_speed": 1.0})  # type: ignore[arg-type]
