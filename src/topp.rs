@@ -1257,15 +1257,13 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
     for (c, part) in (0..k).flat_map(|c| [(c, 0), (c, 1)]) {
         for (arc, run) in arcs.iter().zip(&runs).filter(|(_, run)| run.len() >= 3) {
             for m in run.start + 1..run.end - 1 {
-                let [(x0, y0), (x1, y1), (x2, y2)] = [m - 1, m, m + 1].map(|j| (points[j].0, used[j * k + c][part]));
-                let (d0, d1) = (x1 - x0, x2 - x1);
-                // p(x) = y1 + a (x - x1) + b (x - x1)^2 through the three; its peak, not the
-                // samples, near the bound (on a random circle plan's sharp bend, samples 1.2e-3
-                // below the bound on both sides of a peak 6.8e-4 above it).
-                let b = ((y2 - y1) / d1 + (y0 - y1) / d0) / (d0 + d1);
-                let a = (y2 - y1) / d1 - b * d1;
-                if b < 0.0 && y1 - a * a / (4.0 * b) > 1.0 - PEAK_BAND {
-                    let vertex = x1 - a / (2.0 * b);
+                let [x0, x1, x2] = [m - 1, m, m + 1].map(|j| points[j].0);
+                let y = [m - 1, m, m + 1].map(|j| used[j * k + c][part]);
+                // The parabola's peak, not the samples, near the bound (on a random circle plan's
+                // sharp bend, samples 1.2e-3 below the bound on both sides of a peak 6.8e-4
+                // above it).
+                let Some((vertex, peak)) = parabola_peak([x0, x1, x2], y) else { continue };
+                if peak > 1.0 - PEAK_BAND {
                     // (Each vertex once, from the triple it lies nearest the middle of; next to
                     // an end of the arc, anywhere up to that end.)
                     let from = if m == run.start + 1 { x0 } else { 0.5 * (x0 + x1) };
@@ -1315,6 +1313,16 @@ fn verify(grid: &Grid, i: usize, arcs: &[Arc], constraints: &[&dyn Constraint], 
         }
     }
     out
+}
+
+/// The vertex of the parabola through three points `(x_j, y_j)`, `x_0 < x_1 < x_2`, and its value
+/// there, where the parabola is concave.
+fn parabola_peak(x: [f64; 3], y: [f64; 3]) -> Option<(f64, f64)> {
+    let (d0, d1) = (x[1] - x[0], x[2] - x[1]);
+    // p(x) = y1 + a (x - x1) + b (x - x1)^2 through the three.
+    let b = ((y[2] - y[1]) / d1 + (y[0] - y[1]) / d0) / (d0 + d1);
+    let a = (y[2] - y[1]) / d1 - b * d1;
+    (b < 0.0).then(|| (x[1] - a / (2.0 * b), y[1] - a * a / (4.0 * b)))
 }
 
 /// The motion at `s` on one interval's arcs (one, or two around a switch).
@@ -1908,15 +1916,11 @@ fn utilization_of(
         }
     }
     for _ in 0..rounds {
-        // p(r) = y1 + a (r - r1) + b (r - r1)^2 through the three; its vertex where it is a peak
-        // strictly inside them.
+        // The vertex of the parabola through the three, where it is a peak strictly inside them.
         let vertices: Vec<Option<f64>> = peaks
             .iter()
-            .map(|&Peak { at: [r0, r1, r2], value: [y0, y1, y2], .. }| {
-                let (d0, d1) = (r1 - r0, r2 - r1);
-                let b = ((y2 - y1) / d1 + (y0 - y1) / d0) / (d0 + d1);
-                let vertex = r1 - ((y2 - y1) / d1 - b * d1) / (2.0 * b);
-                (b < 0.0 && vertex > r0 && vertex < r2 && vertex != r1).then_some(vertex)
+            .map(|&Peak { at: [r0, r1, r2], value, .. }| {
+                parabola_peak([r0, r1, r2], value).map(|(vertex, _)| vertex).filter(|&v| v > r0 && v < r2 && v != r1)
             })
             .collect();
         let points: Vec<(f64, Motion)> =
